@@ -1,0 +1,58 @@
+// Shared vocabulary of the reference vehicle (layer 3): what the plant exposes, what the autopilot
+// reads and commands. Conventions as in PX4: world frame NED, body frame FRD, Hamilton quaternion
+// q = (w, x, y, z) rotating body vectors into the world frame, SI units.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace rcac::vehicle {
+
+template <class Scalar>
+using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+template <class Scalar>
+using Vec4 = Eigen::Matrix<Scalar, 4, 1>;
+template <class Scalar>
+using Quat = Eigen::Quaternion<Scalar>;
+
+/// What the autopilot sees of the vehicle (truth + sensor noise; no estimator in the loop).
+template <class Scalar>
+struct Estimate {
+  Vec3<Scalar> position = Vec3<Scalar>::Zero();      ///< world NED, m
+  Vec3<Scalar> velocity = Vec3<Scalar>::Zero();      ///< world NED, m/s
+  Vec3<Scalar> acceleration = Vec3<Scalar>::Zero();  ///< world NED, m/s^2 (for D on measurement)
+  Quat<Scalar> attitude = Quat<Scalar>::Identity();  ///< body FRD -> world NED
+  Vec3<Scalar> rates = Vec3<Scalar>::Zero();         ///< body FRD, rad/s (gyro)
+  bool landed = true;                                ///< on the ground (no integration there)
+};
+
+/// What the mission planner asks of the position controller.
+template <class Scalar>
+struct TrajectorySetpoint {
+  Vec3<Scalar> position = Vec3<Scalar>::Zero();      ///< world NED, m
+  Vec3<Scalar> velocity = Vec3<Scalar>::Zero();      ///< feedforward, world NED, m/s
+  Vec3<Scalar> acceleration = Vec3<Scalar>::Zero();  ///< feedforward, world NED, m/s^2
+  Scalar yaw = Scalar(0);                            ///< rad
+  Scalar yaw_rate = Scalar(0);                       ///< feedforward, rad/s
+};
+
+/// Quad-X geometry the mixer needs; the plant derives it from its parameters.
+/// Rotor i sits at (x[i], y[i]) in the body frame (FRD), spins with direction spin[i] (+1: its
+/// reaction torque on the body is +z, i.e. it spins clockwise seen from above in FRD... see the
+/// plant's documentation), produces at most max_thrust newtons, and a reaction torque
+/// yaw_per_thrust * thrust (N m per N).
+template <class Scalar>
+struct RotorGeometry {
+  Vec4<Scalar> x = Vec4<Scalar>::Zero();
+  Vec4<Scalar> y = Vec4<Scalar>::Zero();
+  Vec4<Scalar> spin = Vec4<Scalar>::Zero();
+  Scalar max_thrust = Scalar(0);       ///< per rotor, N
+  Scalar yaw_per_thrust = Scalar(0);   ///< reaction torque per newton of thrust, m
+};
+
+/// Rotor commands: normalised thrust of each rotor in [0, 1] (1 = max_thrust). The plant maps a
+/// normalised thrust to its own actuator (rotor speed for quadratic rotors) and applies the lag.
+template <class Scalar>
+using RotorCommand = Vec4<Scalar>;
+
+}  // namespace rcac::vehicle

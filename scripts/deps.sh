@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian packages a task needs, only those that are missing.
+#   scripts/deps.sh build|test|run|plots|bench|embedded ...
+set -euo pipefail
+
+pkgs=()
+for what in "$@"; do
+  case "$what" in
+    build)    pkgs+=(cmake make g++ libeigen3-dev) ;;
+    test)     pkgs+=(cmake make g++ libeigen3-dev catch2 libcli11-dev nlohmann-json3-dev) ;;
+    run)      pkgs+=(cmake make g++ libeigen3-dev libcli11-dev nlohmann-json3-dev) ;;
+    plots)    pkgs+=(python3 python3-matplotlib python3-numpy) ;;
+    bench)    pkgs+=(libbenchmark-dev valgrind) ;;
+    embedded) pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm) ;;
+    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded)" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+for p in "${pkgs[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "deps.sh: installing ${missing[*]}" >&2
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

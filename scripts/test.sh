@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Builds the library's tests and runs them through CTest (the README's test command).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/deps.sh test
+BUILD=${BUILD_DIR:-build}
+JOBS=${JOBS:-$(nproc)}
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$BUILD" -j "$JOBS"
+ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" "$@"
