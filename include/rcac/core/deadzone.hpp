@@ -1,0 +1,299 @@
+// Deadzones 𝒩₁, 𝒩₂, 𝒩₃ of the deadzone-augmented autopilot (docs: rcac.md §5), plus the identity.
+//
+// A deadzone replaces the performance variable z by 𝒩(z) so that small errors (sensor noise, limit-cycle
+// ripple) do not drive the adaptation, which is what makes the gains drift. All maps are odd: they are
+// evaluated on |x| and the sign is restored, so 𝒩(−x) = −𝒩(x) holds bit for bit.
+//
+// Every functor
+//   - has a Params struct and a valid default state (usable without configure()),
+//   - validates once in configure(); a rejected Params leaves the previous state in place,
+//   - precomputes everything that depends only on the parameters, so a call costs a few multiplies
+//     and compares and never divides,
+//   - propagates NaN and ±inf (a non-finite z must reach the updater, which then rejects the step),
+//   - maps any fixed-size Eigen matrix/array element-wise.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <type_traits>
+
+#include "rcac/core/error.hpp"
+#include "rcac/core/numeric.hpp"
+
+namespace rcac {
+
+namespace detail {
+
+/// Adds the element-wise overload to a scalar map. Derived classes must say
+/// `using detail::ElementwiseMap<Derived, Scalar>::operator();` so that their scalar overload does not
+/// hide this one.
+template <class Derived, class Scalar>
+struct ElementwiseMap {
+  template <class M>
+  typename M::PlainObject operator()(const Eigen::DenseBase<M>& x) const {
+    static_assert(M::SizeAtCompileTime != Eigen::Dynamic, "fixed-size only: the per-step path never allocates");
+    static_assert(std::is_same<typename M::Scalar, Scalar>::value, "element type must match the map's Scalar");
+    const Derived& self = static_cast<const Derived&>(*this);
+    typename M::PlainObject y;
+    for (Eigen::Index j = 0; j < x.cols(); ++j) {
+      for (Eigen::Index i = 0; i < x.rows(); ++i) y(i, j) = self(x.derived().coeff(i, j));
+    }
+    return y;
+  }
+};
+
+}  // namespace detail
+
+/// No deadzone: lets a loop be written once with the deadzone as a template parameter.
+template <class Scalar>
+class IdentityDeadzone : public detail::ElementwiseMap<IdentityDeadzone<Scalar>, Scalar> {
+ public:
+  struct Params {};
+  using detail::ElementwiseMap<IdentityDeadzone<Scalar>, Scalar>::operator();
+
+  ConfigError configure(const Params&) noexcept { return config_ok(); }
+  Params params() const noexcept { return {}; }
+
+  Scalar operator()(Scalar x) const noexcept { return x; }
+  Scalar derivative(Scalar) const noexcept { return Scalar(1); }
+};
+
+/// 𝒩₁, the hard deadzone: 0 for |x| ≤ s, x otherwise (rcac.md §5). Discontinuous at ±s, with a jump
+/// of height s; the paper found it gave the least drift.
+template <class Scalar>
+class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar> {
+ public:
+  struct Params {
+    Scalar s = Scalar(0.02);  ///< half-width of the zero band; the paper's figures use 0.02 rad/s
+  };
+  using detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>::operator();
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.s)) return config_error(ErrorCode::non_finite, "s", "must be finite");
+    if (!(p.s > Scalar(0))) return config_error(ErrorCode::not_positive, "s", "must be > 0");
+    params_ = p;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  // NaN fails the comparison and is returned as is.
+  Scalar operator()(Scalar x) const noexcept { return std::abs(x) <= params_.s ? Scalar(0) : x; }
+
+  /// Slope away from the jump (0 inside, 1 outside); at |x| = s it reports the inside value.
+  Scalar derivative(Scalar x) const noexcept { return std::abs(x) <= params_.s ? Scalar(0) : Scalar(1); }
+
+ private:
+  Params params_{};
+};
+
+/// 𝒩₂: zero band, cubic a(|x| − s₁)³ up to s₂ = s₁ + d, d = 1/√(3a), then slope 1 (rcac.md §5).
+/// Because 3ad² = 1, the outer branch a d³ + 3ad²(|x| − s₂) is |x| − (s₁ + 2d/3): the output lags the
+/// input by that constant bias, unlike 𝒩₃. C¹ everywhere (C² at ±s₁).
+///
+/// The paper's first case reads "x < s₂"; it must be x < −s₂ (rcac.md §5). Its "α" is `a` here.
+template <class Scalar>
+class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scalar> {
+ public:
+  struct Params {
+    Scalar s1 = Scalar(0.02);  ///< s₁: half-width of the zero band
+    Scalar a = Scalar(1000);   ///< α in the paper: curvature of the transition (d = 1/√(3a))
+  };
+  using detail::ElementwiseMap<CubicDeadzone<Scalar>, Scalar>::operator();
+
+  CubicDeadzone() noexcept { (void)configure(Params{}); }
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.s1)) return config_error(ErrorCode::non_finite, "s1", "must be finite");
+    if (!(p.s1 > Scalar(0))) return config_error(ErrorCode::not_positive, "s1", "must be > 0");
+    if (!all_finite(p.a)) return config_error(ErrorCode::non_finite, "a", "must be finite");
+    if (!(p.a > Scalar(0))) return config_error(ErrorCode::not_positive, "a", "must be > 0");
+    const Scalar d = Scalar(1) / std::sqrt(Scalar(3) * p.a);
+    const Scalar s2 = p.s1 + d;
+    const Scalar offset = p.s1 + Scalar(2) / Scalar(3) * d;
+    // A huge s1 swallows d, and the cubic band s2 - s1 vanishes in rounding.
+    if (!all_finite(s2) || !all_finite(offset) || !(s2 > p.s1)) {
+      return config_error(ErrorCode::out_of_range, "a",
+                          "is too large for s1: s2 = s1 + 1/sqrt(3a) rounds to s1");
+    }
+    params_ = p;
+    s2_ = s2;
+    d_ = d;
+    offset_ = offset;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+  Scalar s2() const noexcept { return s2_; }  ///< s₂ = s₁ + d
+  Scalar d() const noexcept { return d_; }    ///< d = 1/√(3a)
+  /// The constant bias of the outer branch, s₁ + 2d/3: 𝒩₂(x) = x − sign(x)·bias for |x| > s₂.
+  Scalar bias() const noexcept { return offset_; }
+
+  Scalar operator()(Scalar x) const noexcept {
+    const Scalar ax = std::abs(x);
+    Scalar y;
+    if (ax <= params_.s1) {
+      y = Scalar(0);
+    } else if (ax <= s2_) {
+      const Scalar t = ax - params_.s1;
+      y = params_.a * t * t * t;
+    } else {
+      y = ax - offset_;  // NaN lands here and stays NaN
+    }
+    return x < Scalar(0) ? -y : y;
+  }
+
+  Scalar derivative(Scalar x) const noexcept {
+    const Scalar ax = std::abs(x);
+    if (ax <= params_.s1) return Scalar(0);
+    if (ax <= s2_) {
+      const Scalar t = ax - params_.s1;
+      return Scalar(3) * params_.a * t * t;
+    }
+    return Scalar(1);
+  }
+
+ private:
+  Params params_{};
+  Scalar s2_{};
+  Scalar d_{};
+  Scalar offset_{};
+};
+
+/// 𝒩₃: zero band, cubic S from (s₁, 0) to (s₂, s₂), then exactly the identity (rcac.md §5). The cubic
+/// p_u has p(s₁) = 0, p′(s₁) = 0, p(s₂) = s₂, p′(s₂) = 1; with t = x − s₁ and d = s₂ − s₁ it is
+///     p_u = (s₁ + 2s₂) t²/d² − (s₁ + s₂) t³/d³ = t²(c₂ − c₃ t),
+/// and p_l(x) = −p_u(−x). The paper's coefficient matrix has 3s₁³ where 3s₁² belongs; that typo would give
+/// a slope of ≈9.9 at −s₁ for s₁ = 0.02, s₂ = 0.05 instead of 0.
+template <class Scalar>
+class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Scalar> {
+ public:
+  struct Params {
+    Scalar s1 = Scalar(0.02);  ///< s₁: half-width of the zero band
+    Scalar s2 = Scalar(0.05);  ///< s₂: where the map becomes the identity
+  };
+  using detail::ElementwiseMap<SmoothDeadzone<Scalar>, Scalar>::operator();
+
+  SmoothDeadzone() noexcept { (void)configure(Params{}); }
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.s1)) return config_error(ErrorCode::non_finite, "s1", "must be finite");
+    if (!(p.s1 > Scalar(0))) return config_error(ErrorCode::not_positive, "s1", "must be > 0");
+    if (!all_finite(p.s2)) return config_error(ErrorCode::non_finite, "s2", "must be finite");
+    if (!(p.s2 > p.s1)) return config_error(ErrorCode::inconsistent, "s2", "must be > s1");
+    const Scalar d = p.s2 - p.s1;
+    const Scalar inv_d = Scalar(1) / d;
+    const Scalar c2 = (p.s1 + Scalar(2) * p.s2) * inv_d * inv_d;
+    const Scalar c3 = (p.s1 + p.s2) * inv_d * inv_d * inv_d;
+    if (!all_finite(c2) || !all_finite(c3)) {
+      return config_error(ErrorCode::out_of_range, "s2", "is too close to s1: the cubic's coefficients overflow");
+    }
+    params_ = p;
+    c2_ = c2;
+    c3_ = c3;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  Scalar operator()(Scalar x) const noexcept {
+    const Scalar ax = std::abs(x);
+    if (ax <= params_.s1) return Scalar(0);
+    if (ax < params_.s2) {
+      const Scalar t = ax - params_.s1;
+      const Scalar y = t * t * (c2_ - c3_ * t);
+      return x < Scalar(0) ? -y : y;
+    }
+    return x;  // exactly the identity (and NaN/inf pass through)
+  }
+
+  Scalar derivative(Scalar x) const noexcept {
+    const Scalar ax = std::abs(x);
+    if (ax <= params_.s1) return Scalar(0);
+    if (ax < params_.s2) {
+      const Scalar t = ax - params_.s1;
+      return t * (Scalar(2) * c2_ - Scalar(3) * c3_ * t);
+    }
+    return Scalar(1);
+  }
+
+ private:
+  Params params_{};
+  Scalar c2_{};  ///< (s₁ + 2s₂)/d²
+  Scalar c3_{};  ///< (s₁ + s₂)/d³
+};
+
+/// Which deadzone a run-time-configured loop uses (an experiment runner compares them without
+/// recompiling).
+enum class DeadzoneKind { none, hard, cubic, smooth };
+
+constexpr const char* to_string(DeadzoneKind k) noexcept {
+  switch (k) {
+    case DeadzoneKind::none: return "none";
+    case DeadzoneKind::hard: return "hard";
+    case DeadzoneKind::cubic: return "cubic";
+    case DeadzoneKind::smooth: return "smooth";
+  }
+  return "unknown";
+}
+
+/// Run-time choice among 𝒩₁, 𝒩₂, 𝒩₃ and the identity. Holds all three (a few scalars each) rather than a
+/// union so that switching kind keeps each one's last valid parameters. Costs one switch per call; use the
+/// concrete functors when the kind is known at compile time.
+template <class Scalar>
+class Deadzone : public detail::ElementwiseMap<Deadzone<Scalar>, Scalar> {
+ public:
+  struct Params {
+    DeadzoneKind kind = DeadzoneKind::none;
+    typename HardDeadzone<Scalar>::Params hard{};
+    typename CubicDeadzone<Scalar>::Params cubic{};
+    typename SmoothDeadzone<Scalar>::Params smooth{};
+  };
+  using detail::ElementwiseMap<Deadzone<Scalar>, Scalar>::operator();
+
+  /// Validates only the parameters of the selected kind; on error nothing changes.
+  ConfigError configure(const Params& p) noexcept {
+    HardDeadzone<Scalar> hard = hard_;
+    CubicDeadzone<Scalar> cubic = cubic_;
+    SmoothDeadzone<Scalar> smooth = smooth_;
+    ConfigError err{};
+    switch (p.kind) {
+      case DeadzoneKind::none: break;
+      case DeadzoneKind::hard: err = hard.configure(p.hard); break;
+      case DeadzoneKind::cubic: err = cubic.configure(p.cubic); break;
+      case DeadzoneKind::smooth: err = smooth.configure(p.smooth); break;
+      default: return config_error(ErrorCode::out_of_range, "kind", "is not a DeadzoneKind");
+    }
+    if (err) return err;
+    kind_ = p.kind;
+    hard_ = hard;
+    cubic_ = cubic;
+    smooth_ = smooth;
+    return config_ok();
+  }
+  DeadzoneKind kind() const noexcept { return kind_; }
+
+  Scalar operator()(Scalar x) const noexcept {
+    switch (kind_) {
+      case DeadzoneKind::hard: return hard_(x);
+      case DeadzoneKind::cubic: return cubic_(x);
+      case DeadzoneKind::smooth: return smooth_(x);
+      case DeadzoneKind::none: break;
+    }
+    return x;
+  }
+  Scalar derivative(Scalar x) const noexcept {
+    switch (kind_) {
+      case DeadzoneKind::hard: return hard_.derivative(x);
+      case DeadzoneKind::cubic: return cubic_.derivative(x);
+      case DeadzoneKind::smooth: return smooth_.derivative(x);
+      case DeadzoneKind::none: break;
+    }
+    return Scalar(1);
+  }
+
+ private:
+  DeadzoneKind kind_ = DeadzoneKind::none;
+  HardDeadzone<Scalar> hard_{};
+  CubicDeadzone<Scalar> cubic_{};
+  SmoothDeadzone<Scalar> smooth_{};
+};
+
+}  // namespace rcac
