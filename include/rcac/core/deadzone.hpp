@@ -49,6 +49,7 @@ template <class Scalar>
 class IdentityDeadzone : public detail::ElementwiseMap<IdentityDeadzone<Scalar>, Scalar> {
  public:
   struct Params {};
+  using scalar_type = Scalar;
   using detail::ElementwiseMap<IdentityDeadzone<Scalar>, Scalar>::operator();
 
   ConfigError configure(const Params&) noexcept { return config_ok(); }
@@ -66,6 +67,7 @@ class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>
   struct Params {
     Scalar s = Scalar(0.02);  ///< half-width of the zero band; the paper's figures use 0.02 rad/s
   };
+  using scalar_type = Scalar;
   using detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>::operator();
 
   ConfigError configure(const Params& p) noexcept {
@@ -98,6 +100,7 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
     Scalar s1 = Scalar(0.02);  ///< s₁: half-width of the zero band
     Scalar a = Scalar(1000);   ///< α in the paper: curvature of the transition (d = 1/√(3a))
   };
+  using scalar_type = Scalar;
   using detail::ElementwiseMap<CubicDeadzone<Scalar>, Scalar>::operator();
 
   CubicDeadzone() noexcept { (void)configure(Params{}); }
@@ -170,6 +173,7 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
     Scalar s1 = Scalar(0.02);  ///< s₁: half-width of the zero band
     Scalar s2 = Scalar(0.05);  ///< s₂: where the map becomes the identity
   };
+  using scalar_type = Scalar;
   using detail::ElementwiseMap<SmoothDeadzone<Scalar>, Scalar>::operator();
 
   SmoothDeadzone() noexcept { (void)configure(Params{}); }
@@ -246,6 +250,7 @@ class Deadzone : public detail::ElementwiseMap<Deadzone<Scalar>, Scalar> {
     typename CubicDeadzone<Scalar>::Params cubic{};
     typename SmoothDeadzone<Scalar>::Params smooth{};
   };
+  using scalar_type = Scalar;
   using detail::ElementwiseMap<Deadzone<Scalar>, Scalar>::operator();
 
   /// Validates only the parameters of the selected kind; on error nothing changes.
