@@ -4,7 +4,9 @@ include(Catch)
 # One Catch2 main compiled once and shared by every test executable.
 add_library(rcac_test_main STATIC main.cpp)
 target_link_libraries(rcac_test_main PUBLIC Catch2::Catch2 rcac::rcac)
+# Eigen's run-time no-malloc switch is compiled in, and its assertions throw (eigen_assert.hpp).
 target_compile_definitions(rcac_test_main PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(rcac_test_main PUBLIC -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert.hpp)
 
 # Every tests/test_*.cpp is its own executable; its TEST_CASEs become CTest tests.
 file(GLOB RCAC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)

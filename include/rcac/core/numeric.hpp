@@ -3,13 +3,14 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 namespace rcac {
 
 /// True when every argument is finite. x*0 is 0 for a finite x and NaN for ±inf or NaN, and
 /// adding the products cannot overflow, so one NaN test covers them all. (Requires IEEE
 /// semantics: do not build rcac with -ffinite-math-only / -ffast-math.)
-template <class Scalar>
+template <class Scalar, std::enable_if_t<std::is_floating_point<Scalar>::value, int> = 0>
 inline bool all_finite(Scalar x) noexcept {
   return !std::isnan(x * Scalar(0));
 }

@@ -1,0 +1,11 @@
+// rcac: retrospective cost adaptive control for flight stacks. The adaptive core (layer 1).
+//
+//   #include <rcac/rcac.hpp>
+//
+// brings in the RCAC updater, the digital PID regressors, the deadzones and error normalisations,
+// and the other drift protections. Depends on Eigen alone; no heap, no exceptions.
+#pragma once
+
+#include "rcac/core/error.hpp"
+#include "rcac/core/numeric.hpp"
+#include "rcac/core/updater.hpp"
