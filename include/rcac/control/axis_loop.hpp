@@ -1,0 +1,286 @@
+// Layer 2: the one per-axis control-loop block every loop of the cascade is built from
+// (G_r, G_v, G_q, G_omega; docs/quadcopter.md "Autopilot / Axis loop").
+//
+//   y_fixed = K_p e + I - K_d d                   (d: measured derivative, supplied by the caller)
+//   u_raw   = alpha y_fixed + ff + u_adaptive     (docs/rcac.md section 1)
+//   u       = clamp(u_raw, output_min, output_max)
+//
+// I holds K_i * integral(e dt) in output units (as PX4 does, so that its limit is an output
+// limit: the rate loop's +-0.3 is normalised torque). It is advanced after the output is formed:
+// the output at step k uses the integral of e_0..e_{k-1}, the order PX4 and the flown RCAC
+// regressor (gamma_k = clamp(gamma_{k-1} + e_{k-1} dt)) both use.
+//
+// The feedforward is a reference, not a gain, so alpha does not scale it: detuning the gains must
+// not change the trajectory being tracked.
+//
+// Everything here is allocation-free, exception-free and virtual-free; Scalar is float or double.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <limits>
+#include <type_traits>
+
+#include "rcac/core/error.hpp"
+#include "rcac/core/numeric.hpp"
+
+namespace rcac::control {
+
+/// The default adaptive slot: contributes nothing and costs nothing once inlined.
+///
+/// An Augmentation is any type with
+///   Scalar step(Scalar error, Scalar setpoint, Scalar applied_prev);  // returns u_adaptive
+///   void reset();
+/// where applied_prev is the loop's total output actually applied at the previous step (after
+/// this loop's limits and any later limiting reported through AxisLoop::report_applied), which is
+/// what the retrospective cost needs (docs/rcac.md section 2). The adaptive share of it, if wanted,
+/// is applied_prev - (alpha y_fixed + ff) of that step, available from AxisLoop::state().
+template <class Scalar>
+struct NoAugmentation {
+  constexpr Scalar step(Scalar, Scalar, Scalar) noexcept { return Scalar(0); }
+  constexpr void reset() noexcept {}
+};
+
+/// Hyperparameters of one axis; units are those of the loop's error and output.
+template <class Scalar>
+struct AxisLoopParams {
+  Scalar kp = Scalar(0);  ///< output per unit error
+  Scalar ki = Scalar(0);  ///< output per unit error-second
+  Scalar kd = Scalar(0);  ///< output per unit of the measured derivative
+  /// |I| <= integrator_limit (output units). +inf is allowed (no clamp).
+  Scalar integrator_limit = std::numeric_limits<Scalar>::infinity();
+  Scalar output_min = -std::numeric_limits<Scalar>::infinity();  ///< < 0 (or -inf)
+  Scalar output_max = std::numeric_limits<Scalar>::infinity();   ///< > 0 (or +inf)
+  Scalar alpha = Scalar(1);  ///< scale of the fixed-gain output, >= 0 (docs/rcac.md section 1)
+  Scalar dt = Scalar(0);     ///< period at which this loop runs, s, > 0
+};
+
+/// Everything a log (or an augmentation wanting its applied share) needs from the last step.
+template <class Scalar>
+struct AxisLoopState {
+  Scalar error = Scalar(0);       ///< e = setpoint - measurement (or the caller's error)
+  Scalar fixed = Scalar(0);       ///< y_fixed, before alpha
+  Scalar adaptive = Scalar(0);    ///< u_adaptive
+  Scalar feedforward = Scalar(0);
+  Scalar output = Scalar(0);      ///< u after this loop's limits
+  Scalar applied = Scalar(0);     ///< what was finally applied (output unless report_applied)
+  Scalar integrator = Scalar(0);  ///< I, output units
+  bool saturated = false;         ///< the limits (or a later limiter) clipped the output
+  bool valid = true;              ///< false: a non-finite input; the output was held
+};
+
+/// Checks the rules of AxisLoopParams; names the field that fails.
+template <class Scalar>
+ConfigError validate(const AxisLoopParams<Scalar>& p) noexcept {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
+  const auto gain = [](Scalar g, const char* name) {
+    if (!all_finite(g)) return config_error(ErrorCode::non_finite, name, "must be finite");
+    if (!(g >= Scalar(0))) return config_error(ErrorCode::negative, name, "must be >= 0");
+    return config_ok();
+  };
+  if (auto e = gain(p.kp, "kp")) return e;
+  if (auto e = gain(p.ki, "ki")) return e;
+  if (auto e = gain(p.kd, "kd")) return e;
+  if (auto e = gain(p.alpha, "alpha")) return e;
+  if (std::isnan(p.integrator_limit))
+    return config_error(ErrorCode::non_finite, "integrator_limit", "must not be NaN");
+  if (!(p.integrator_limit > Scalar(0)))
+    return config_error(ErrorCode::not_positive, "integrator_limit", "must be > 0");
+  // A loop must be able to output zero (hover, no error), so the interval must contain it.
+  if (std::isnan(p.output_max))
+    return config_error(ErrorCode::non_finite, "output_max", "must not be NaN");
+  if (!(p.output_max > Scalar(0)))
+    return config_error(ErrorCode::not_positive, "output_max", "must be > 0");
+  if (std::isnan(p.output_min))
+    return config_error(ErrorCode::non_finite, "output_min", "must not be NaN");
+  if (!(p.output_min < Scalar(0)))
+    return config_error(ErrorCode::not_positive, "output_min", "must be < 0 (its magnitude > 0)");
+  if (!all_finite(p.dt)) return config_error(ErrorCode::non_finite, "dt", "must be finite");
+  if (!(p.dt > Scalar(0))) return config_error(ErrorCode::not_positive, "dt", "must be > 0");
+  return config_ok();
+}
+
+/// One axis: fixed-gain P/PI/PID + feedforward + adaptive slot, limits, anti-windup.
+template <class Scalar, class Augmentation = NoAugmentation<Scalar>>
+class AxisLoop {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
+
+ public:
+  using Params = AxisLoopParams<Scalar>;
+  using State = AxisLoopState<Scalar>;
+
+  /// Validates and stores p; on error the loop keeps its previous parameters. Resets the state.
+  ConfigError configure(const Params& p) noexcept {
+    if (auto e = validate(p)) return e;
+    params_ = p;
+    reset();
+    return config_ok();
+  }
+
+  /// Zeroes integrator and history and resets the augmentation (call at take-off).
+  void reset() noexcept {
+    state_ = State{};
+    integrator_before_ = Scalar(0);
+    augmentation_.reset();
+  }
+
+  /// e = setpoint - measurement.
+  Scalar step(Scalar setpoint, Scalar measurement, Scalar measured_derivative = Scalar(0),
+              Scalar feedforward = Scalar(0), bool landed = false) noexcept {
+    return step_error(setpoint - measurement, setpoint, measured_derivative, feedforward, landed);
+  }
+
+  /// For loops whose error is not a difference (the attitude loop's e_q). `setpoint` is only
+  /// handed to the augmentation (its optional feedforward regressor entry).
+  ///
+  /// While landed the integrator holds and the augmentation is neither stepped nor added: on
+  /// the ground the output does not move the vehicle, so integrating or adapting there only
+  /// stores a wrong answer for the take-off.
+  Scalar step_error(Scalar error, Scalar setpoint, Scalar measured_derivative = Scalar(0),
+                    Scalar feedforward = Scalar(0), bool landed = false) noexcept {
+    State& s = state_;
+    integrator_before_ = s.integrator;
+    if (!all_finite(error + setpoint + measured_derivative + feedforward)) {
+      // A dropout must neither corrupt the integrator nor reach the augmentation; holding the
+      // last applied output is the least surprising thing to hand an actuator.
+      s.valid = false;
+      s.output = s.applied;
+      return s.output;
+    }
+    s.valid = true;
+    s.error = error;
+    s.feedforward = feedforward;
+    s.fixed = params_.kp * error + s.integrator - params_.kd * measured_derivative;
+    s.adaptive = landed ? Scalar(0) : augmentation_.step(error, setpoint, s.applied);
+    const Scalar raw = params_.alpha * s.fixed + feedforward + s.adaptive;
+    const bool high = raw > params_.output_max;
+    const bool low = raw < params_.output_min;
+    s.output = high ? params_.output_max : (low ? params_.output_min : raw);
+    s.applied = s.output;
+    s.saturated = high || low;
+    // Conditional integration: stop when the output is clipped and e pushes it further out.
+    // K_i >= 0 and alpha >= 0, so a positive e always raises the integral's contribution.
+    const bool winds_up = (high && error > Scalar(0)) || (low && error < Scalar(0));
+    if (!landed && !winds_up) {
+      s.integrator = clamp_abs(s.integrator + params_.ki * error * params_.dt,
+                               params_.integrator_limit);
+    }
+    return s.output;
+  }
+
+  /// Tells the loop that a later stage (a norm limit over several axes, the thrust limits, the
+  /// mixer) applied `applied` instead of its output. The integration of this step is undone when
+  /// that clipping is in the direction the error pushes (same rule as the loop's own limits), and
+  /// the augmentation will see `applied` as the previous applied control.
+  void report_applied(Scalar applied) noexcept {
+    State& s = state_;
+    if (!s.valid || !all_finite(applied)) return;
+    const bool cut_high = applied < s.output;
+    const bool cut_low = applied > s.output;
+    if ((cut_high && s.error > Scalar(0)) || (cut_low && s.error < Scalar(0)))
+      s.integrator = integrator_before_;
+    s.saturated = s.saturated || cut_high || cut_low;
+    s.applied = applied;
+  }
+
+  /// Sets the integrator (output units, clamped), e.g. to start from a known hover thrust.
+  void set_integrator(Scalar value) noexcept {
+    state_.integrator = clamp_abs(value, params_.integrator_limit);
+  }
+
+  const Params& params() const noexcept { return params_; }
+  const State& state() const noexcept { return state_; }
+  Scalar output() const noexcept { return state_.applied; }
+  Augmentation& augmentation() noexcept { return augmentation_; }
+  const Augmentation& augmentation() const noexcept { return augmentation_; }
+
+  /// alpha may be changed in flight (detuning experiments) without resetting the state.
+  ConfigError set_alpha(Scalar alpha) noexcept {
+    if (!all_finite(alpha)) return config_error(ErrorCode::non_finite, "alpha", "must be finite");
+    if (!(alpha >= Scalar(0))) return config_error(ErrorCode::negative, "alpha", "must be >= 0");
+    params_.alpha = alpha;
+    return config_ok();
+  }
+
+ private:
+  Params params_{Scalar(0), Scalar(0), Scalar(0), std::numeric_limits<Scalar>::infinity(),
+                 -std::numeric_limits<Scalar>::infinity(), std::numeric_limits<Scalar>::infinity(),
+                 Scalar(1), Scalar(1)};
+  State state_{};
+  Scalar integrator_before_ = Scalar(0);
+  Augmentation augmentation_{};
+};
+
+/// Three independent axes (x, y, z of a vector loop, or roll, pitch, yaw), each with its own
+/// augmentation instance of the same type.
+template <class Scalar, class Augmentation = NoAugmentation<Scalar>>
+class AxisLoop3 {
+ public:
+  using Loop = AxisLoop<Scalar, Augmentation>;
+  using Params = AxisLoopParams<Scalar>;
+  using Vector = Eigen::Matrix<Scalar, 3, 1>;
+
+  ConfigError configure(const std::array<Params, 3>& p) noexcept {
+    // Validate all first so that a rejected set leaves every axis untouched.
+    for (const auto& a : p)
+      if (auto e = validate(a)) return e;
+    for (int i = 0; i < 3; ++i) static_cast<void>(axes_[idx(i)].configure(p[idx(i)]));
+    return config_ok();
+  }
+
+  void reset() noexcept {
+    for (auto& a : axes_) a.reset();
+  }
+
+  Vector step(const Vector& setpoint, const Vector& measurement, const Vector& measured_derivative,
+              const Vector& feedforward, bool landed) noexcept {
+    Vector u;
+    for (int i = 0; i < 3; ++i)
+      u[i] = axes_[idx(i)].step(setpoint[i], measurement[i], measured_derivative[i], feedforward[i],
+                                landed);
+    return u;
+  }
+
+  Vector step_error(const Vector& error, const Vector& setpoint,
+                    const Vector& measured_derivative, const Vector& feedforward,
+                    bool landed) noexcept {
+    Vector u;
+    for (int i = 0; i < 3; ++i)
+      u[i] = axes_[idx(i)].step_error(error[i], setpoint[i], measured_derivative[i],
+                                      feedforward[i], landed);
+    return u;
+  }
+
+  void report_applied(const Vector& applied) noexcept {
+    for (int i = 0; i < 3; ++i) axes_[idx(i)].report_applied(applied[i]);
+  }
+
+  ConfigError set_alpha(Scalar alpha) noexcept {
+    for (auto& a : axes_)
+      if (auto e = a.set_alpha(alpha)) return e;
+    return config_ok();
+  }
+
+  Loop& axis(int i) noexcept { return axes_[idx(i)]; }
+  const Loop& axis(int i) const noexcept { return axes_[idx(i)]; }
+
+  Vector error() const noexcept { return gather([](const auto& s) { return s.error; }); }
+  Vector fixed() const noexcept { return gather([](const auto& s) { return s.fixed; }); }
+  Vector adaptive() const noexcept { return gather([](const auto& s) { return s.adaptive; }); }
+  Vector output() const noexcept { return gather([](const auto& s) { return s.applied; }); }
+  Vector integrator() const noexcept {
+    return gather([](const auto& s) { return s.integrator; });
+  }
+
+ private:
+  static constexpr std::size_t idx(int i) noexcept { return static_cast<std::size_t>(i); }
+  template <class F>
+  Vector gather(F f) const noexcept {
+    Vector v;
+    for (int i = 0; i < 3; ++i) v[i] = f(axes_[idx(i)].state());
+    return v;
+  }
+  std::array<Loop, 3> axes_{};
+};
+
+}  // namespace rcac::control

@@ -1,0 +1,4 @@
+// Layer 2 umbrella: the generic control-loop block (fixed-gain P/PID + adaptive slot).
+#pragma once
+
+#include "rcac/control/axis_loop.hpp"
