@@ -311,6 +311,39 @@ TEST_CASE("rotor lag: 63 % after tau up, 37 % left after tau down") {
   }
 }
 
+TEST_CASE("the thrust during the lag transient integrates to the analytic climb velocity") {
+  // Vertical flight from v = 0: v(t) = g t - (4 / m) int_0^t T, with T(t) from the lag. RK4
+  // integrates the exact T(t) by Simpson's rule: relative error ~ (dt / tau)^4 / 2880 <= 6e-7,
+  // while sampling the lag at a wrong stage or with the wrong constant errs by percents.
+  SECTION("linear model, asymmetric lag: spin up then spin down") {
+    PlantParams p = px4_sih();
+    p.linear_drag = 0.0;
+    p.motor_time_constant_up = 0.02;
+    p.motor_time_constant_down = 0.005;
+    Plant plant = make_plant(p);
+    place(plant, V4::Zero(), -100.0);
+    const double Tc = plant.max_thrust(), tu = 0.02, td = 0.005, g = p.gravity, m = p.mass;
+    run(plant, V4::Ones(), 30);  // 30 ms, stays in the up branch
+    const double t1 = 0.03;
+    const double I1 = Tc * (t1 - tu * (1.0 - std::exp(-t1 / tu)));
+    CHECK(plant.state().velocity.z() == Approx(g * t1 - 4.0 / m * I1).epsilon(1e-5));
+    const double T1 = Tc * (1.0 - std::exp(-t1 / tu));
+    run(plant, V4::Zero(), 10);  // 10 ms down branch: int T = T1 td (1 - e^{-t/td})
+    const double I2 = T1 * td * (1.0 - std::exp(-0.01 / td));
+    CHECK(plant.state().velocity.z() == Approx(g * 0.04 - 4.0 / m * (I1 + I2)).epsilon(1e-5));
+  }
+  SECTION("quadratic model: T = k_f omega^2 with omega lagged") {
+    PlantParams p = x500();
+    Plant plant = make_plant(p);
+    place(plant, V4::Zero(), -100.0);
+    run(plant, V4::Ones(), 25);
+    const double t = 0.025, tu = p.motor_time_constant_up, Tc = plant.max_thrust();
+    // int (1 - e^{-s/tau})^2 ds = t - 2 tau (1 - e^{-t/tau}) + tau/2 (1 - e^{-2t/tau})
+    const double I = Tc * (t - 2.0 * tu * (1.0 - std::exp(-t / tu)) + 0.5 * tu * (1.0 - std::exp(-2.0 * t / tu)));
+    CHECK(plant.state().velocity.z() == Approx(p.gravity * t - 4.0 / p.mass * I).epsilon(1e-5));
+  }
+}
+
 TEST_CASE("ground contact: rest, lift-off, touchdown without tunnelling or bounce") {
   const PlantParams p = x500();
   Plant plant = make_plant(p);
