@@ -502,11 +502,12 @@ TEST_CASE("benchmark: 60 s flight at 1 ms", "[.benchmark]") {
   place(plant, V4::Constant(h), -10.0);
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < 60000; ++i) {
-    const double s = 0.01 * std::sin(1e-3 * i);
-    plant.step(V4(h + s, h - s, h + 0.5 * s, h - 0.5 * s));
+    // Yaw oscillation: stays airborne, exercises rotation and the rotor lag.
+    const double s = 0.02 * std::sin(1e-2 * i);
+    plant.step(V4(h + s, h + s, h - s, h - s));
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("60 s simulated in %.4f s wall: %.0fx real time, %.0f ns/step (z = %.3f)\n", wall,
+  std::printf("60 s simulated in %.4f s wall: %.0fx real time, %.0f ns/step (z = %.3f m)\n", wall,
               60.0 / wall, wall / 60000.0 * 1e9, plant.state().position.z());
   CHECK(wall > 0.0);
 }
