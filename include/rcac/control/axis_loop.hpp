@@ -119,7 +119,12 @@ class AxisLoop {
 
   /// Zeroes integrator and history and resets the augmentation (call at take-off).
   void reset() noexcept {
-    state_ = State{};
+    // Field by field: GCC 12 flags a whole-struct `state_ = State{}` inside std::array with a
+    // false -Wstringop-overflow at -O2.
+    state_.error = state_.fixed = state_.adaptive = state_.feedforward = Scalar(0);
+    state_.output = state_.applied = state_.integrator = Scalar(0);
+    state_.saturated = false;
+    state_.valid = true;
     integrator_before_ = Scalar(0);
     augmentation_.reset();
   }
@@ -224,7 +229,7 @@ class AxisLoop3 {
     // Validate all first so that a rejected set leaves every axis untouched.
     for (const auto& a : p)
       if (auto e = validate(a)) return e;
-    for (int i = 0; i < 3; ++i) static_cast<void>(axes_[idx(i)].configure(p[idx(i)]));
+    for (std::size_t i = 0; i < axes_.size(); ++i) static_cast<void>(axes_[i].configure(p[i]));
     return config_ok();
   }
 

@@ -1,0 +1,279 @@
+// Inner loop: thrust vector + yaw -> attitude setpoint; G_q (quaternion attitude P) -> body-rate
+// setpoint; G_omega (rate PID) -> normalised moment (docs/quadcopter.md "Autopilot / Attitude").
+//
+// G_q follows Brescianini, Hehn & D'Andrea (2013), as PX4's AttitudeControl does: the tilt
+// (reduced attitude, which only moves the thrust axis) is tracked fully and the yaw part of the
+// remaining rotation only with weight yaw_weight, so that a large yaw error never delays the
+// tilt that keeps the vehicle where it should be.
+#pragma once
+
+#include <cmath>
+
+#include "rcac/control/axis_loop.hpp"
+#include "rcac/core/error.hpp"
+#include "rcac/core/numeric.hpp"
+#include "rcac/vehicle/types.hpp"
+
+namespace rcac::vehicle {
+
+template <class Scalar>
+struct AttitudeSetpoint {
+  Quat<Scalar> attitude = Quat<Scalar>::Identity();  ///< body FRD -> world NED
+  Scalar collective = Scalar(0);                     ///< normalised thrust magnitude
+};
+
+/// Attitude whose body z axis is along -thrust and whose x axis points along the heading `yaw`
+/// as closely as that tilt allows. thrust: world NED, normalised (hover: (0, 0, -hover_thrust)).
+template <class Scalar>
+AttitudeSetpoint<Scalar> attitude_from_thrust(const Vec3<Scalar>& thrust, Scalar yaw) noexcept {
+  AttitudeSetpoint<Scalar> sp;
+  const Scalar n = thrust.norm();
+  sp.collective = n;
+  Vec3<Scalar> z(Scalar(0), Scalar(0), Scalar(1));
+  // Without thrust there is no direction to follow; level is the safe attitude to ask for.
+  if (n > Scalar(1e-6)) z = -thrust / n;
+  const Vec3<Scalar> y_heading(-std::sin(yaw), std::cos(yaw), Scalar(0));
+  Vec3<Scalar> x = y_heading.cross(z);
+  // Upside down the cross product points backwards; keep the nose along the heading.
+  if (z.z() < Scalar(0)) x = -x;
+  // Thrust in the horizontal plane: the heading is undefined; any x orthogonal to z will do.
+  if (std::abs(z.z()) < Scalar(1e-6)) x = Vec3<Scalar>(Scalar(0), Scalar(0), Scalar(1));
+  x.normalize();
+  const Vec3<Scalar> y = z.cross(x);
+  Eigen::Matrix<Scalar, 3, 3> R;
+  R.col(0) = x;
+  R.col(1) = y;
+  R.col(2) = z;
+  sp.attitude = Quat<Scalar>(R);
+  sp.attitude.normalize();
+  return sp;
+}
+
+/// Shortest rotation taking direction `from` to direction `to` (both non-zero).
+template <class Scalar>
+Quat<Scalar> rotation_between(const Vec3<Scalar>& from, const Vec3<Scalar>& to) noexcept {
+  Vec3<Scalar> axis = from.cross(to);
+  const Scalar d = from.dot(to);
+  Scalar w;
+  if (axis.norm() < Scalar(1e-5) && d < Scalar(0)) {
+    // Opposite vectors: any axis orthogonal to `from` is a shortest path; pick the best conditioned.
+    const Vec3<Scalar> a = from.cwiseAbs();
+    Vec3<Scalar> e = Vec3<Scalar>::UnitZ();
+    if (a.x() <= a.y() && a.x() <= a.z()) e = Vec3<Scalar>::UnitX();
+    else if (a.y() <= a.z()) e = Vec3<Scalar>::UnitY();
+    axis = from.cross(e);
+    w = Scalar(0);
+  } else {
+    // Half-way quaternion: (|a||b| + a.b, a x b) normalised is the rotation by the angle between.
+    w = d + std::sqrt(from.squaredNorm() * to.squaredNorm());
+  }
+  Quat<Scalar> q(w, axis.x(), axis.y(), axis.z());
+  q.normalize();
+  return q;
+}
+
+/// e_q = 2 sign(q_e,w) vec(q_e), q_e = q^-1 (x) q_sp: the rotation (body frame) that takes the
+/// current attitude to the setpoint, for small errors the rotation vector. No yaw weighting.
+template <class Scalar>
+Vec3<Scalar> quaternion_error(const Quat<Scalar>& q, const Quat<Scalar>& q_sp) noexcept {
+  const Quat<Scalar> qe = q.conjugate() * q_sp;
+  const Scalar s = qe.w() < Scalar(0) ? Scalar(-1) : Scalar(1);
+  return Scalar(2) * s * qe.vec();
+}
+
+/// The attitude setpoint actually tracked: full tilt, yaw_weight of the remaining yaw rotation
+/// (Brescianini et al. 2013, sec. on reduced attitude; PX4 AttitudeControl).
+template <class Scalar>
+Quat<Scalar> weighted_attitude_setpoint(const Quat<Scalar>& q, const Quat<Scalar>& q_sp,
+                                        Scalar yaw_weight) noexcept {
+  const Vec3<Scalar> e_z = q * Vec3<Scalar>::UnitZ();
+  const Vec3<Scalar> e_z_sp = q_sp * Vec3<Scalar>::UnitZ();
+  Quat<Scalar> q_red = rotation_between(e_z, e_z_sp);
+  const Scalar near_half_turn = Scalar(1) - Scalar(1e-5);
+  if (std::abs(q_red.x()) > near_half_turn || std::abs(q_red.y()) > near_half_turn) {
+    // Thrust axis must turn by 180 deg: the reduced attitude is ill-defined, use the full one.
+    q_red = q_sp;
+  } else {
+    q_red = q_red * q;
+  }
+  Quat<Scalar> q_mix = q_red.conjugate() * q_sp;  // pure yaw about the setpoint's body z
+  if (q_mix.w() < Scalar(0)) q_mix.coeffs() = -q_mix.coeffs();
+  const Scalar w = q_mix.w() > Scalar(1) ? Scalar(1) : q_mix.w();
+  const Scalar z = q_mix.z() > Scalar(1) ? Scalar(1) : (q_mix.z() < Scalar(-1) ? Scalar(-1) : q_mix.z());
+  const Quat<Scalar> yaw_part(std::cos(yaw_weight * std::acos(w)), Scalar(0), Scalar(0),
+                              std::sin(yaw_weight * std::asin(z)));
+  Quat<Scalar> out = q_red * yaw_part;
+  out.normalize();
+  return out;
+}
+
+template <class Scalar>
+struct AttitudeControlParams {
+  // G_q, PX4 MC_ROLL_P / MC_PITCH_P (older default 6.5) and MC_YAW_P, rad/s per rad.
+  Vec3<Scalar> attitude_p{Scalar(6.5), Scalar(6.5), Scalar(2.8)};
+  Scalar yaw_weight = Scalar(0.4);  ///< PX4 MC_YAW_WEIGHT, in (0, 1]
+  /// PX4 MC_ROLLRATE_MAX / MC_PITCHRATE_MAX 220 deg/s, MC_YAWRATE_MAX 200 deg/s; rad/s.
+  Vec3<Scalar> rate_limit{Scalar(3.8397243543875251), Scalar(3.8397243543875251),
+                          Scalar(3.4906585039886591)};
+  // G_omega, PX4 MC_*RATE_P/I/D, normalised moment per rad/s (per rad, per rad/s^2).
+  Vec3<Scalar> rate_p{Scalar(0.15), Scalar(0.15), Scalar(0.2)};
+  Vec3<Scalar> rate_i{Scalar(0.2), Scalar(0.2), Scalar(0.1)};
+  Vec3<Scalar> rate_d{Scalar(0.003), Scalar(0.003), Scalar(0)};
+  Vec3<Scalar> rate_integrator_limit{Scalar(0.3), Scalar(0.3), Scalar(0.3)};  ///< PX4 MC_*R_INT_LIM
+  Scalar moment_limit = Scalar(1);  ///< |normalised moment| per axis, in (0, 1]
+  /// Low-pass on the differentiated gyro that feeds the D term (PX4 IMU_DGYRO_CUTOFF), Hz.
+  Scalar angular_acceleration_cutoff_hz = Scalar(30);
+  Scalar alpha_attitude = Scalar(1);  ///< alpha of G_q
+  Scalar alpha_rate = Scalar(1);      ///< alpha of G_omega
+  Scalar attitude_dt = Scalar(0.0025);  ///< s (the autopilot sets it from its loop rates)
+  Scalar rate_dt = Scalar(0.0025);      ///< s (idem)
+};
+
+/// G_q and G_omega, each a three-axis use of the layer-2 loop block.
+template <class Scalar, class AttitudeAugmentation = control::NoAugmentation<Scalar>,
+          class RateAugmentation = control::NoAugmentation<Scalar>>
+class AttitudeControl {
+ public:
+  using Params = AttitudeControlParams<Scalar>;
+  using AttitudeLoop = control::AxisLoop3<Scalar, AttitudeAugmentation>;
+  using RateLoop = control::AxisLoop3<Scalar, RateAugmentation>;
+
+  /// Checks every rule of Params; names the field that fails. configure() calls it first, so a
+  /// rejected set leaves the controller as it was.
+  static ConfigError validate(const Params& p) noexcept {
+    for (int i = 0; i < 3; ++i) {
+      if (!all_finite(p.rate_limit[i]) || !(p.rate_limit[i] > Scalar(0)))
+        return config_error(ErrorCode::not_positive, "rate_limit", "must be finite and > 0");
+    }
+    if (!all_finite(p.yaw_weight) || !(p.yaw_weight > Scalar(0)) || p.yaw_weight > Scalar(1))
+      return config_error(ErrorCode::out_of_range, "yaw_weight", "must be in (0, 1]");
+    if (!all_finite(p.moment_limit) || !(p.moment_limit > Scalar(0)) || p.moment_limit > Scalar(1))
+      return config_error(ErrorCode::out_of_range, "moment_limit", "must be in (0, 1]");
+    if (!all_finite(p.angular_acceleration_cutoff_hz) ||
+        !(p.angular_acceleration_cutoff_hz > Scalar(0)))
+      return config_error(ErrorCode::not_positive, "angular_acceleration_cutoff_hz",
+                          "must be finite and > 0");
+    const auto gains = [](const Vec3<Scalar>& k, const char* name) {
+      if (!all_finite(k)) return config_error(ErrorCode::non_finite, name, "must be finite");
+      if (k.minCoeff() < Scalar(0)) return config_error(ErrorCode::negative, name, "must be >= 0");
+      return config_ok();
+    };
+    if (auto e = gains(p.attitude_p, "attitude_p")) return e;
+    if (auto e = gains(p.rate_p, "rate_p")) return e;
+    if (auto e = gains(p.rate_i, "rate_i")) return e;
+    if (auto e = gains(p.rate_d, "rate_d")) return e;
+    for (int i = 0; i < 3; ++i) {
+      if (std::isnan(p.rate_integrator_limit[i]) || !(p.rate_integrator_limit[i] > Scalar(0)))
+        return config_error(ErrorCode::not_positive, "rate_integrator_limit", "must be > 0");
+    }
+    if (!all_finite(p.alpha_attitude) || p.alpha_attitude < Scalar(0))
+      return config_error(ErrorCode::negative, "alpha_attitude", "must be finite and >= 0");
+    if (!all_finite(p.alpha_rate) || p.alpha_rate < Scalar(0))
+      return config_error(ErrorCode::negative, "alpha_rate", "must be finite and >= 0");
+    if (!all_finite(p.attitude_dt) || !(p.attitude_dt > Scalar(0)))
+      return config_error(ErrorCode::not_positive, "attitude_dt", "must be finite and > 0");
+    if (!all_finite(p.rate_dt) || !(p.rate_dt > Scalar(0)))
+      return config_error(ErrorCode::not_positive, "rate_dt", "must be finite and > 0");
+    return config_ok();
+  }
+
+  ConfigError configure(const Params& p) noexcept {
+    if (auto e = validate(p)) return e;
+    std::array<control::AxisLoopParams<Scalar>, 3> q{}, w{};
+    for (int i = 0; i < 3; ++i) {
+      auto& a = q[static_cast<std::size_t>(i)];
+      // The yaw error reaching G_q has been scaled by yaw_weight; undo that in the gain so
+      // MC_YAW_P keeps its meaning (rad/s per rad of yaw error).
+      a.kp = i == 2 ? p.attitude_p[i] / p.yaw_weight : p.attitude_p[i];
+      a.output_min = -p.rate_limit[i];
+      a.output_max = p.rate_limit[i];
+      a.alpha = p.alpha_attitude;
+      a.dt = p.attitude_dt;
+      auto& b = w[static_cast<std::size_t>(i)];
+      b.kp = p.rate_p[i];
+      b.ki = p.rate_i[i];
+      b.kd = p.rate_d[i];
+      b.integrator_limit = p.rate_integrator_limit[i];
+      b.output_min = -p.moment_limit;
+      b.output_max = p.moment_limit;
+      b.alpha = p.alpha_rate;
+      b.dt = p.rate_dt;
+    }
+    // validate() covered every rule of the axis loops' parameters.
+    static_cast<void>(attitude_loop_.configure(q));
+    static_cast<void>(rate_loop_.configure(w));
+    params_ = p;
+    // First-order low-pass, exact for a constant input over one rate-loop period.
+    derivative_gain_ = Scalar(1) - std::exp(-Scalar(2) * Scalar(EIGEN_PI) *
+                                            p.angular_acceleration_cutoff_hz * p.rate_dt);
+    reset();
+    return config_ok();
+  }
+
+  void reset() noexcept {
+    attitude_loop_.reset();
+    rate_loop_.reset();
+    previous_rates_.setZero();
+    angular_acceleration_.setZero();
+    have_previous_rates_ = false;
+    rates_setpoint_.setZero();
+    attitude_error_.setZero();
+    tracked_setpoint_ = Quat<Scalar>::Identity();
+  }
+
+  /// G_q: body-rate setpoint, rad/s. yaw_rate: feedforward of the yaw setpoint's rate, rad/s
+  /// (world-frame yaw rate, mapped to the body axes).
+  Vec3<Scalar> update_attitude(const Quat<Scalar>& q, const Quat<Scalar>& q_sp, Scalar yaw_rate,
+                               bool landed) noexcept {
+    tracked_setpoint_ = weighted_attitude_setpoint(q, q_sp, params_.yaw_weight);
+    attitude_error_ = quaternion_error(q, tracked_setpoint_);
+    Vec3<Scalar> ff = Vec3<Scalar>::Zero();
+    if (all_finite(yaw_rate)) ff = (q.conjugate() * Vec3<Scalar>::UnitZ()) * yaw_rate;
+    rates_setpoint_ = attitude_loop_.step_error(attitude_error_, Vec3<Scalar>::Zero(),
+                                                Vec3<Scalar>::Zero(), ff, landed);
+    return rates_setpoint_;
+  }
+
+  /// G_omega: normalised moment in [-moment_limit, moment_limit]^3. D acts on the low-passed
+  /// derivative of the measured rates, so a setpoint step does not kick the moment.
+  Vec3<Scalar> update_rate(const Vec3<Scalar>& rate_sp, const Vec3<Scalar>& rates,
+                           bool landed) noexcept {
+    if (all_finite(rates)) {
+      if (have_previous_rates_) {
+        const Vec3<Scalar> raw = (rates - previous_rates_) / params_.rate_dt;
+        angular_acceleration_ += derivative_gain_ * (raw - angular_acceleration_);
+      }
+      previous_rates_ = rates;
+      have_previous_rates_ = true;
+    }
+    return rate_loop_.step(rate_sp, rates, angular_acceleration_, Vec3<Scalar>::Zero(), landed);
+  }
+
+  /// The moment the mixer achieved (anti-windup and the rate augmentation's applied control).
+  void report_applied_moment(const Vec3<Scalar>& moment) noexcept {
+    rate_loop_.report_applied(moment);
+  }
+
+  AttitudeLoop& attitude_loop() noexcept { return attitude_loop_; }
+  RateLoop& rate_loop() noexcept { return rate_loop_; }
+  const AttitudeLoop& attitude_loop() const noexcept { return attitude_loop_; }
+  const RateLoop& rate_loop() const noexcept { return rate_loop_; }
+  const Params& params() const noexcept { return params_; }
+  const Vec3<Scalar>& attitude_error() const noexcept { return attitude_error_; }
+  const Vec3<Scalar>& angular_acceleration() const noexcept { return angular_acceleration_; }
+  const Quat<Scalar>& tracked_setpoint() const noexcept { return tracked_setpoint_; }
+
+ private:
+  Params params_{};
+  AttitudeLoop attitude_loop_{};
+  RateLoop rate_loop_{};
+  Vec3<Scalar> previous_rates_ = Vec3<Scalar>::Zero();
+  Vec3<Scalar> angular_acceleration_ = Vec3<Scalar>::Zero();
+  Vec3<Scalar> rates_setpoint_ = Vec3<Scalar>::Zero();
+  Vec3<Scalar> attitude_error_ = Vec3<Scalar>::Zero();
+  Quat<Scalar> tracked_setpoint_ = Quat<Scalar>::Identity();
+  Scalar derivative_gain_ = Scalar(1);
+  bool have_previous_rates_ = false;
+};
+
+}  // namespace rcac::vehicle

@@ -1,0 +1,240 @@
+// The cascaded autopilot (paper Fig. 1-3; docs/quadcopter.md "Autopilot"):
+//   TrajectorySetpoint -> G_r -> G_v -> thrust vector -> attitude setpoint -> G_q -> G_omega
+//   -> mixer -> RotorCommand,
+// four uses of the layer-2 loop block, each with its own Augmentation type (RCAC plugs in there)
+// and its own alpha, each at its own rate.
+//
+// Scheduling: step() is called at step_rate_hz. Every loop runs on the ticks that are multiples
+// of its decimation step_rate_hz / loop_rate_hz (an integer, checked) and holds its output in
+// between; on a tick where several run, they run outer to inner so the inner loop sees the fresh
+// setpoint. Defaults (PX4-like): step, rate and attitude loops 400 Hz, velocity and position
+// loops 100 Hz.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "rcac/control/axis_loop.hpp"
+#include "rcac/core/error.hpp"
+#include "rcac/core/numeric.hpp"
+#include "rcac/vehicle/attitude_control.hpp"
+#include "rcac/vehicle/mixer.hpp"
+#include "rcac/vehicle/position_control.hpp"
+#include "rcac/vehicle/types.hpp"
+
+namespace rcac::vehicle {
+
+template <class Scalar>
+struct AutopilotParams {
+  Scalar step_rate_hz = Scalar(400);      ///< how often step() is called
+  Scalar position_rate_hz = Scalar(100);  ///< G_r
+  Scalar velocity_rate_hz = Scalar(100);  ///< G_v (+ thrust limits)
+  Scalar attitude_rate_hz = Scalar(400);  ///< attitude setpoint + G_q
+  Scalar rate_rate_hz = Scalar(400);      ///< G_omega + mixer
+  /// Re-initialise every loop and augmentation when `landed` goes from true to false
+  /// (docs/rcac.md section 8: RCAC restarts at every take-off).
+  bool reset_on_takeoff = true;
+  PositionControlParams<Scalar> position{};  ///< its *_dt are overwritten from the rates
+  AttitudeControlParams<Scalar> attitude{};  ///< idem
+  RotorGeometry<Scalar> geometry{};
+};
+
+/// One loop's view for the log (three axes).
+template <class Scalar>
+struct LoopLog {
+  Vec3<Scalar> setpoint = Vec3<Scalar>::Zero();
+  Vec3<Scalar> error = Vec3<Scalar>::Zero();
+  Vec3<Scalar> fixed = Vec3<Scalar>::Zero();     ///< y_fixed (before alpha)
+  Vec3<Scalar> adaptive = Vec3<Scalar>::Zero();  ///< u_adaptive
+  Vec3<Scalar> output = Vec3<Scalar>::Zero();    ///< applied output (after all limits)
+  Vec3<Scalar> integrator = Vec3<Scalar>::Zero();
+};
+
+/// Everything a flight log needs from one step.
+template <class Scalar>
+struct AutopilotLog {
+  LoopLog<Scalar> position;  ///< setpoint p_sp (m), output v_sp (m/s)
+  LoopLog<Scalar> velocity;  ///< setpoint v_sp (m/s), output a_sp (m/s^2)
+  LoopLog<Scalar> attitude;  ///< setpoint 0 (error is e_q, rad), output omega_sp (rad/s)
+  LoopLog<Scalar> rate;      ///< setpoint omega_sp (rad/s), output normalised moment
+  Vec3<Scalar> thrust_vector = Vec3<Scalar>::Zero();  ///< world NED, normalised
+  Quat<Scalar> attitude_setpoint = Quat<Scalar>::Identity();
+  Scalar collective = Scalar(0);         ///< demanded, normalised
+  Scalar collective_applied = Scalar(0); ///< after the mixer
+  Vec3<Scalar> moment = Vec3<Scalar>::Zero();          ///< demanded, normalised
+  Vec3<Scalar> moment_applied = Vec3<Scalar>::Zero();  ///< after the mixer, normalised
+  Vec3<Scalar> moment_nm = Vec3<Scalar>::Zero();       ///< after the mixer, N m
+  Vec3<Scalar> angular_acceleration = Vec3<Scalar>::Zero();  ///< filtered, rad/s^2 (rate D)
+  RotorCommand<Scalar> rotors = RotorCommand<Scalar>::Zero();
+  bool mixer_saturated = false;
+  bool landed = true;
+  /// Which loops ran on this tick: bit 0 position, 1 velocity, 2 attitude, 3 rate.
+  std::uint8_t ran = 0;
+};
+
+template <class Scalar, class PositionAugmentation = control::NoAugmentation<Scalar>,
+          class VelocityAugmentation = control::NoAugmentation<Scalar>,
+          class AttitudeAugmentation = control::NoAugmentation<Scalar>,
+          class RateAugmentation = control::NoAugmentation<Scalar>>
+class Autopilot {
+ public:
+  using scalar_type = Scalar;
+  using Params = AutopilotParams<Scalar>;
+  using Log = AutopilotLog<Scalar>;
+  using Position = PositionControl<Scalar, PositionAugmentation, VelocityAugmentation>;
+  using Attitude = AttitudeControl<Scalar, AttitudeAugmentation, RateAugmentation>;
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.step_rate_hz) || !(p.step_rate_hz > Scalar(0)))
+      return config_error(ErrorCode::not_positive, "step_rate_hz", "must be finite and > 0");
+    std::uint32_t dec[4] = {0, 0, 0, 0};
+    const Scalar rates[4] = {p.position_rate_hz, p.velocity_rate_hz, p.attitude_rate_hz,
+                             p.rate_rate_hz};
+    const char* names[4] = {"position_rate_hz", "velocity_rate_hz", "attitude_rate_hz",
+                            "rate_rate_hz"};
+    for (int i = 0; i < 4; ++i) {
+      const Scalar f = rates[i];
+      if (!all_finite(f) || !(f > Scalar(0)))
+        return config_error(ErrorCode::not_positive, names[i], "must be finite and > 0");
+      if (f > p.step_rate_hz)
+        return config_error(ErrorCode::out_of_range, names[i], "must be <= step_rate_hz");
+      const Scalar ratio = p.step_rate_hz / f;
+      const Scalar n = std::round(ratio);
+      if (std::abs(ratio - n) > Scalar(1e-4) * n)
+        return config_error(ErrorCode::inconsistent, names[i],
+                            "step_rate_hz must be an integer multiple of it");
+      dec[i] = static_cast<std::uint32_t>(n);
+    }
+    Params q = p;
+    // Each loop's dt is its own period, so its integral and its augmentation see real time.
+    q.position.position_dt = Scalar(dec[0]) / p.step_rate_hz;
+    q.position.velocity_dt = Scalar(dec[1]) / p.step_rate_hz;
+    q.attitude.attitude_dt = Scalar(dec[2]) / p.step_rate_hz;
+    q.attitude.rate_dt = Scalar(dec[3]) / p.step_rate_hz;
+    Mixer<Scalar> mixer;
+    if (auto e = mixer.configure(p.geometry)) return e;
+    if (auto e = Position::validate(q.position)) return e;
+    if (auto e = Attitude::validate(q.attitude)) return e;
+    // All checks passed: commit. The loops are re-configured in place so that their
+    // augmentation objects, which the caller may already have set up, are kept.
+    static_cast<void>(position_.configure(q.position));
+    static_cast<void>(attitude_.configure(q.attitude));
+    mixer_ = mixer;
+    params_ = q;
+    for (int i = 0; i < 4; ++i) decimation_[i] = dec[i];
+    configured_ = true;
+    reset();
+    return config_ok();
+  }
+
+  /// Re-initialises every loop, augmentation, filter and the schedule (call at take-off).
+  void reset() noexcept {
+    position_.reset();
+    attitude_.reset();
+    tick_ = 0;
+    velocity_sp_.setZero();
+    thrust_ = Vec3<Scalar>(Scalar(0), Scalar(0), -params_.position.hover_thrust);
+    attitude_sp_ = AttitudeSetpoint<Scalar>{};
+    rate_sp_.setZero();
+    mixed_ = MixerOutput<Scalar>{};
+    moment_.setZero();
+  }
+
+  /// One tick. Returns the rotor commands (normalised, in [0, 1]); `log` receives the details.
+  /// Before configure() succeeds the rotors are idle.
+  RotorCommand<Scalar> step(const Estimate<Scalar>& est, const TrajectorySetpoint<Scalar>& sp,
+                            Log* log = nullptr) noexcept {
+    if (!configured_) return RotorCommand<Scalar>::Zero();
+    if (params_.reset_on_takeoff && was_landed_ && !est.landed) reset();
+    was_landed_ = est.landed;
+    const bool landed = est.landed;
+    std::uint8_t ran = 0;
+    if (tick_ % decimation_[0] == 0) {
+      velocity_sp_ = position_.update_position(est, sp, landed);
+      ran |= 1u;
+    }
+    if (tick_ % decimation_[1] == 0) {
+      thrust_ = position_.update_velocity(est, velocity_sp_, sp.acceleration, landed);
+      ran |= 2u;
+    }
+    if (tick_ % decimation_[2] == 0) {
+      attitude_sp_ = attitude_from_thrust(thrust_, sp.yaw);
+      rate_sp_ = attitude_.update_attitude(est.attitude, attitude_sp_.attitude, sp.yaw_rate, landed);
+      ran |= 4u;
+    }
+    if (tick_ % decimation_[3] == 0) {
+      moment_ = attitude_.update_rate(rate_sp_, est.rates, landed);
+      mixed_ = mixer_.mix(attitude_sp_.collective, moment_);
+      attitude_.report_applied_moment(mixed_.moment);
+      ran |= 8u;
+    }
+    ++tick_;
+    if (log != nullptr) fill_log(*log, sp, ran, landed);
+    return mixed_.rotors;
+  }
+
+  Position& position_control() noexcept { return position_; }
+  Attitude& attitude_control() noexcept { return attitude_; }
+  const Position& position_control() const noexcept { return position_; }
+  const Attitude& attitude_control() const noexcept { return attitude_; }
+  // The four loops, for setting up and inspecting their augmentations (axis(i).augmentation()).
+  typename Position::PositionLoop& position_loop() noexcept { return position_.position_loop(); }
+  typename Position::VelocityLoop& velocity_loop() noexcept { return position_.velocity_loop(); }
+  typename Attitude::AttitudeLoop& attitude_loop() noexcept { return attitude_.attitude_loop(); }
+  typename Attitude::RateLoop& rate_loop() noexcept { return attitude_.rate_loop(); }
+  const Mixer<Scalar>& mixer() const noexcept { return mixer_; }
+  const Params& params() const noexcept { return params_; }
+  /// Period of step(), s.
+  Scalar step_period() const noexcept { return Scalar(1) / params_.step_rate_hz; }
+
+ private:
+  template <class L>
+  static void fill_loop(LoopLog<Scalar>& out, const L& loop) noexcept {
+    out.error = loop.error();
+    out.fixed = loop.fixed();
+    out.adaptive = loop.adaptive();
+    out.output = loop.output();
+    out.integrator = loop.integrator();
+  }
+
+  void fill_log(Log& log, const TrajectorySetpoint<Scalar>& sp, std::uint8_t ran,
+                bool landed) const noexcept {
+    fill_loop(log.position, position_.position_loop());
+    fill_loop(log.velocity, position_.velocity_loop());
+    fill_loop(log.attitude, attitude_.attitude_loop());
+    fill_loop(log.rate, attitude_.rate_loop());
+    log.position.setpoint = sp.position;
+    log.velocity.setpoint = velocity_sp_;
+    log.attitude.setpoint.setZero();
+    log.rate.setpoint = rate_sp_;
+    log.thrust_vector = thrust_;
+    log.attitude_setpoint = attitude_sp_.attitude;
+    log.collective = attitude_sp_.collective;
+    log.collective_applied = mixed_.collective;
+    log.moment = moment_;
+    log.moment_applied = mixed_.moment;
+    log.moment_nm = mixed_.moment.cwiseProduct(mixer_.max_moment());
+    log.angular_acceleration = attitude_.angular_acceleration();
+    log.rotors = mixed_.rotors;
+    log.mixer_saturated = mixed_.saturated;
+    log.landed = landed;
+    log.ran = ran;
+  }
+
+  Params params_{};
+  Position position_{};
+  Attitude attitude_{};
+  Mixer<Scalar> mixer_{};
+  std::uint32_t decimation_[4] = {1, 1, 1, 1};
+  std::uint32_t tick_ = 0;
+  bool configured_ = false;
+  bool was_landed_ = true;
+  Vec3<Scalar> velocity_sp_ = Vec3<Scalar>::Zero();
+  Vec3<Scalar> thrust_ = Vec3<Scalar>::Zero();
+  AttitudeSetpoint<Scalar> attitude_sp_{};
+  Vec3<Scalar> rate_sp_ = Vec3<Scalar>::Zero();
+  Vec3<Scalar> moment_ = Vec3<Scalar>::Zero();
+  MixerOutput<Scalar> mixed_{};
+};
+
+}  // namespace rcac::vehicle

@@ -1,0 +1,150 @@
+// Closed loop: plant + sensors + wind + faults + autopilot (docs/quadcopter.md
+// "Autopilot / Simulation"). One step() is one autopilot period: measure, fault the estimate,
+// run the autopilot, fault the command, then hold that command over n plant steps (the plant
+// step is shrunk, if needed, so that n plant steps make exactly one autopilot period).
+//
+// The plant runs in double; the autopilot in its own Scalar (float to mimic the flight build),
+// converted at the boundary.
+#pragma once
+
+#include <cmath>
+
+#include "rcac/core/error.hpp"
+#include "rcac/vehicle/autopilot.hpp"
+#include "rcac/vehicle/faults.hpp"
+#include "rcac/vehicle/plant.hpp"
+#include "rcac/vehicle/sensors.hpp"
+#include "rcac/vehicle/wind.hpp"
+
+namespace rcac::vehicle {
+
+struct SimulationParams {
+  PlantParams plant = x500();
+  SensorParams sensors{};
+  WindParams wind{};
+  FaultParams faults{};
+  /// Give the autopilot the plant's true hover thrust (PX4 would estimate it in flight); with
+  /// false, AutopilotParams::position.hover_thrust is used as given (a model error to adapt to).
+  bool use_plant_hover_thrust = true;
+};
+
+/// What happened during one autopilot period (the values at its start, when the command was made).
+template <class Scalar>
+struct SimulationRecord {
+  double time = 0.0;                 ///< s
+  PlantState truth{};
+  Estimate<double> estimate{};       ///< as the autopilot received it (after faults)
+  TrajectorySetpoint<double> setpoint{};
+  RotorCommand<double> command = RotorCommand<double>::Zero();  ///< as the plant received it
+  AutopilotLog<Scalar> log{};
+};
+
+template <class AutopilotT>
+class Simulation {
+ public:
+  using Scalar = typename AutopilotT::scalar_type;
+  using Record = SimulationRecord<Scalar>;
+
+  /// Configures every part; `ap.geometry` (and, if asked, the hover thrust) come from the plant.
+  ConfigError configure(const SimulationParams& p, AutopilotParams<Scalar> ap) noexcept {
+    PlantParams pp = p.plant;
+    if (!(ap.step_rate_hz > Scalar(0)))
+      return config_error(ErrorCode::not_positive, "step_rate_hz", "must be > 0");
+    const double period = 1.0 / double(ap.step_rate_hz);
+    if (!(pp.dt > 0.0)) return config_error(ErrorCode::not_positive, "dt", "must be > 0");
+    const double n = std::ceil(period / pp.dt - 1e-9);
+    substeps_ = n < 1.0 ? 1 : static_cast<int>(n);
+    pp.dt = period / double(substeps_);
+    if (auto e = plant_.configure(pp)) return e;
+    if (auto e = sensors_.configure(p.sensors)) return e;
+    if (auto e = wind_.configure(p.wind)) return e;
+    if (auto e = faults_.configure(p.faults)) return e;
+    const RotorGeometry<double> g = plant_.geometry();
+    ap.geometry.x = g.x.template cast<Scalar>();
+    ap.geometry.y = g.y.template cast<Scalar>();
+    ap.geometry.spin = g.spin.template cast<Scalar>();
+    ap.geometry.max_thrust = Scalar(g.max_thrust);
+    ap.geometry.yaw_per_thrust = Scalar(g.yaw_per_thrust);
+    if (p.use_plant_hover_thrust) ap.position.hover_thrust = Scalar(plant_.hover_command());
+    ap.position.gravity = Scalar(pp.gravity);
+    if (auto e = autopilot_.configure(ap)) return e;
+    params_ = p;
+    period_ = period;
+    time_ = 0.0;
+    return config_ok();
+  }
+
+  /// Restarts the flight from `initial` (at rest on the ground by default). A state in the air
+  /// gets its rotors spun up to hover so the flight starts in trim.
+  void reset(const PlantState& initial = PlantState{}) noexcept {
+    PlantState s = initial;
+    if (initial.position.z() < 0.0 && initial.rotors.isZero())
+      s.rotors = plant_.rotor_state_for(RotorCommand<double>::Constant(plant_.hover_command()));
+    plant_.reset(s);
+    sensors_.reseed(params_.sensors.seed);
+    wind_.reset(params_.wind.seed);
+    autopilot_.reset();
+    time_ = 0.0;
+  }
+
+  /// One autopilot period with setpoint `sp`.
+  Record step(const TrajectorySetpoint<double>& sp) noexcept {
+    Record r;
+    r.time = time_;
+    r.truth = plant_.state();
+    r.setpoint = sp;
+    r.estimate = sensors_.measure(plant_);
+    faults_.apply(r.estimate, time_);
+    const RotorCommand<Scalar> u =
+        autopilot_.step(cast(r.estimate), cast(sp), &r.log);
+    r.command = faults_.apply(u.template cast<double>(), time_);
+    const double h = plant_.params().dt;
+    for (int i = 0; i < substeps_; ++i) {
+      plant_.set_wind(wind_.step(h));
+      plant_.step(r.command);
+    }
+    time_ += period_;
+    return r;
+  }
+
+  AutopilotT& autopilot() noexcept { return autopilot_; }
+  const AutopilotT& autopilot() const noexcept { return autopilot_; }
+  const Plant& plant() const noexcept { return plant_; }
+  Plant& plant() noexcept { return plant_; }
+  double time() const noexcept { return time_; }
+  double period() const noexcept { return period_; }
+  int substeps() const noexcept { return substeps_; }
+
+  static Estimate<Scalar> cast(const Estimate<double>& e) noexcept {
+    Estimate<Scalar> o;
+    o.position = e.position.template cast<Scalar>();
+    o.velocity = e.velocity.template cast<Scalar>();
+    o.acceleration = e.acceleration.template cast<Scalar>();
+    o.attitude = e.attitude.template cast<Scalar>();
+    o.rates = e.rates.template cast<Scalar>();
+    o.landed = e.landed;
+    return o;
+  }
+  static TrajectorySetpoint<Scalar> cast(const TrajectorySetpoint<double>& s) noexcept {
+    TrajectorySetpoint<Scalar> o;
+    o.position = s.position.template cast<Scalar>();
+    o.velocity = s.velocity.template cast<Scalar>();
+    o.acceleration = s.acceleration.template cast<Scalar>();
+    o.yaw = Scalar(s.yaw);
+    o.yaw_rate = Scalar(s.yaw_rate);
+    return o;
+  }
+
+ private:
+  SimulationParams params_{};
+  Plant plant_{};
+  Sensors sensors_{};
+  Wind wind_{};
+  Faults faults_{};
+  AutopilotT autopilot_{};
+  int substeps_ = 1;
+  double period_ = 0.0025;
+  double time_ = 0.0;
+};
+
+}  // namespace rcac::vehicle
