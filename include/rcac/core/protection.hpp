@@ -1,0 +1,354 @@
+// Drift protections other than the deadzones (rcac.md §7): σ-modification (leakage toward θ₀),
+// e-modification, projection of θ onto a box or an ellipsoid, and bounds on the covariance P.
+// (Freezing is Rcac::freeze().) None is in the flight-tested code; each is an option that composes with
+// the deadzones and with the others.
+//
+// Every protection is a functor acting on the adapted state after an update,
+//
+//     template <class Vec, class Mat>
+//     void operator()(Vec& theta, Mat& P, const Vec& theta0, const Mat& p0, Scalar z) const;
+//
+// with a Params struct, configure() validation (a rejected Params changes nothing) and a valid default.
+// They are applied through Rcac::adjust(), which works on copies and commits only a finite θ and a P with a
+// positive diagonal, so a protection can never corrupt the updater. Protected<Updater, Protections...>
+// does that after every step that updated.
+//
+// Cost: each protection is O(lθ) (the covariance floor and reset O(lθ²)), with divisions only on the
+// rare branch where a bound is active.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+#include "rcac/core/error.hpp"
+#include "rcac/core/numeric.hpp"
+#include "rcac/core/updater.hpp"
+
+namespace rcac {
+
+/// σ-modification (leakage): θ ← θ − σ(θ − θ₀) after each update, i.e. a pull toward θ₀ by the fixed
+/// fraction σ per step. Bounds θ when the excitation vanishes (drift) at the price of a bias toward θ₀
+/// when it does not: the equilibrium gain solves the cost and the leak together.
+template <class Scalar>
+class Leakage {
+ public:
+  using scalar_type = Scalar;
+  struct Params {
+    Scalar sigma = Scalar(1e-4);  ///< σ ∈ (0, 1]: fraction of θ − θ₀ removed per updating step
+  };
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.sigma)) return config_error(ErrorCode::non_finite, "sigma", "must be finite");
+    if (!(p.sigma > Scalar(0))) return config_error(ErrorCode::not_positive, "sigma", "must be > 0");
+    if (p.sigma > Scalar(1)) {
+      return config_error(ErrorCode::out_of_range, "sigma", "must be <= 1 (larger overshoots theta0)");
+    }
+    params_ = p;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  template <class Vec, class Mat>
+  void operator()(Vec& theta, Mat&, const Vec& theta0, const Mat&, typename Vec::Scalar) const noexcept {
+    static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
+    theta -= params_.sigma * (theta - theta0);
+  }
+
+ private:
+  Params params_{};
+};
+
+/// e-modification: leakage scaled by the error, θ ← θ − min(σ|z|, 1)(θ − θ₀). The leak vanishes as z → 0,
+/// so a well-tuned loop keeps its gains, yet a persistent error cannot wind them up unopposed. The factor is
+/// capped at 1 (θ₀ itself) so that one large z cannot overshoot θ₀. A non-finite z makes θ non-finite and
+/// the update is rejected by adjust() rather than silently reset to θ₀.
+template <class Scalar>
+class EModification {
+ public:
+  using scalar_type = Scalar;
+  struct Params {
+    Scalar sigma = Scalar(1e-3);  ///< σ > 0: leak per unit |z| per updating step
+  };
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.sigma)) return config_error(ErrorCode::non_finite, "sigma", "must be finite");
+    if (!(p.sigma > Scalar(0))) return config_error(ErrorCode::not_positive, "sigma", "must be > 0");
+    params_ = p;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  /// The fraction of θ − θ₀ removed for this z (NaN for a NaN z).
+  Scalar factor(Scalar z) const noexcept {
+    const Scalar f = params_.sigma * std::abs(z);
+    return f > Scalar(1) ? Scalar(1) : f;  // written so that NaN propagates
+  }
+
+  template <class Vec, class Mat>
+  void operator()(Vec& theta, Mat&, const Vec& theta0, const Mat&, typename Vec::Scalar z) const noexcept {
+    static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
+    theta -= factor(z) * (theta - theta0);
+  }
+
+ private:
+  Params params_{};
+};
+
+/// Projection onto the box lower ≤ θ ≤ upper (element-wise clamp: the Euclidean projection, and the
+/// projection in any diagonal metric). Infinite bounds are allowed and mean "unbounded" (the default is
+/// the whole space). θ₀ should lie in the box, or the first update moves θ off it.
+template <class Scalar, int N>
+class BoxProjection {
+ public:
+  using scalar_type = Scalar;
+  using Vector = Eigen::Matrix<Scalar, N, 1>;
+  struct Params {
+    Vector lower = Vector::Constant(-std::numeric_limits<Scalar>::infinity());
+    Vector upper = Vector::Constant(std::numeric_limits<Scalar>::infinity());
+  };
+
+  ConfigError configure(const Params& p) noexcept {
+    if (p.lower.hasNaN()) return config_error(ErrorCode::non_finite, "lower", "must not be NaN");
+    if (p.upper.hasNaN()) return config_error(ErrorCode::non_finite, "upper", "must not be NaN");
+    const Scalar inf = std::numeric_limits<Scalar>::infinity();
+    for (int i = 0; i < N; ++i) {
+      if (!(p.lower(i) < inf)) return config_error(ErrorCode::out_of_range, "lower", "must be < +inf");
+      if (!(p.upper(i) > -inf)) return config_error(ErrorCode::out_of_range, "upper", "must be > -inf");
+      if (!(p.lower(i) <= p.upper(i))) return config_error(ErrorCode::inconsistent, "upper", "must be >= lower");
+    }
+    params_ = p;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  /// True when θ satisfies the bounds.
+  template <class Vec>
+  bool contains(const Vec& theta) const noexcept {
+    return (theta.array() >= params_.lower.array()).all() && (theta.array() <= params_.upper.array()).all();
+  }
+
+  template <class Vec, class Mat>
+  void operator()(Vec& theta, Mat&, const Vec&, const Mat&, typename Vec::Scalar) const noexcept {
+    static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
+    static_assert(Vec::RowsAtCompileTime == N && Vec::ColsAtCompileTime == 1, "theta must be N x 1");
+    for (int i = 0; i < N; ++i) {
+      // Not cwiseMax/cwiseMin: those may turn a NaN into a bound, which adjust() would then accept.
+      const Scalar t = theta(i);
+      theta(i) = t < params_.lower(i) ? params_.lower(i) : (t > params_.upper(i) ? params_.upper(i) : t);
+    }
+  }
+
+ private:
+  Params params_{};
+};
+
+/// Projection onto the ellipsoid (θ − c)ᵀ W (θ − c) ≤ r², W = diag(weights) ≻ 0. A point outside is
+/// scaled radially toward c onto the boundary: that is the exact projection in the W-weighted norm (in
+/// which the ellipsoid is a ball), needs no iteration, and keeps θ − c's direction. The landing point is
+/// pulled in by a relative 4ε so that it is inside despite rounding and a second projection is a no-op.
+/// radius = +inf (the default) means unconstrained. c should be θ₀ or contain it.
+template <class Scalar, int N>
+class EllipsoidProjection {
+ public:
+  using scalar_type = Scalar;
+  using Vector = Eigen::Matrix<Scalar, N, 1>;
+  struct Params {
+    Vector center = Vector::Zero();                            ///< c
+    Vector weights = Vector::Ones();                           ///< diagonal of W, each > 0
+    Scalar radius = std::numeric_limits<Scalar>::infinity();  ///< r > 0
+  };
+
+  EllipsoidProjection() noexcept { (void)configure(Params{}); }
+
+  ConfigError configure(const Params& p) noexcept {
+    if (!all_finite(p.center)) return config_error(ErrorCode::non_finite, "center", "must be finite");
+    if (!all_finite(p.weights)) return config_error(ErrorCode::non_finite, "weights", "must be finite");
+    if (!(p.weights.array() > Scalar(0)).all()) {
+      return config_error(ErrorCode::not_positive, "weights", "must all be > 0");
+    }
+    if (std::isnan(p.radius)) return config_error(ErrorCode::non_finite, "radius", "must not be NaN");
+    if (!(p.radius > Scalar(0))) return config_error(ErrorCode::not_positive, "radius", "must be > 0");
+    params_ = p;
+    radius_sq_ = p.radius * p.radius;  // overflows to inf for an enormous r: still "no constraint"
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  /// (θ − c)ᵀ W (θ − c).
+  template <class Vec>
+  Scalar level(const Vec& theta) const noexcept {
+    return ((theta - params_.center).array().square() * params_.weights.array()).sum();
+  }
+  template <class Vec>
+  bool contains(const Vec& theta) const noexcept {
+    return level(theta) <= radius_sq_;
+  }
+
+  template <class Vec, class Mat>
+  void operator()(Vec& theta, Mat&, const Vec&, const Mat&, typename Vec::Scalar) const noexcept {
+    static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
+    static_assert(Vec::RowsAtCompileTime == N && Vec::ColsAtCompileTime == 1, "theta must be N x 1");
+    const Scalar q = level(theta);
+    if (q > radius_sq_) {  // false for NaN: a NaN θ stays NaN and adjust() rejects it
+      const Scalar shrink = Scalar(1) - Scalar(4) * std::numeric_limits<Scalar>::epsilon();
+      theta = params_.center + (shrink * params_.radius / std::sqrt(q)) * (theta - params_.center);
+    }
+  }
+
+ private:
+  Params params_{};
+  Scalar radius_sq_ = std::numeric_limits<Scalar>::infinity();
+};
+
+/// What CovarianceBound measures of P.
+enum class CovarianceMeasure {
+  trace,         ///< tr P: the sum of the eigenvalues (bounds all of them)
+  max_diagonal,  ///< max_i P_ii: the largest per-gain variance
+};
+
+/// What CovarianceBound does when P exceeds the upper bound.
+enum class CovarianceAction {
+  rescale,  ///< P ← P·(max / m(P)): keeps P's shape (its learned directions), caps its size
+  reset,    ///< P ← P₀: forgets what was learned (covariance resetting); rescaled if P₀ itself exceeds max
+};
+
+/// Bounds on the covariance: an upper bound against covariance wind-up (P grows without bound when λ < 1
+/// and the excitation vanishes, so one burst of noise then moves θ far), and an optional floor against
+/// covariance wind-down (P → 0 stops adaptation altogether). The floor adds δI with δ chosen to bring the
+/// measure up to `min`, which lifts every eigenvalue. Both keep P symmetric positive definite: a positive
+/// scale, P₀, or P + δI with δ > 0.
+template <class Scalar>
+class CovarianceBound {
+ public:
+  using scalar_type = Scalar;
+  struct Params {
+    Scalar max = std::numeric_limits<Scalar>::infinity();  ///< upper bound on m(P), > 0 (inf: none)
+    Scalar min = Scalar(0);                                ///< floor on m(P), ≥ 0 and < max (0: none)
+    CovarianceMeasure measure = CovarianceMeasure::trace;
+    CovarianceAction action = CovarianceAction::rescale;
+  };
+
+  ConfigError configure(const Params& p) noexcept {
+    if (std::isnan(p.max)) return config_error(ErrorCode::non_finite, "max", "must not be NaN");
+    if (!(p.max > Scalar(0))) return config_error(ErrorCode::not_positive, "max", "must be > 0");
+    if (!all_finite(p.min)) return config_error(ErrorCode::non_finite, "min", "must be finite");
+    if (p.min < Scalar(0)) return config_error(ErrorCode::negative, "min", "must be >= 0");
+    if (!(p.min < p.max)) return config_error(ErrorCode::inconsistent, "min", "must be < max");
+    if (p.measure != CovarianceMeasure::trace && p.measure != CovarianceMeasure::max_diagonal) {
+      return config_error(ErrorCode::out_of_range, "measure", "is not a CovarianceMeasure");
+    }
+    if (p.action != CovarianceAction::rescale && p.action != CovarianceAction::reset) {
+      return config_error(ErrorCode::out_of_range, "action", "is not a CovarianceAction");
+    }
+    params_ = p;
+    return config_ok();
+  }
+  const Params& params() const noexcept { return params_; }
+
+  /// m(P) as configured.
+  template <class Mat>
+  Scalar measure(const Mat& P) const noexcept {
+    return params_.measure == CovarianceMeasure::trace ? P.trace() : P.diagonal().maxCoeff();
+  }
+
+  template <class Vec, class Mat>
+  void operator()(Vec&, Mat& P, const Vec&, const Mat& p0, typename Vec::Scalar) const noexcept {
+    static_assert(std::is_same<typename Mat::Scalar, Scalar>::value, "Scalar mismatch");
+    Scalar m = measure(P);
+    if (m > params_.max) {
+      if (params_.action == CovarianceAction::reset) {
+        P = p0;
+        m = measure(P);
+      }
+      if (m > params_.max) P *= params_.max / m;
+    } else if (m < params_.min) {
+      // tr(P + δI) = tr P + nδ;  max_i (P + δI)_ii = max_i P_ii + δ.
+      const Scalar gap = params_.min - m;
+      constexpr Scalar inv_n = Scalar(1) / Scalar(Mat::RowsAtCompileTime);
+      const Scalar delta = params_.measure == CovarianceMeasure::trace ? gap * inv_n : gap;
+      P.diagonal().array() += delta;
+    }
+  }
+
+ private:
+  Params params_{};
+};
+
+/// An updater with protections applied, in order, after every step that updated (StepStatus::updated).
+/// Each protection goes through Updater::adjust() separately, so one that would produce a non-finite or
+/// indefinite state is dropped (and counted) without blocking the others.
+///
+/// The returned u is recomputed as φ_k θ_k with the protected θ_k, so the control applied always uses
+/// gains that satisfy the protections (e.g. inside the box), not the unprotected update.
+///
+///     Protected<Rcac<float, 2>, BoxProjection<float, 2>, CovarianceBound<float>> rcac;
+///     rcac.configure(cfg);  rcac.protection<0>().configure(box);  rcac.protection<1>().configure(bound);
+///     auto [u, status] = rcac.step(z, phi, u_prev);
+template <class Updater, class... Protections>
+class Protected {
+ public:
+  using updater_type = Updater;
+  using Vector = typename Updater::Vector;
+  using Matrix = typename Updater::Matrix;
+  using Config = typename Updater::Config;
+  using scalar_type = typename Vector::Scalar;
+
+  Protected() = default;
+  explicit Protected(const Protections&... protections) noexcept : protections_(protections...) {}
+
+  ConfigError configure(const Config& config) noexcept { return updater_.configure(config); }
+
+  template <class Derived>
+  StepResult<scalar_type> step(scalar_type z, const Eigen::MatrixBase<Derived>& phi, scalar_type u_prev) noexcept {
+    StepResult<scalar_type> result = updater_.step(z, phi, u_prev);
+    if (result.status == StepStatus::updated) {
+      std::apply([&](const auto&... p) { (apply(p, z), ...); }, protections_);
+      const Eigen::Matrix<scalar_type, 1, Updater::n_theta> row =
+          phi.transpose().template cast<scalar_type>().transpose();
+      result.u = row.dot(updater_.theta().transpose());
+    }
+    return result;
+  }
+
+  void reset() noexcept { updater_.reset(); }
+  void freeze(bool frozen = true) noexcept { updater_.freeze(frozen); }
+  bool frozen() const noexcept { return updater_.frozen(); }
+  const Vector& theta() const noexcept { return updater_.theta(); }
+  const Matrix& covariance() const noexcept { return updater_.covariance(); }
+  const Config& config() const noexcept { return updater_.config(); }
+  bool configured() const noexcept { return updater_.configured(); }
+  scalar_type residual() const noexcept { return updater_.residual(); }
+
+  /// Protection applications that adjust() refused since construction (each one left θ, P as they were).
+  long rejected() const noexcept { return rejected_; }
+
+  Updater& updater() noexcept { return updater_; }
+  const Updater& updater() const noexcept { return updater_; }
+  template <std::size_t I>
+  auto& protection() noexcept {
+    return std::get<I>(protections_);
+  }
+  template <std::size_t I>
+  const auto& protection() const noexcept {
+    return std::get<I>(protections_);
+  }
+
+ private:
+  template <class Protection>
+  void apply(const Protection& protection, scalar_type z) noexcept {
+    const Config& c = updater_.config();
+    const bool ok =
+        updater_.adjust([&](Vector& theta, Matrix& P) { protection(theta, P, c.theta0, c.p0, z); });
+    if (!ok) ++rejected_;
+  }
+
+  Updater updater_{};
+  std::tuple<Protections...> protections_{};
+  long rejected_ = 0;
+};
+
+}  // namespace rcac
