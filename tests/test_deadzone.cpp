@@ -173,9 +173,9 @@ TEST_CASE("the paper's N3 coefficient matrix typo is not reproduced", "[deadzone
   auto slope = [](const Eigen::Vector4d& c, double x) { return c(1) + 2 * c(2) * x + 3 * c(3) * x * x; };
   auto value = [](const Eigen::Vector4d& c, double x) { return c(0) + x * (c(1) + x * (c(2) + x * c(3))); };
 
-  const Eigen::Vector4d typo = solve(3 * s1 * s1 * s1);    // as printed
-  const Eigen::Vector4d fixed = solve(3 * s1 * s1);        // rcac.md §5
-  CHECK(slope(typo, -s1) == Approx(9.9).margin(0.1));      // the paper's map kinks at −s1
+  const Eigen::Vector4d typo = solve(3 * s1 * s1 * s1);  // as printed
+  const Eigen::Vector4d fixed = solve(3 * s1 * s1);      // rcac.md §5
+  CHECK(slope(typo, -s1) == Approx(9.9).margin(0.1));    // the paper's map kinks at −s1
   CHECK(std::abs(slope(fixed, -s1)) < 1e-9);
 
   SmoothDeadzone<double> n3;
@@ -358,8 +358,8 @@ TEMPLATE_TEST_CASE("run-time deadzone selection matches the concrete maps", "[de
     CHECK(dz.kind() == k);
     for (S x : xs) {
       CAPTURE(rcac::to_string(k), x);
-      const S expect = k == DeadzoneKind::hard ? n1(x)
-                       : k == DeadzoneKind::cubic ? n2(x)
+      const S expect = k == DeadzoneKind::hard     ? n1(x)
+                       : k == DeadzoneKind::cubic  ? n2(x)
                        : k == DeadzoneKind::smooth ? n3(x)
                                                    : x;
       CHECK(same_value(dz(x), expect));

@@ -66,12 +66,12 @@ double eval(const Map& g, double z) {
 }  // namespace
 
 // (TEMPLATE_PRODUCT_TEST_CASE trips -Wsign-conversion inside Catch2 2.13, so the product is spelled out.)
-#define RCAC_NORMALIZATIONS                                                                        \
-  RationalNormalization<float>, RationalNormalization<double>, AtanNormalization<float>,           \
-      AtanNormalization<double>, AlgebraicNormalization<float>, AlgebraicNormalization<double>,    \
+#define RCAC_NORMALIZATIONS                                                                     \
+  RationalNormalization<float>, RationalNormalization<double>, AtanNormalization<float>,        \
+      AtanNormalization<double>, AlgebraicNormalization<float>, AlgebraicNormalization<double>, \
       TanhNormalization<float>, TanhNormalization<double>, ErfNormalization<float>, ErfNormalization<double>
-#define RCAC_NORMALIZATIONS_DOUBLE                                                                  \
-  RationalNormalization<double>, AtanNormalization<double>, AlgebraicNormalization<double>,        \
+#define RCAC_NORMALIZATIONS_DOUBLE                                                          \
+  RationalNormalization<double>, AtanNormalization<double>, AlgebraicNormalization<double>, \
       TanhNormalization<double>, ErfNormalization<double>
 
 TEMPLATE_TEST_CASE("normalisation has slope nu at 0", "[normalization]", RCAC_NORMALIZATIONS) {
@@ -100,8 +100,7 @@ TEMPLATE_TEST_CASE("normalisation matches its formula", "[normalization]", RCAC_
   }
 }
 
-TEMPLATE_TEST_CASE("normalisation is bounded by mu and tends to it", "[normalization]",
-                           RCAC_NORMALIZATIONS) {
+TEMPLATE_TEST_CASE("normalisation is bounded by mu and tends to it", "[normalization]", RCAC_NORMALIZATIONS) {
   using S = typename TestType::scalar_type;
   const S inf = std::numeric_limits<S>::infinity();
   for (const MuNu& p : kParams) {
@@ -152,7 +151,7 @@ TEMPLATE_TEST_CASE("normalisation is odd and monotone", "[normalization]", RCAC_
 }
 
 TEMPLATE_TEST_CASE("normalisation derivative matches difference quotients", "[normalization]",
-                           RCAC_NORMALIZATIONS_DOUBLE) {
+                   RCAC_NORMALIZATIONS_DOUBLE) {
   const TestType g = make<TestType>(0.7, 2.0);
   for (double z : {-1.0, -0.2, 0.1, 0.35, 2.0}) {
     const double h = 1e-6;
@@ -161,8 +160,7 @@ TEMPLATE_TEST_CASE("normalisation derivative matches difference quotients", "[no
   }
 }
 
-TEMPLATE_TEST_CASE("normalisation passes non-finite input through", "[normalization]",
-                           RCAC_NORMALIZATIONS) {
+TEMPLATE_TEST_CASE("normalisation passes non-finite input through", "[normalization]", RCAC_NORMALIZATIONS) {
   using S = typename TestType::scalar_type;
   const TestType g = make<TestType>(1.0, 1.1);
   const S inf = std::numeric_limits<S>::infinity();
@@ -172,7 +170,7 @@ TEMPLATE_TEST_CASE("normalisation passes non-finite input through", "[normalizat
 }
 
 TEMPLATE_TEST_CASE("normalisation parameters are validated and named", "[normalization]",
-                           RCAC_NORMALIZATIONS) {
+                   RCAC_NORMALIZATIONS) {
   using S = typename TestType::scalar_type;
   const S nan = std::numeric_limits<S>::quiet_NaN(), inf = std::numeric_limits<S>::infinity();
   TestType g = make<TestType>(2.0, 0.5);
@@ -183,10 +181,10 @@ TEMPLATE_TEST_CASE("normalisation parameters are validated and named", "[normali
   };
   const S big = static_cast<S>(std::sqrt(static_cast<double>(std::numeric_limits<S>::max())) * 10.0);
   const Bad bads[] = {
-      {S(0), S(1), ErrorCode::not_positive, "mu"},  {S(-1), S(1), ErrorCode::not_positive, "mu"},
-      {nan, S(1), ErrorCode::non_finite, "mu"},     {inf, S(1), ErrorCode::non_finite, "mu"},
-      {S(1), S(0), ErrorCode::not_positive, "nu"},  {S(1), S(-2), ErrorCode::not_positive, "nu"},
-      {S(1), nan, ErrorCode::non_finite, "nu"},     {S(1), -inf, ErrorCode::non_finite, "nu"},
+      {S(0), S(1), ErrorCode::not_positive, "mu"},      {S(-1), S(1), ErrorCode::not_positive, "mu"},
+      {nan, S(1), ErrorCode::non_finite, "mu"},         {inf, S(1), ErrorCode::non_finite, "mu"},
+      {S(1), S(0), ErrorCode::not_positive, "nu"},      {S(1), S(-2), ErrorCode::not_positive, "nu"},
+      {S(1), nan, ErrorCode::non_finite, "nu"},         {S(1), -inf, ErrorCode::non_finite, "nu"},
       {S(1) / big, big, ErrorCode::out_of_range, "nu"},  // ν/μ overflows
   };
   for (const Bad& b : bads) {
@@ -215,7 +213,7 @@ TEST_CASE("rcac.md's printed arctangent form has the wrong slope and bound", "[n
   auto printed = [&](double z) { return 2.0 * nu / kPi * std::atan(kPi * nu * z / (2.0 * mu)); };
   const double printed_slope = (printed(h) - printed(-h)) / (2 * h);
   CHECK(printed_slope == Approx(nu * nu / mu).epsilon(1e-6));  // 8, not ν = 2
-  CHECK(printed(1e12) == Approx(nu).epsilon(1e-6));             // bound ν, not μ
+  CHECK(printed(1e12) == Approx(nu).epsilon(1e-6));            // bound ν, not μ
   AtanNormalization<double> g;
   REQUIRE(g.configure({mu, nu}).ok());
   CHECK((g(h) - g(-h)) / (2 * h) == Approx(nu).epsilon(1e-6));
@@ -234,8 +232,8 @@ TEMPLATE_TEST_CASE("normalisation composes with a deadzone", "[normalization]", 
     CAPTURE(z);
     CHECK(same_value(gn(z), g(n3(z))));
   }
-  CHECK(same_value(gn(S(0.015)), S(0)));   // the deadzone acts first
-  CHECK(std::abs(gn(S(40))) <= S(1));      // then the bound
+  CHECK(same_value(gn(S(0.015)), S(0)));  // the deadzone acts first
+  CHECK(std::abs(gn(S(40))) <= S(1));     // then the bound
   // Chain rule at a point on the cubic band.
   const double z = 0.04, h = 1e-6;
   const Composed<ErfNormalization<double>, SmoothDeadzone<double>> gd(
@@ -251,7 +249,8 @@ TEMPLATE_TEST_CASE("normalisation composes with a deadzone", "[normalization]", 
   // Within an ulp or two, not bit-equal: the compiler may fold erf of a constant with correct rounding
   // while the library's run-time erf is not correctly rounded.
   const double ulps = 4.0 * static_cast<double>(std::numeric_limits<S>::epsilon());
-  for (int i = 0; i < 4; ++i) CHECK(static_cast<double>(w(i)) == Approx(static_cast<double>(gn(v(i)))).epsilon(ulps));
+  for (int i = 0; i < 4; ++i)
+    CHECK(static_cast<double>(w(i)) == Approx(static_cast<double>(gn(v(i)))).epsilon(ulps));
   // Configurable in place.
   auto gn2 = gn;
   REQUIRE(gn2.outer().configure({S(0.5), S(1)}).ok());

@@ -64,7 +64,8 @@ double eps() {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("leakage pulls theta toward theta0 by the factor 1 - sigma", "[protection]", float, double) {
+TEMPLATE_TEST_CASE("leakage pulls theta toward theta0 by the factor 1 - sigma", "[protection]", float,
+                   double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 3, 1>;
   using M = Eigen::Matrix<S, 3, 3>;
@@ -85,7 +86,8 @@ TEMPLATE_TEST_CASE("leakage pulls theta toward theta0 by the factor 1 - sigma", 
   for (int n = 1; n < 50; ++n) leak(theta, P, theta0, p0, S(0));
   const double shrink = std::pow(0.9, 50.0);
   for (int i = 0; i < 3; ++i) {
-    const double expect = static_cast<double>(theta0(i)) + shrink * static_cast<double>(before(i) - theta0(i));
+    const double expect =
+        static_cast<double>(theta0(i)) + shrink * static_cast<double>(before(i) - theta0(i));
     CHECK(static_cast<double>(theta(i)) == Approx(expect).epsilon(1e-4).margin(1e-5));
   }
   // θ₀ is a fixed point.
@@ -101,7 +103,8 @@ TEMPLATE_TEST_CASE("leakage pulls theta toward theta0 by the factor 1 - sigma", 
   CHECK(leak.configure({S(1)}).ok());  // σ = 1: back to θ₀ at every update
 }
 
-TEMPLATE_TEST_CASE("e-modification leaks in proportion to |z|, capped at theta0", "[protection]", float, double) {
+TEMPLATE_TEST_CASE("e-modification leaks in proportion to |z|, capped at theta0", "[protection]", float,
+                   double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
   using M = Eigen::Matrix<S, 2, 2>;

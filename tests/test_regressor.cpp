@@ -132,8 +132,8 @@ TEMPLATE_TEST_CASE("regressor reset returns to the start-up state", "[regressor]
   }
   reg.reset();
   const auto first = reg.step(S(7), S(0));
-  CHECK(same_value(first(1), S(0)));  // γ₀ = 0
-  CHECK(same_value(first(2), S(0)));  // Δe₀ = 0: no derivative kick after reset
+  CHECK(same_value(first(1), S(0)));           // γ₀ = 0
+  CHECK(same_value(first(2), S(0)));           // Δe₀ = 0: no derivative kick after reset
   CHECK(same_value(reg.params().dt, S(0.5)));  // reset keeps the configuration
 }
 

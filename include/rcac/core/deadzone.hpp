@@ -31,8 +31,10 @@ template <class Derived, class Scalar>
 struct ElementwiseMap {
   template <class M>
   typename M::PlainObject operator()(const Eigen::DenseBase<M>& x) const {
-    static_assert(M::SizeAtCompileTime != Eigen::Dynamic, "fixed-size only: the per-step path never allocates");
-    static_assert(std::is_same<typename M::Scalar, Scalar>::value, "element type must match the map's Scalar");
+    static_assert(M::SizeAtCompileTime != Eigen::Dynamic,
+                  "fixed-size only: the per-step path never allocates");
+    static_assert(std::is_same<typename M::Scalar, Scalar>::value,
+                  "element type must match the map's Scalar");
     const Derived& self = static_cast<const Derived&>(*this);
     typename M::PlainObject y;
     for (Eigen::Index j = 0; j < x.cols(); ++j) {
@@ -188,7 +190,8 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
     const Scalar c2 = (p.s1 + Scalar(2) * p.s2) * inv_d * inv_d;
     const Scalar c3 = (p.s1 + p.s2) * inv_d * inv_d * inv_d;
     if (!all_finite(c2) || !all_finite(c3)) {
-      return config_error(ErrorCode::out_of_range, "s2", "is too close to s1: the cubic's coefficients overflow");
+      return config_error(ErrorCode::out_of_range, "s2",
+                          "is too close to s1: the cubic's coefficients overflow");
     }
     params_ = p;
     c2_ = c2;

@@ -109,7 +109,8 @@ class RationalNormalization : public detail::SaturatingMapBase<Scalar>,
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
     // Beyond 1/ε² the quotient rounds to 1 anyway; clamping keeps 1 + w from overflowing to inf/inf.
-    const Scalar w_max = Scalar(1) / (std::numeric_limits<Scalar>::epsilon() * std::numeric_limits<Scalar>::epsilon());
+    const Scalar w_max =
+        Scalar(1) / (std::numeric_limits<Scalar>::epsilon() * std::numeric_limits<Scalar>::epsilon());
     Scalar w = this->k_ * std::abs(z);
     w = w < w_max ? w : w_max;
     // Scale after dividing: w/(1 + w) ≤ 1 exactly in IEEE arithmetic, so |g| ≤ μ holds after rounding.

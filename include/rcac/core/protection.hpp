@@ -118,7 +118,8 @@ class BoxProjection {
     for (int i = 0; i < N; ++i) {
       if (!(p.lower(i) < inf)) return config_error(ErrorCode::out_of_range, "lower", "must be < +inf");
       if (!(p.upper(i) > -inf)) return config_error(ErrorCode::out_of_range, "upper", "must be > -inf");
-      if (!(p.lower(i) <= p.upper(i))) return config_error(ErrorCode::inconsistent, "upper", "must be >= lower");
+      if (!(p.lower(i) <= p.upper(i)))
+        return config_error(ErrorCode::inconsistent, "upper", "must be >= lower");
     }
     params_ = p;
     return config_ok();
@@ -157,8 +158,8 @@ class EllipsoidProjection {
   using scalar_type = Scalar;
   using Vector = Eigen::Matrix<Scalar, N, 1>;
   struct Params {
-    Vector center = Vector::Zero();                            ///< c
-    Vector weights = Vector::Ones();                           ///< diagonal of W, each > 0
+    Vector center = Vector::Zero();                           ///< c
+    Vector weights = Vector::Ones();                          ///< diagonal of W, each > 0
     Scalar radius = std::numeric_limits<Scalar>::infinity();  ///< r > 0
   };
 
@@ -213,7 +214,7 @@ enum class CovarianceMeasure {
 /// What CovarianceBound does when P exceeds the upper bound.
 enum class CovarianceAction {
   rescale,  ///< P ← P·(max / m(P)): keeps P's shape (its learned directions), caps its size
-  reset,    ///< P ← P₀: forgets what was learned (covariance resetting); rescaled if P₀ itself exceeds max
+  reset,  ///< P ← P₀: forgets what was learned (covariance resetting); rescaled if P₀ itself exceeds max
 };
 
 /// Bounds on the covariance: an upper bound against covariance wind-up (P grows without bound when λ < 1
@@ -303,7 +304,8 @@ class Protected {
   ConfigError configure(const Config& config) noexcept { return updater_.configure(config); }
 
   template <class Derived>
-  StepResult<scalar_type> step(scalar_type z, const Eigen::MatrixBase<Derived>& phi, scalar_type u_prev) noexcept {
+  StepResult<scalar_type> step(scalar_type z, const Eigen::MatrixBase<Derived>& phi,
+                               scalar_type u_prev) noexcept {
     StepResult<scalar_type> result = updater_.step(z, phi, u_prev);
     if (result.status == StepStatus::updated) {
       std::apply([&](const auto&... p) { (apply(p, z), ...); }, protections_);
