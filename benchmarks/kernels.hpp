@@ -1,0 +1,272 @@
+// The measured kernels, shared by the host benchmark (Google Benchmark), the host instruction count
+// (callgrind) and the bare-metal Cortex-M harness, so that all three run the same code on the same data.
+//
+// Every kernel is one small non-inlined wrapper with the signature `void(void* state, const void* in,
+// void* out)` (KernelFn), called through a function pointer: the call overhead is the same for every
+// kernel and is removed by an empty-call calibration (kernel_empty). The wrappers have C names so that
+// nm, objdump and -fstack-usage can name them; the kernel itself (Rcac::step, inlined or not) is
+// everything reachable from the wrapper.
+//
+// Inputs are precomputed tables (a fixed LCG, no <random>, identical on every target); the previous
+// output u_k is fed back as the next step's applied u_{k−1}, as in flight.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "flops.hpp"
+#include "rcac/core/deadzone.hpp"
+#include "rcac/core/normalization.hpp"
+#include "rcac/core/regressor.hpp"
+#include "rcac/core/updater.hpp"
+
+#define RCAC_BENCH_NOINLINE __attribute__((noinline))
+
+#ifndef RCAC_BENCH_TABLE
+#define RCAC_BENCH_TABLE 1024  // input samples per kernel, cycled
+#endif
+
+namespace rcac_bench {
+
+using KernelFn = void (*)(void* state, const void* in, void* out);
+
+/// What a measurement reports beside its count (the JSON fields of issue 5).
+struct CaseInfo {
+  const char* kernel;   // rcac_step, pid_regressor, deadzone, normalization
+  const char* impl;     // rcac | baseline
+  const char* scalar;   // float | double
+  int n_theta;          // lθ (size of φ for regressors, 1 for scalar maps)
+  const char* form;     // two-row | one-row | - (not an updater)
+  const char* variant;  // e.g. third-zero (φ's third entry is 0: the flown lθ = 3 rate loop), PI, erf
+  long flops;           // analytic, flops.hpp
+  const char* symbol;   // the wrapper's C name
+};
+
+/// Deterministic uniform numbers in [−1, 1) (Numerical Recipes' LCG), the same on every target.
+struct Lcg {
+  std::uint32_t s = 12345u;
+  template <class Scalar>
+  Scalar next() noexcept {
+    s = s * 1664525u + 1013904223u;
+    const auto m = static_cast<std::int32_t>(s >> 8);  // 24 random bits
+    return static_cast<Scalar>(m) * Scalar(1.0 / 8388608.0) - Scalar(1);
+  }
+};
+
+template <class Scalar, int N>
+struct StepIn {
+  Scalar z;
+  Scalar phi[static_cast<unsigned>(N)];
+  Scalar u_prev;
+};
+
+template <class Scalar>
+struct StepOut {
+  Scalar u = Scalar(0);
+  int status = -1;
+};
+
+template <class Scalar>
+constexpr const char* scalar_name() noexcept {
+  return sizeof(Scalar) == 4 ? "float" : "double";
+}
+
+// ---- the RCAC step ------------------------------------------------------------------------------
+
+/// The flown rate-loop hyperparameters (rcac.md §8, simulation P₀): N = [0, −10], P₀ = 1.1e−3·I,
+/// R_z = 1, R_u = 0.1 (two-row) or 0 (one-row), λ = 1, θ₀ = 0.
+template <class Scalar, int N>
+typename rcac::Rcac<Scalar, N, 2>::Config flown_config(bool two_row) noexcept {
+  typename rcac::Rcac<Scalar, N, 2>::Config c;
+  c.filter(0) = Scalar(0);
+  c.filter(1) = Scalar(-10);
+  c.set_p0(Scalar(1.1e-3));
+  c.rz = Scalar(1);
+  c.ru = two_row ? Scalar(0.1) : Scalar(0);
+  c.lambda = Scalar(1);
+  return c;
+}
+
+template <class Scalar, int N>
+inline void rcac_step_body(void* s, const void* in, void* out) noexcept {
+  auto& r = *static_cast<rcac::Rcac<Scalar, N, 2>*>(s);
+  const auto& x = *static_cast<const StepIn<Scalar, N>*>(in);
+  const auto res = r.step(x.z, Eigen::Map<const Eigen::Matrix<Scalar, 1, N>>(x.phi), x.u_prev);
+  auto& o = *static_cast<StepOut<Scalar>*>(out);
+  o.u = res.u;
+  o.status = static_cast<int>(res.status);
+}
+
+/// A measurable case: state, input table, output, and how to run one more step.
+template <class Scalar, int N>
+struct RcacCase {
+  using State = rcac::Rcac<Scalar, N, 2>;
+  using In = StepIn<Scalar, N>;
+  State state;
+  In table[RCAC_BENCH_TABLE];
+  StepOut<Scalar> out;
+  int idx = 0;
+  CaseInfo info;
+  KernelFn fn;
+
+  void init(KernelFn kernel, const char* symbol, bool two_row, bool third_zero) noexcept {
+    fn = kernel;
+    info = {"rcac_step", "rcac", scalar_name<Scalar>(), N, two_row ? "two-row" : "one-row",
+            third_zero ? "third-zero" : "", rcac_bench::rcac_step_flops(N, 2, two_row, false), symbol};
+    (void)state.configure(flown_config<Scalar, N>(two_row));
+    Lcg g;
+    for (auto& e : table) {
+      e.z = Scalar(0.5) * g.next<Scalar>();
+      for (int i = 0; i < N; ++i) e.phi[i] = g.next<Scalar>();
+      if (third_zero && N >= 3) e.phi[2] = Scalar(0);
+      e.u_prev = Scalar(0);
+    }
+    out = {};
+    idx = 0;
+  }
+  /// The input of the next step (u_prev = the last output), as the `in` argument of fn.
+  const void* next() noexcept {
+    In& e = table[idx];
+    e.u_prev = out.u;
+    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    return &e;
+  }
+  bool ok() const noexcept { return out.status == static_cast<int>(rcac::StepStatus::updated); }
+  static constexpr int warmup_steps = 8;  // the histories fill after n_f = 2; then a few updates
+};
+
+// ---- PID regressors -----------------------------------------------------------------------------
+
+template <class Scalar>
+struct PhiOut {
+  Scalar phi[4] = {};
+};
+
+template <class Scalar, rcac::RegressorKind Kind>
+inline void pid_body(void* s, const void* in, void* out) noexcept {
+  using Reg = rcac::PidRegressor<Scalar, Kind>;
+  auto& reg = *static_cast<Reg*>(s);
+  const auto row = reg.step(*static_cast<const Scalar*>(in));
+  auto& o = *static_cast<PhiOut<Scalar>*>(out);
+  for (int i = 0; i < Reg::size; ++i) o.phi[i] = row(i);
+}
+
+template <class Scalar, rcac::RegressorKind Kind>
+struct PidCase {
+  using State = rcac::PidRegressor<Scalar, Kind>;
+  State state;
+  Scalar table[RCAC_BENCH_TABLE];
+  PhiOut<Scalar> out;
+  int idx = 0;
+  CaseInfo info;
+  KernelFn fn;
+  void init(KernelFn kernel, const char* symbol) noexcept {
+    fn = kernel;
+    info = {"pid_regressor", "rcac", scalar_name<Scalar>(), State::size, "-", rcac::to_string(Kind),
+            pid_regressor_flops(State::has_integral, State::has_derivative), symbol};
+    state.reset();
+    Lcg g;
+    for (auto& e : table) e = Scalar(0.5) * g.next<Scalar>();
+    idx = 0;
+  }
+  const void* next() noexcept {
+    const Scalar* e = &table[idx];
+    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    return e;
+  }
+  bool ok() const noexcept { return true; }
+  static constexpr int warmup_steps = 2;
+};
+
+// ---- deadzones and normalisations (scalar maps) --------------------------------------------------
+
+template <class Map>
+inline void map_body(void* s, const void* in, void* out) noexcept {
+  using Scalar = typename Map::scalar_type;
+  *static_cast<Scalar*>(out) = (*static_cast<const Map*>(s))(*static_cast<const Scalar*>(in));
+}
+
+/// Flops of the branch most inputs take (the input table spreads over all branches; see docs).
+template <class Map>
+struct MapCase {
+  using Scalar = typename Map::scalar_type;
+  Map state;
+  Scalar table[RCAC_BENCH_TABLE];
+  Scalar out = Scalar(0);
+  int idx = 0;
+  CaseInfo info;
+  KernelFn fn;
+  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops) noexcept {
+    fn = kernel;
+    info = {kernel_name, "rcac", scalar_name<Scalar>(), 1, "-", variant, flops, symbol};
+    Lcg g;
+    // |z| up to 0.1: covers the zero band, the transition and the identity of the default deadzones
+    // (s1 = 0.02, s2 = 0.05 or s1 + 1/sqrt(3a) ≈ 0.038), and the near-linear range of g.
+    for (auto& e : table) e = Scalar(0.1) * g.next<Scalar>();
+    idx = 0;
+  }
+  const void* next() noexcept {
+    const Scalar* e = &table[idx];
+    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    return e;
+  }
+  bool ok() const noexcept { return true; }
+  static constexpr int warmup_steps = 2;
+};
+
+}  // namespace rcac_bench
+
+// ---- the wrappers (defined once per target in kernels_*.cpp with RCAC_BENCH_DEFINE_KERNELS) ------
+
+#define RCAC_BENCH_RCAC_KERNEL(name, Scalar, N)                                      \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::rcac_step_body<Scalar, N>(s, in, out);                               \
+  }
+#define RCAC_BENCH_PID_KERNEL(name, Scalar, Kind)                                    \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::pid_body<Scalar, rcac::RegressorKind::Kind>(s, in, out);             \
+  }
+#define RCAC_BENCH_MAP_KERNEL(name, Map, ...)                                           \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::map_body<Map>(s, in, out);                                           \
+  }
+
+/// X-macro lists: RCAC_BENCH_RCAC_LIST(X) calls X(name, Scalar, N) for every updater kernel.
+#define RCAC_BENCH_RCAC_FLOAT_LIST(X)                                                 \
+  X(kernel_rcac_f1, float, 1)                                                        \
+  X(kernel_rcac_f2, float, 2) X(kernel_rcac_f3, float, 3) X(kernel_rcac_f4, float, 4) \
+  X(kernel_rcac_f6, float, 6) X(kernel_rcac_f12, float, 12)
+#define RCAC_BENCH_RCAC_DOUBLE_LIST(X)                                                   \
+  X(kernel_rcac_d1, double, 1)                                                          \
+  X(kernel_rcac_d2, double, 2) X(kernel_rcac_d3, double, 3) X(kernel_rcac_d4, double, 4) \
+  X(kernel_rcac_d6, double, 6) X(kernel_rcac_d12, double, 12)
+#define RCAC_BENCH_PID_LIST(X)                                                                  \
+  X(kernel_pid_f_P, float, P) X(kernel_pid_f_PI, float, PI) X(kernel_pid_f_PD, float, PD)       \
+  X(kernel_pid_f_PID, float, PID) X(kernel_pid_d_P, double, P) X(kernel_pid_d_PI, double, PI) \
+  X(kernel_pid_d_PD, double, PD) X(kernel_pid_d_PID, double, PID)
+/// X(name, Map type, kernel, variant, flops of the common branch)
+#define RCAC_BENCH_MAP_LIST(X)                                                                    \
+  X(kernel_dz_f_hard, rcac::HardDeadzone<float>, "deadzone", "hard", 0)                           \
+  X(kernel_dz_f_cubic, rcac::CubicDeadzone<float>, "deadzone", "cubic", 4)                        \
+  X(kernel_dz_f_smooth, rcac::SmoothDeadzone<float>, "deadzone", "smooth", 4)                     \
+  X(kernel_dz_f_runtime, rcac::Deadzone<float>, "deadzone", "runtime-none", 0)                    \
+  X(kernel_nm_f_rational, rcac::RationalNormalization<float>, "normalization", "rational", 4)     \
+  X(kernel_nm_f_atan, rcac::AtanNormalization<float>, "normalization", "arctangent+libm", 2)      \
+  X(kernel_nm_f_algebraic, rcac::AlgebraicNormalization<float>, "normalization", "algebraic", 6)  \
+  X(kernel_nm_f_tanh, rcac::TanhNormalization<float>, "normalization", "tanh+libm", 2)            \
+  X(kernel_nm_f_erf, rcac::ErfNormalization<float>, "normalization", "erf+libm", 2)               \
+  X(kernel_dz_d_hard, rcac::HardDeadzone<double>, "deadzone", "hard", 0)                          \
+  X(kernel_dz_d_cubic, rcac::CubicDeadzone<double>, "deadzone", "cubic", 4)                       \
+  X(kernel_dz_d_smooth, rcac::SmoothDeadzone<double>, "deadzone", "smooth", 4)                    \
+  X(kernel_nm_d_rational, rcac::RationalNormalization<double>, "normalization", "rational", 4)    \
+  X(kernel_nm_d_algebraic, rcac::AlgebraicNormalization<double>, "normalization", "algebraic", 6) \
+  X(kernel_nm_d_erf, rcac::ErfNormalization<double>, "normalization", "erf+libm", 2)
+
+#define RCAC_BENCH_DECLARE(name, ...) extern "C" void name(void* s, const void* in, void* out);
+
+extern "C" void kernel_empty(void* s, const void* in, void* out);
+RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_PID_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_MAP_LIST(RCAC_BENCH_DECLARE)

@@ -1,0 +1,73 @@
+// The list of measured cases, visited in the same order by every harness (host benchmark, callgrind
+// count, Cortex-M harness). A visitor is called as v(c) with a fully initialised case c (kernels.hpp).
+#pragma once
+
+#include "kernels.hpp"
+
+namespace rcac_bench {
+
+template <class Scalar, int N, class Visitor>
+void visit_rcac(Visitor& v, KernelFn fn, const char* symbol) {
+  RcacCase<Scalar, N> c;
+  c.init(fn, symbol, true, false);
+  v(c);
+  c.init(fn, symbol, false, false);
+  v(c);
+  if (N == 3) {  // the flown rate loop: PID regressor whose derivative entry is zero
+    c.init(fn, symbol, true, true);
+    v(c);
+    c.init(fn, symbol, false, true);
+    v(c);
+  }
+}
+
+/// Options: which parts of the suite a target runs.
+struct SuiteOptions {
+  bool rcac_double = true;  // false on the Cortex-M4F (double is software floating point there)
+  bool components = true;   // PID regressors, deadzones, normalisations
+};
+
+template <class Visitor>
+void for_each_case(Visitor& v, const SuiteOptions& opt) {
+#define RCAC_BENCH_VISIT_RCAC(name, Scalar, N) visit_rcac<Scalar, N>(v, &name, #name);
+  RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_VISIT_RCAC)
+#ifndef RCAC_BENCH_NO_DOUBLE
+  if (opt.rcac_double) {
+    RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_VISIT_RCAC)
+  }
+#endif
+#undef RCAC_BENCH_VISIT_RCAC
+  if (!opt.components) return;
+#define RCAC_BENCH_VISIT_PID(name, Scalar, Kind) \
+  {                                              \
+    PidCase<Scalar, rcac::RegressorKind::Kind> c; \
+    c.init(&name, #name);                        \
+    v(c);                                        \
+  }
+  RCAC_BENCH_PID_LIST(RCAC_BENCH_VISIT_PID)
+#undef RCAC_BENCH_VISIT_PID
+#define RCAC_BENCH_VISIT_MAP(name, Map, kernel, variant, flops) \
+  {                                                             \
+    MapCase<Map> c;                                             \
+    c.init(&name, #name, kernel, variant, flops);               \
+    v(c);                                                       \
+  }
+  RCAC_BENCH_MAP_LIST(RCAC_BENCH_VISIT_MAP)
+#undef RCAC_BENCH_VISIT_MAP
+}
+
+/// Runs warm-up steps untimed, then `count` steps each through timer.call(); returns whether every
+/// timed step did what the case expects (for the updater: status `updated`).
+template <class Case, class Timer>
+bool run_case(Case& c, Timer& timer, int count) {
+  for (int i = 0; i < Case::warmup_steps; ++i) c.fn(&c.state, c.next(), &c.out);
+  bool ok = true;
+  for (int i = 0; i < count; ++i) {
+    const void* in = c.next();
+    timer.call(c.fn, &c.state, in, &c.out);
+    ok = ok && c.ok();
+  }
+  return ok;
+}
+
+}  // namespace rcac_bench
