@@ -190,6 +190,10 @@ TEMPLATE_TEST_CASE("axis loop: report_applied undoes integration only into satur
   loop.step(S(1), S(0));
   loop.report_applied(S(2));  // raised while e > 0: not windup, keep
   CHECK(loop.state().integrator == Approx(0.1));
+  // A rounding-level difference (a mixer recomputing the moment) is not clipping.
+  const S out = loop.step(S(1), S(0));
+  loop.report_applied(out - S(4) * std::numeric_limits<S>::epsilon() * out);
+  CHECK(loop.state().integrator == Approx(0.2));
 }
 
 TEMPLATE_TEST_CASE("axis loop: a non-finite input holds the output and the state", "[axis_loop]",

@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -180,8 +181,12 @@ class AxisLoop {
   void report_applied(Scalar applied) noexcept {
     State& s = state_;
     if (!s.valid || !all_finite(applied)) return;
-    const bool cut_high = applied < s.output;
-    const bool cut_low = applied > s.output;
+    // Differences at rounding level (a limiter that recomputes its output through a matrix) are
+    // not clipping; treating them as such would undo the integration at random.
+    const Scalar mag = std::abs(s.output) > Scalar(1) ? std::abs(s.output) : Scalar(1);
+    const Scalar tol = Scalar(64) * std::numeric_limits<Scalar>::epsilon() * mag;
+    const bool cut_high = applied < s.output - tol;
+    const bool cut_low = applied > s.output + tol;
     if ((cut_high && s.error > Scalar(0)) || (cut_low && s.error < Scalar(0)))
       s.integrator = integrator_before_;
     s.saturated = s.saturated || cut_high || cut_low;

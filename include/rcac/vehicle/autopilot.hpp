@@ -165,7 +165,7 @@ class Autopilot {
     if (tick_ % decimation_[3] == 0) {
       moment_ = attitude_.update_rate(rate_sp_, est.rates, landed);
       mixed_ = mixer_.mix(attitude_sp_.collective, moment_);
-      attitude_.report_applied_moment(mixed_.moment);
+      if (mixed_.saturated) attitude_.report_applied_moment(mixed_.moment);
       ran |= 8u;
     }
     ++tick_;
