@@ -372,3 +372,26 @@ TEST_CASE("closed loop: an augmentation plugs into a loop and restarts at take-o
   CHECK(saw_air);
   CHECK(sim.autopilot().rate_loop().axis(1).augmentation().resets == resets_before + 1);
 }
+
+TEST_CASE("closed loop: the autopilot step and the mission setpoint do not allocate",
+          "[closed_loop]") {
+  Simulation<Autopilot<float>> sim;
+  REQUIRE(sim.configure(SimulationParams{}, AutopilotParams<float>{}).ok());
+  Mission<float, 16> mission;
+  HilbertParams<float> hp;
+  std::array<Vec3<float>, 16> wp{};
+  int n = 0;
+  REQUIRE(hilbert_waypoints(hp, wp.data(), 16, n).ok());
+  REQUIRE(mission.configure(MissionParams<float>{}, Vec3<float>::Zero(), wp.data(), n).ok());
+  Estimate<float> est;
+  est.landed = false;
+  AutopilotLog<float> log;
+  RotorCommand<float> u = RotorCommand<float>::Zero();
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (int k = 0; k < 4000; ++k) {
+    est.position = Vec3<float>(0.001f * float(k), 0, -5);
+    u += sim.autopilot().step(est, mission.setpoint(0.0025f * float(k)), &log);
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(u.allFinite());
+}
