@@ -7,7 +7,7 @@ if(NOT benchmark_FOUND)
 endif()
 
 # The kernels are compiled once, with the project's flags (no -march=native: valgrind must run them).
-add_library(rcac_bench_kernels STATIC kernels.cpp baseline_kernels.cpp)
+add_library(rcac_bench_kernels STATIC kernels.cpp kernels_double.cpp kernels_components.cpp baseline_kernels.cpp)
 target_link_libraries(rcac_bench_kernels PUBLIC rcac::rcac PRIVATE rcac_warnings)
 target_include_directories(rcac_bench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

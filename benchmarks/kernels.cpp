@@ -1,4 +1,5 @@
-// The wrappers, one non-inlined C function per kernel (kernels.hpp). Compiled once per target.
+// The wrappers, one non-inlined C function per kernel (kernels.hpp). Compiled once per target; split
+// over three files (float updater, double updater, components) so that builds run in parallel.
 #include "kernels.hpp"
 
 extern "C" RCAC_BENCH_NOINLINE void kernel_empty(void* s, const void* in, void* out) {
@@ -7,8 +8,3 @@ extern "C" RCAC_BENCH_NOINLINE void kernel_empty(void* s, const void* in, void* 
 }
 
 RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_RCAC_KERNEL)
-#ifndef RCAC_BENCH_NO_DOUBLE
-RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_RCAC_KERNEL)
-#endif
-RCAC_BENCH_PID_LIST(RCAC_BENCH_PID_KERNEL)
-RCAC_BENCH_MAP_LIST(RCAC_BENCH_MAP_KERNEL)

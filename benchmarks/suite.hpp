@@ -6,8 +6,10 @@
 
 namespace rcac_bench {
 
+// The visit functions are kept out of line: inlined, every case of the suite would land in one giant
+// function, which takes the compiler minutes to optimise.
 template <class Scalar, int N, class Visitor>
-void visit_rcac(Visitor& v, KernelFn fn, const char* symbol) {
+RCAC_BENCH_NOINLINE void visit_rcac(Visitor& v, KernelFn fn, const char* symbol) {
   RcacCase<Scalar, N> c;
   c.init(fn, symbol, true, false);
   v(c);
@@ -19,6 +21,21 @@ void visit_rcac(Visitor& v, KernelFn fn, const char* symbol) {
     c.init(fn, symbol, false, true);
     v(c);
   }
+}
+
+template <class Scalar, rcac::RegressorKind Kind, class Visitor>
+RCAC_BENCH_NOINLINE void visit_pid(Visitor& v, KernelFn fn, const char* symbol) {
+  PidCase<Scalar, Kind> c;
+  c.init(fn, symbol);
+  v(c);
+}
+
+template <class Map, class Visitor>
+RCAC_BENCH_NOINLINE void visit_map(Visitor& v, KernelFn fn, const char* symbol, const char* kernel,
+                                   const char* variant, long flops) {
+  MapCase<Map> c;
+  c.init(fn, symbol, kernel, variant, flops);
+  v(c);
 }
 
 /// Options: which parts of the suite a target runs.
@@ -38,20 +55,11 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
 #endif
 #undef RCAC_BENCH_VISIT_RCAC
   if (!opt.components) return;
-#define RCAC_BENCH_VISIT_PID(name, Scalar, Kind) \
-  {                                              \
-    PidCase<Scalar, rcac::RegressorKind::Kind> c; \
-    c.init(&name, #name);                        \
-    v(c);                                        \
-  }
+#define RCAC_BENCH_VISIT_PID(name, Scalar, Kind) visit_pid<Scalar, rcac::RegressorKind::Kind>(v, &name, #name);
   RCAC_BENCH_PID_LIST(RCAC_BENCH_VISIT_PID)
 #undef RCAC_BENCH_VISIT_PID
 #define RCAC_BENCH_VISIT_MAP(name, Map, kernel, variant, flops) \
-  {                                                             \
-    MapCase<Map> c;                                             \
-    c.init(&name, #name, kernel, variant, flops);               \
-    v(c);                                                       \
-  }
+  visit_map<Map>(v, &name, #name, kernel, variant, flops);
   RCAC_BENCH_MAP_LIST(RCAC_BENCH_VISIT_MAP)
 #undef RCAC_BENCH_VISIT_MAP
 }

@@ -17,7 +17,12 @@ set(EIGEN3_INCLUDE_DIR /usr/include/eigen3 CACHE PATH "Eigen 3.4 headers (Debian
 add_executable(rcac_bench_${RCAC_TARGET_NAME}.elf
   ${CMAKE_CURRENT_SOURCE_DIR}/startup.S
   ${CMAKE_CURRENT_SOURCE_DIR}/harness.cpp
-  ${RCAC_ROOT}/benchmarks/kernels.cpp)
+  ${RCAC_ROOT}/benchmarks/kernels.cpp
+  ${RCAC_ROOT}/benchmarks/kernels_components.cpp
+  $<$<BOOL:${RCAC_BENCH_DOUBLE}>:${RCAC_ROOT}/benchmarks/kernels_double.cpp>)
+# The harness only sets up and times; its code is outside every measured window except timed_call(),
+# which is the same for all kernels and calibrated away. -O1 halves the build time.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/harness.cpp PROPERTIES COMPILE_OPTIONS -O1)
 set_target_properties(rcac_bench_${RCAC_TARGET_NAME}.elf PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS ON)
 target_include_directories(rcac_bench_${RCAC_TARGET_NAME}.elf PRIVATE ${RCAC_ROOT}/include ${RCAC_ROOT}/benchmarks)
 target_include_directories(rcac_bench_${RCAC_TARGET_NAME}.elf SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})

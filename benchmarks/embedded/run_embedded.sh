@@ -39,9 +39,10 @@ for target in $TARGETS; do
     status=1
   fi
 
-  obj=$(find "$build" -name 'kernels.cpp.obj' | head -1)
-  ci=$(find "$build" -name 'kernels.cpp.ci' | head -1)
-  arm-none-eabi-nm --defined-only "$obj" | awk '{print $3}' | sort -u >"$OUT/defined-$target.txt"
+  objs=$(find "$build" -name 'kernels*.cpp.obj' | sort)
+  cis=$(find "$build" -name 'kernels*.cpp.ci' | sort)
+  # shellcheck disable=SC2086
+  arm-none-eabi-nm --defined-only $objs | awk 'NF == 3 {print $3}' | sort -u >"$OUT/defined-$target.txt"
   arm-none-eabi-nm -S -t d "$elf" | awk 'NF == 4 {print $4, $2 + 0}' >"$OUT/sizes-$target.txt"
   arm-none-eabi-objdump -d "$elf" | awk '
     /^[0-9a-f]+ <.*>:$/ { f = $2; gsub(/[<>:]/, "", f); next }
@@ -50,7 +51,8 @@ for target in $TARGETS; do
       if (t != f) print f, t
     }' | sort -u >"$OUT/calls-$target.txt"
   arm-none-eabi-nm "$elf" | grep -E "$HEAP_RE" >"$OUT/heap-$target.txt" || true
-  arm-none-eabi-nm -u "$obj" | awk '{print $2}' | sort -u >"$OUT/undefined-$target.txt"
+  # shellcheck disable=SC2086
+  arm-none-eabi-nm -u $objs | awk 'NF == 2 {print $2}' | sort -u >"$OUT/undefined-$target.txt"
   heap_refs=$(wc -l <"$OUT/heap-$target.txt")
   [ "$heap_refs" -eq 0 ] || { echo "run_embedded: $target: the image references the heap:" >&2; cat "$OUT/heap-$target.txt" >&2; status=1; }
   # GCC's call graph (.ci): node stack sizes and edges, titles without the "file:" prefix of local symbols.
@@ -60,7 +62,7 @@ for target in $TARGETS; do
                print "N", t, s }
     /^edge:/ { a = $0; sub(/.*sourcename: "/, "", a); sub(/".*/, "", a); sub(/^[^:]*:/, "", a)
                b = $0; sub(/.*targetname: "/, "", b); sub(/".*/, "", b); sub(/^[^:]*:/, "", b)
-               print "E", a, b }' "$ci" >"$OUT/callgraph-$target.txt"
+               print "E", a, b }' $cis >"$OUT/callgraph-$target.txt"
 
   {
     sed 's/^/DEF /' "$OUT/defined-$target.txt"
@@ -108,7 +110,7 @@ done
   echo
   echo "QEMU $(qemu-system-arm --version | head -1 | sed 's/.*version //'), $(arm-none-eabi-gcc --version | head -1)."
   for target in $TARGETS; do
-    echo "$target: $(grep '^CHECK' "$OUT/raw-$target.txt" | sed 's/^CHECK //'); heap symbols in the image: $(wc -l <"$OUT/heap-$target.txt"); undefined in kernels.o: $(tr '\n' ' ' <"$OUT/undefined-$target.txt")"
+    echo "$target: $(grep '^CHECK' "$OUT/raw-$target.txt" | sed 's/^CHECK //'); heap symbols in the image: $(wc -l <"$OUT/heap-$target.txt"); undefined in the kernels' objects: $(tr '\n' ' ' <"$OUT/undefined-$target.txt")"
   done
 } >"$OUT/embedded.md"
 cat "$OUT/embedded.md"

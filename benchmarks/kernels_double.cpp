@@ -1,0 +1,4 @@
+// The double-precision updater wrappers (kernels.hpp); not built for the Cortex-M4F.
+#include "kernels.hpp"
+
+RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_RCAC_KERNEL)
