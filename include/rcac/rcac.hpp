@@ -9,3 +9,7 @@
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/core/updater.hpp"
+#include "rcac/core/deadzone.hpp"
+#include "rcac/core/normalization.hpp"
+#include "rcac/core/protection.hpp"
+#include "rcac/core/regressor.hpp"

@@ -11,7 +11,6 @@
 // "two-row" form) or a scalar (R_u = 0, the "one-row" form).
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -85,6 +84,7 @@ class Rcac {
   using Matrix = typename Config::Matrix;
   using Filter = typename Config::Filter;
   using Regressor = Eigen::Matrix<Scalar, 1, NTheta>;
+  using scalar_type = Scalar;
   static constexpr int n_theta = NTheta;
   static constexpr int n_filter = NF;
 
@@ -125,6 +125,7 @@ class Rcac {
   bool update(Scalar z, const Regressor& phi) noexcept;
   void clear_history() noexcept;
   static bool healthy(const Vector& theta, const Matrix& P) noexcept;
+  static bool positive_definite(const Matrix& A) noexcept;
 
   Config config_{};
   Vector theta_ = Vector::Zero();
@@ -167,8 +168,7 @@ ConfigError Rcac<Scalar, NTheta, NF>::configure(const Config& c) noexcept {
   const Scalar asym = (c.p0 - c.p0.transpose()).cwiseAbs().maxCoeff();
   if (asym > Scalar(64) * Eigen::NumTraits<Scalar>::epsilon() * c.p0.cwiseAbs().maxCoeff())
     return config_error(ErrorCode::not_positive_definite, "p0", "P0 must be symmetric");
-  Eigen::LLT<Matrix> llt(c.p0);
-  if (llt.info() != Eigen::Success || !(c.p0.diagonal().minCoeff() > Scalar(0)))
+  if (!positive_definite(c.p0))
     return config_error(ErrorCode::not_positive_definite, "p0", "P0 must be positive definite");
   const Scalar l_rz = c.lambda / c.rz;
   const Scalar l_ru = c.ru > Scalar(0) ? c.lambda / c.ru : Scalar(0);
@@ -295,6 +295,27 @@ template <class Scalar, int NTheta, int NF>
 bool Rcac<Scalar, NTheta, NF>::healthy(const Vector& theta, const Matrix& P) noexcept {
   // The diagonal of a positive definite P is positive; a finite trace and θ rule out overflow.
   return all_finite(theta) && all_finite(P.diagonal()) && P.diagonal().minCoeff() > Scalar(0);
+}
+
+// Cholesky factorisation A = L Lᵀ by columns; it succeeds (every pivot > 0) iff the symmetric A is
+// positive definite. Written out rather than Eigen::LLT: configure() is not on the per-step path,
+// but this keeps the code (and compile time, per instantiation) small on a microcontroller.
+template <class Scalar, int NTheta, int NF>
+bool Rcac<Scalar, NTheta, NF>::positive_definite(const Matrix& A) noexcept {
+  Matrix L = Matrix::Zero();
+  for (int j = 0; j < NTheta; ++j) {
+    Scalar d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > Scalar(0))) return false;
+    const Scalar ljj = std::sqrt(d);
+    L(j, j) = ljj;
+    for (int i = j + 1; i < NTheta; ++i) {
+      Scalar v = A(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / ljj;
+    }
+  }
+  return true;
 }
 
 template <class Scalar, int NTheta, int NF>

@@ -37,10 +37,10 @@ struct TrajectorySetpoint {
 };
 
 /// Quad-X geometry the mixer needs; the plant derives it from its parameters.
-/// Rotor i sits at (x[i], y[i]) in the body frame (FRD), spins with direction spin[i] (+1: its
-/// reaction torque on the body is +z, i.e. it spins clockwise seen from above in FRD... see the
-/// plant's documentation), produces at most max_thrust newtons, and a reaction torque
-/// yaw_per_thrust * thrust (N m per N).
+/// Rotor i sits at (x[i], y[i]) in the body frame (FRD). spin[i] is the sign of its reaction torque
+/// about +z_body (+1: the rotor turns counter-clockwise seen from above and pushes the body to a
+/// positive yaw). It produces at most max_thrust newtons and a reaction torque of
+/// yaw_per_thrust * thrust (N m per N). Rotor numbering and positions: plant_params.hpp.
 template <class Scalar>
 struct RotorGeometry {
   Vec4<Scalar> x = Vec4<Scalar>::Zero();

@@ -1,0 +1,69 @@
+// rcac-replay: command line of the log-replay tool (replay_core.hpp holds the replay itself).
+#include <CLI/CLI.hpp>
+
+#include "replay_core.hpp"
+
+using namespace rcac_replay;
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"Replays the RCAC updater over a CSV log of steps (z, phi_0..phi_{n-1}, u_prev) and prints u "
+               "and theta after every step."};
+  app.add_option("input", o.input, "CSV log: header, then z, phi_0 .. phi_{n-1}, u_prev per row")->required();
+  app.add_option("-o,--output", o.output, "write the output CSV here instead of stdout");
+  app.add_option("--p0", o.p0, "P0: one value (p0*I), n values (diagonal) or n*n (row-major), comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--theta0", o.theta0, "initial gains theta0, n comma-separated values (default 0)")->delimiter(',');
+  app.add_option("--rz", o.rz, "R_z > 0, weight of the retrospective performance")->capture_default_str();
+  app.add_option("--ru", o.ru, "R_u >= 0, weight of the control (0: one-row form)")->capture_default_str();
+  app.add_option("--lambda", o.lambda, "forgetting factor in (0, 1]")->capture_default_str();
+  app.add_option("--filter", o.filter, "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10")
+      ->delimiter(',')
+      ->required();
+  app.add_option("--warmup", o.warmup, "steps without update after start (default: n_f)");
+  app.add_flag("--float", o.single, "run in single precision (as on a flight controller)");
+  app.add_option("--deadzone", o.deadzone, "deadzone on z: none, hard (N1), cubic (N2), smooth (N3)")
+      ->check(CLI::IsMember({"none", "hard", "cubic", "smooth"}))
+      ->capture_default_str();
+  app.add_option("--dz-s", o.dz_s, "hard deadzone half-width s")->capture_default_str();
+  app.add_option("--dz-s1", o.dz_s1, "cubic/smooth deadzone s1")->capture_default_str();
+  app.add_option("--dz-s2", o.dz_s2, "smooth deadzone s2 (> s1)")->capture_default_str();
+  app.add_option("--dz-a", o.dz_a, "cubic deadzone curvature a")->capture_default_str();
+  app.add_option("--normalize", o.normalize,
+                 "saturating map of z after the deadzone: none, rational, arctangent, algebraic, tanh, erf")
+      ->check(CLI::IsMember({"none", "rational", "arctangent", "algebraic", "tanh", "erf"}))
+      ->capture_default_str();
+  app.add_option("--mu", o.mu, "normalisation bound mu")->capture_default_str();
+  app.add_option("--nu", o.nu, "normalisation slope at 0, nu")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    for (char& ch : what)
+      if (ch == '\n') ch = ' ';
+    fail(what);
+  }
+  if (o.filter.empty() || static_cast<int>(o.filter.size()) > kMaxFilter)
+    fail("--filter: expected 1 to 4 taps, got " + std::to_string(o.filter.size()));
+
+  const Log log = read_log(o.input);
+  std::ofstream file;
+  std::ostream* out = &std::cout;
+  if (!o.output.empty()) {
+    file.open(o.output);
+    if (!file) fail("--output: cannot write " + o.output);
+    out = &file;
+  }
+  if (o.single) {
+    replay_float(o, log, *out);
+  } else {
+    replay_double(o, log, *out);
+  }
+  out->flush();
+  if (!*out) fail("write error");
+  return 0;
+}
