@@ -1,0 +1,2 @@
+add_executable(siso main.cpp)
+target_link_libraries(siso PRIVATE rcac::rcac rcac_warnings)
