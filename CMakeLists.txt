@@ -14,6 +14,7 @@ option(RCAC_BUILD_EXAMPLES "Build the rcac examples and tools" ${RCAC_TOP_LEVEL}
 option(RCAC_BUILD_BENCHMARKS "Build the rcac host benchmarks" ${RCAC_TOP_LEVEL})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+include(GNUInstallDirs)
 
 add_library(rcac INTERFACE)
 add_library(rcac::rcac ALIAS rcac)
@@ -34,7 +35,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND RCAC_TOP_LEVEL)
 endif()
 
 # ---- install and package config ----
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS rcac EXPORT rcacTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
