@@ -1,0 +1,152 @@
+// quadcopter program: one flight, configured from a FlightOptions struct.
+//
+// This header is deliberately light (no Eigen, no rcac headers) so that main.cpp and summary.cpp
+// compile fast; the flight itself (a template over the autopilot type) is in flight_impl.hpp and
+// is instantiated in flight.cpp only.
+//
+// Extending:
+//   * another controller: add a value to FlightOptions::controller, instantiate
+//     fly<YourAutopilot>() in flight.cpp (the `setup` hook configures its augmentations after the
+//     autopilot is configured) and dispatch to it in fly(const FlightOptions&, RowSink*);
+//   * another subcommand (e.g. an experiment flying several configurations): build FlightOptions
+//     (add_flight_options() in main.cpp registers the common flags) and call fly(); a RowSink that
+//     keeps the rows in memory gives the whole per-step table without a file.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace quadcopter {
+
+/// A step-response flight instead of the mission (`--step AXIS:SIZE`).
+struct StepOptions {
+  /// "" (no step: fly the Hilbert mission), or one of
+  ///   x, y, z: position setpoint step (m, NED) from hover, all loops closed ("hover step");
+  ///   yaw:     heading setpoint step (rad), all loops closed;
+  ///   roll, pitch: attitude setpoint step (rad). G_r and G_v are opened (alpha_r = alpha_v = 0,
+  ///            as in a stabilised flight mode) and the tilt is asked for through the
+  ///            acceleration feedforward, a = g tan(angle), so the attitude loop sees a clean step.
+  std::string axis;
+  double size = 0.0;
+  double time = 1.0;  ///< s after the start, when the setpoint steps
+};
+
+struct FlightOptions {
+  std::string preset = "x500";     ///< x500 | sih | jmavsim
+  std::string controller = "fixed";  ///< fixed (PX4 gains); adaptive choices come later
+  bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
+  double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)
+  std::uint64_t seed = 1;          ///< sensor noise; the gust uses a seed derived from it
+
+  // Sensor noise (sigma per axis), defaults of rcac::vehicle::SensorParams.
+  double gyro_noise = 0.01;          ///< rad/s
+  double attitude_noise = 0.002;     ///< rad
+  double position_noise = 0.01;      ///< m
+  double velocity_noise = 0.02;      ///< m/s
+  double acceleration_noise = 0.05;  ///< m/s^2
+  std::array<double, 3> gyro_bias{{0.0, 0.0, 0.0}};  ///< rad/s, body FRD
+
+  // alpha per loop: G_r, G_v, G_q, G_omega.
+  double alpha_r = 1.0, alpha_v = 1.0, alpha_q = 1.0, alpha_w = 1.0;
+
+  // Wind (world NED, m/s): mean plus a mean-reverting gust of stationary sigma per axis.
+  std::array<double, 3> wind{{0.0, 0.0, 0.0}};
+  std::array<double, 3> gust{{0.0, 0.0, 0.0}};
+  double gust_time_constant = 2.0;  ///< s
+
+  // Faults.
+  int fault_rotor = -1;  ///< 0..3, -1 none
+  double fault_beta = 1.0;
+  double fault_time = 0.0;
+  double dropout_start = 0.0, dropout_end = 0.0;  ///< s, [start, end)
+
+  // Hilbert mission (docs/quadcopter.md "Mission planner").
+  int order = 2;
+  double spacing = 5.0;   ///< m
+  double altitude = 10.0; ///< m
+  double speed = 2.0;     ///< cruise speed, m/s
+
+  StepOptions step;
+
+  double rate_hz = 400.0;  ///< autopilot step rate (every loop's rate is kept <= it)
+};
+
+/// Result of one flight. J_r and J_omega as in docs/rcac.md section 9, over every controller step
+/// flown: J_r = sqrt(mean |r_sp - r|^2) with r the true position and r_sp the mission's position
+/// setpoint; J_omega = sqrt(mean (omega_sp,pitch - omega_pitch)^2) with omega_sp the rate loop's
+/// setpoint (G_q's output) and omega the true body pitch rate.
+struct FlightSummary {
+  double J_r = 0.0;                ///< m
+  double J_omega = 0.0;            ///< rad/s
+  double duration_s = 0.0;         ///< simulated (steps * period)
+  double mission_duration_s = 0.0; ///< planned length of the mission (step flights: duration)
+  long steps = 0;
+  double period_s = 0.0;
+  double max_position_error_m = 0.0;
+  double final_position_error_m = 0.0;  ///< true position vs the mission's end point
+  bool completed = false;          ///< whole mission flown and ended within 0.2 m of its end
+  long non_finite_commands = 0;    ///< steps whose rotor command was not finite
+  double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
+  double realtime_factor = 0.0;    ///< duration_s / wall_time_s
+};
+
+/// A library configure() rejected a value. `parameter` is the library's name for it
+/// (e.g. "gyro_noise", "rotor_fault.beta"); the program maps it to its flag.
+struct FlightError : std::runtime_error {
+  FlightError(std::string param, const std::string& message)
+      : std::runtime_error(message), parameter(std::move(param)) {}
+  std::string parameter;
+};
+
+/// Receives the per-step table: begin() once with the column names, then row() per step.
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  virtual void begin(const std::vector<std::string>& columns) = 0;
+  virtual void row(const std::vector<double>& values) = 0;
+};
+
+/// CSV with a header line; numbers in the shortest form that reads back to the same double, so
+/// that equal flights give equal files and quantities recomputed from the file are exact.
+class CsvWriter final : public RowSink {
+ public:
+  /// Throws std::runtime_error when the file cannot be opened.
+  explicit CsvWriter(const std::string& path);
+  ~CsvWriter() override;
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+  void begin(const std::vector<std::string>& columns) override;
+  void row(const std::vector<double>& values) override;
+  /// Flushes and closes; throws std::runtime_error on a write error.
+  void close();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string buffer_;
+};
+
+/// Flies one flight with the autopilot type AutopilotT (defined in flight_impl.hpp, instantiated
+/// in flight.cpp). `setup`, if not null, is called with the configured autopilot before take-off
+/// (to configure augmentations). Throws FlightError on a rejected parameter.
+template <class AutopilotT>
+FlightSummary fly(const FlightOptions& options, RowSink* sink,
+                  void (*setup)(AutopilotT&, const FlightOptions&) = nullptr);
+
+/// Dispatches on options.controller and options.single_precision.
+FlightSummary fly(const FlightOptions& options, RowSink* sink);
+
+/// The per-step table's column names (the header of the CSV log), in order.
+std::vector<std::string> log_columns();
+
+// summary.cpp
+/// The JSON summary (options and results); path "-" writes to stdout.
+void write_summary_json(const FlightOptions& options, const FlightSummary& summary,
+                        const std::string& path);
+/// The short human summary.
+void print_summary(const FlightOptions& options, const FlightSummary& summary, std::FILE* out);
+
+}  // namespace quadcopter

@@ -1,0 +1,276 @@
+// quadcopter program: the flight itself, a template over the autopilot type. Include this only
+// in flight.cpp (and other translation units that instantiate fly<> for a new autopilot type).
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flight.hpp"
+#include "rcac/vehicle/vehicle.hpp"
+
+namespace quadcopter {
+
+namespace detail {
+
+using rcac::vehicle::Vec3;
+
+inline void check(const rcac::ConfigError& e) {
+  if (e) throw FlightError(e.parameter, e.message);
+}
+
+inline rcac::vehicle::PlantParams preset(const std::string& name) {
+  if (name == "x500") return rcac::vehicle::x500();
+  if (name == "sih") return rcac::vehicle::px4_sih();
+  if (name == "jmavsim") return rcac::vehicle::jmavsim();
+  throw FlightError("preset", "unknown preset '" + name + "' (x500, sih, jmavsim)");
+}
+
+inline Vec3<double> vec(const std::array<double, 3>& a) { return Vec3<double>(a[0], a[1], a[2]); }
+
+/// Roll, pitch, yaw (ZYX Euler angles, rad) of a body FRD -> world NED quaternion.
+inline Vec3<double> euler(const rcac::vehicle::Quat<double>& q) {
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  const double roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+  const double s = std::clamp(2.0 * (w * y - z * x), -1.0, 1.0);
+  const double yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+  return Vec3<double>(roll, std::asin(s), yaw);
+}
+
+/// Every column of one step, in log order: f(name, value). The one place that defines the
+/// table, so that the header and the rows cannot disagree.
+template <class Scalar, class F>
+void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, double max_rotor_thrust, F&& f) {
+  const auto v3 = [&](const char* a, const char* b, const char* c, const auto& v) {
+    f(a, double(v[0]));
+    f(b, double(v[1]));
+    f(c, double(v[2]));
+  };
+  const auto quat = [&](const char* w, const char* x, const char* y, const char* z,
+                        const auto& q) {
+    f(w, double(q.w()));
+    f(x, double(q.x()));
+    f(y, double(q.y()));
+    f(z, double(q.z()));
+  };
+  const auto& L = r.log;
+  f("t", r.time);
+  f("landed", L.landed ? 1.0 : 0.0);
+  v3("x", "y", "z", r.truth.position);
+  v3("x_sp", "y_sp", "z_sp", r.setpoint.position);
+  v3("vx", "vy", "vz", r.truth.velocity);
+  v3("vx_sp", "vy_sp", "vz_sp", L.velocity.setpoint);  // G_r's output
+  quat("qw", "qx", "qy", "qz", r.truth.attitude);
+  const rcac::vehicle::Quat<double> q_sp = L.attitude_setpoint.template cast<double>();
+  quat("qw_sp", "qx_sp", "qy_sp", "qz_sp", q_sp);
+  v3("roll", "pitch", "yaw", euler(r.truth.attitude));
+  v3("roll_sp", "pitch_sp", "yaw_sp", euler(q_sp));
+  v3("wx", "wy", "wz", r.truth.rates);
+  v3("wx_sp", "wy_sp", "wz_sp", L.rate.setpoint);  // G_q's output
+  const auto loop = [&](const char* const (&names)[5][3], const auto& l) {
+    v3(names[0][0], names[0][1], names[0][2], l.error);
+    v3(names[1][0], names[1][1], names[1][2], l.fixed);
+    v3(names[2][0], names[2][1], names[2][2], l.adaptive);
+    v3(names[3][0], names[3][1], names[3][2], l.output);
+    v3(names[4][0], names[4][1], names[4][2], l.integrator);
+  };
+  // G_r: e = p_sp - p (m), out = v_sp (m/s); G_v: e = v_sp - v, out = a_sp (m/s^2);
+  // G_q: e = e_q (rad), out = omega_sp (rad/s); G_omega: e = omega_sp - gyro, out = moment (norm.).
+  static const char* const r_names[5][3] = {{"e_r_x", "e_r_y", "e_r_z"},
+                                            {"fixed_r_x", "fixed_r_y", "fixed_r_z"},
+                                            {"adapt_r_x", "adapt_r_y", "adapt_r_z"},
+                                            {"out_r_x", "out_r_y", "out_r_z"},
+                                            {"int_r_x", "int_r_y", "int_r_z"}};
+  static const char* const v_names[5][3] = {{"e_v_x", "e_v_y", "e_v_z"},
+                                            {"fixed_v_x", "fixed_v_y", "fixed_v_z"},
+                                            {"adapt_v_x", "adapt_v_y", "adapt_v_z"},
+                                            {"out_v_x", "out_v_y", "out_v_z"},
+                                            {"int_v_x", "int_v_y", "int_v_z"}};
+  static const char* const q_names[5][3] = {{"e_q_roll", "e_q_pitch", "e_q_yaw"},
+                                            {"fixed_q_roll", "fixed_q_pitch", "fixed_q_yaw"},
+                                            {"adapt_q_roll", "adapt_q_pitch", "adapt_q_yaw"},
+                                            {"out_q_roll", "out_q_pitch", "out_q_yaw"},
+                                            {"int_q_roll", "int_q_pitch", "int_q_yaw"}};
+  static const char* const w_names[5][3] = {{"e_w_roll", "e_w_pitch", "e_w_yaw"},
+                                            {"fixed_w_roll", "fixed_w_pitch", "fixed_w_yaw"},
+                                            {"adapt_w_roll", "adapt_w_pitch", "adapt_w_yaw"},
+                                            {"out_w_roll", "out_w_pitch", "out_w_yaw"},
+                                            {"int_w_roll", "int_w_pitch", "int_w_yaw"}};
+  loop(r_names, L.position);
+  loop(v_names, L.velocity);
+  loop(q_names, L.attitude);
+  loop(w_names, L.rate);
+  v3("m_roll", "m_pitch", "m_yaw", L.moment);  // demanded, normalised
+  v3("m_roll_applied", "m_pitch_applied", "m_yaw_applied", L.moment_applied);
+  v3("tau_x", "tau_y", "tau_z", L.moment_nm);  // applied, N m
+  v3("thrust_sp_x", "thrust_sp_y", "thrust_sp_z", L.thrust_vector);  // world NED, normalised
+  f("collective", double(L.collective));
+  f("collective_applied", double(L.collective_applied));
+  f("thrust_n", 4.0 * max_rotor_thrust * double(L.collective_applied));
+  f("saturated", L.mixer_saturated ? 1.0 : 0.0);
+  f("u0", r.command[0]);  // as the plant received them (after faults)
+  f("u1", r.command[1]);
+  f("u2", r.command[2]);
+  f("u3", r.command[3]);
+}
+
+/// Setpoints of a step flight: hover at `hover`, then at step.time the setpoint steps.
+inline rcac::vehicle::TrajectorySetpoint<double> step_setpoint(const StepOptions& s,
+                                                               const Vec3<double>& hover,
+                                                               double gravity, double t) {
+  rcac::vehicle::TrajectorySetpoint<double> sp;
+  sp.position = hover;
+  if (t < s.time) return sp;
+  if (s.axis == "x") sp.position.x() += s.size;
+  if (s.axis == "y") sp.position.y() += s.size;
+  if (s.axis == "z") sp.position.z() += s.size;
+  if (s.axis == "yaw") sp.yaw = s.size;
+  // FRD/NED: pitch up tilts the thrust backwards (a_x < 0); roll right tilts it east (a_y > 0).
+  if (s.axis == "pitch") sp.acceleration.x() = -gravity * std::tan(s.size);
+  if (s.axis == "roll") sp.acceleration.y() = gravity * std::tan(s.size);
+  return sp;
+}
+
+inline bool attitude_step(const StepOptions& s) { return s.axis == "roll" || s.axis == "pitch"; }
+
+}  // namespace detail
+
+template <class AutopilotT>
+FlightSummary fly(const FlightOptions& o, RowSink* sink,
+                  void (*setup)(AutopilotT&, const FlightOptions&)) {
+  using namespace rcac::vehicle;
+  using Scalar = typename AutopilotT::scalar_type;
+  using detail::check;
+
+  SimulationParams sp;
+  sp.plant = detail::preset(o.preset);
+  sp.sensors.gyro_noise = o.gyro_noise;
+  sp.sensors.gyro_bias = detail::vec(o.gyro_bias);
+  sp.sensors.attitude_noise = o.attitude_noise;
+  sp.sensors.position_noise = o.position_noise;
+  sp.sensors.velocity_noise = o.velocity_noise;
+  sp.sensors.acceleration_noise = o.acceleration_noise;
+  sp.sensors.seed = o.seed;
+  sp.wind.mean = detail::vec(o.wind);
+  sp.wind.gust_std = detail::vec(o.gust);
+  sp.wind.gust_time_constant = o.gust_time_constant;
+  sp.wind.seed = o.seed ^ 0x9E3779B97F4A7C15ull;  // independent of the sensor stream
+  sp.faults.rotor_fault.rotor = o.fault_rotor;
+  sp.faults.rotor_fault.beta = o.fault_beta;
+  sp.faults.rotor_fault.start_time = o.fault_time;
+  sp.faults.dropout.start_time = o.dropout_start;
+  sp.faults.dropout.end_time = o.dropout_end;
+
+  const bool stepping = !o.step.axis.empty();
+  AutopilotParams<Scalar> ap;
+  ap.step_rate_hz = Scalar(o.rate_hz);
+  ap.position_rate_hz = std::min(ap.position_rate_hz, ap.step_rate_hz);
+  ap.velocity_rate_hz = std::min(ap.velocity_rate_hz, ap.step_rate_hz);
+  ap.attitude_rate_hz = std::min(ap.attitude_rate_hz, ap.step_rate_hz);
+  ap.rate_rate_hz = std::min(ap.rate_rate_hz, ap.step_rate_hz);
+  ap.position.alpha_position = Scalar(o.alpha_r);
+  ap.position.alpha_velocity = Scalar(o.alpha_v);
+  ap.attitude.alpha_attitude = Scalar(o.alpha_q);
+  ap.attitude.alpha_rate = Scalar(o.alpha_w);
+  if (detail::attitude_step(o.step)) {
+    ap.position.alpha_position = Scalar(0);
+    ap.position.alpha_velocity = Scalar(0);
+  }
+
+  auto sim = std::make_unique<Simulation<AutopilotT>>();
+  check(sim->configure(sp, ap));
+  if (setup != nullptr) setup(sim->autopilot(), o);
+
+  // The mission (or the step flight's hover point).
+  using MissionT = Mission<double, 4096>;  // order <= 6
+  auto mission = std::make_unique<MissionT>();
+  Vec3<double> hover(0.0, 0.0, -o.altitude);
+  double planned = 0.0;
+  if (stepping) {
+    if (!(o.altitude > 0.0) || !std::isfinite(o.altitude))
+      throw FlightError("altitude", "must be finite and > 0");
+    if (!(std::isfinite(o.step.size))) throw FlightError("step", "size must be finite");
+    if (detail::attitude_step(o.step) && !(std::abs(o.step.size) < 0.78))
+      throw FlightError("step", "a roll or pitch step must be below the 45 deg tilt limit");
+    if (!(std::isfinite(o.step.time) && o.step.time >= 0.0))
+      throw FlightError("step_time", "must be finite and >= 0");
+    planned = o.duration > 0.0 ? o.duration : o.step.time + 4.0;
+    PlantState start;
+    start.position = hover;
+    sim->reset(start);  // airborne: rotors spun up to hover, in trim
+  } else {
+    HilbertParams<double> hp;
+    hp.order = o.order;
+    hp.spacing = o.spacing;
+    hp.altitude = o.altitude;
+    std::vector<Vec3<double>> wp(4096);
+    int n = 0;
+    check(hilbert_waypoints(hp, wp.data(), int(wp.size()), n));
+    MissionParams<double> mp;
+    mp.cruise_speed = o.speed;
+    check(mission->configure(mp, Vec3<double>::Zero(), wp.data(), n));
+    planned = mission->duration();
+    sim->reset();  // at rest on the ground at home
+  }
+
+  const double duration = o.duration > 0.0 ? o.duration : planned;
+  if (!(std::isfinite(duration) && duration > 0.0))
+    throw FlightError("duration", "must be finite and > 0");
+  const double period = sim->period();
+  const double steps_real = std::ceil(duration / period - 1e-9);
+  if (steps_real > 1e9) throw FlightError("duration", "too long (more than 1e9 steps)");
+  const long steps = long(steps_real);
+  const double max_thrust = sim->plant().geometry().max_thrust;
+  const double gravity = sim->plant().params().gravity;
+
+  std::vector<double> values;
+  if (sink != nullptr) {
+    std::vector<std::string> names;
+    detail::visit_row(SimulationRecord<Scalar>{}, max_thrust,
+                      [&](const char* name, double) { names.emplace_back(name); });
+    values.reserve(names.size());
+    sink->begin(names);
+  }
+
+  FlightSummary s;
+  s.period_s = period;
+  s.mission_duration_s = planned;
+  double sum_r = 0.0, sum_w = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < steps; ++k) {
+    const double t = sim->time();
+    const TrajectorySetpoint<double> setpoint =
+        stepping ? detail::step_setpoint(o.step, hover, gravity, t) : mission->setpoint(t);
+    const SimulationRecord<Scalar> r = sim->step(setpoint);
+    const double e_r = (r.truth.position - r.setpoint.position).squaredNorm();
+    const double e_w = double(r.log.rate.setpoint[1]) - r.truth.rates[1];
+    sum_r += e_r;
+    sum_w += e_w * e_w;
+    s.max_position_error_m = std::max(s.max_position_error_m, std::sqrt(e_r));
+    if (!r.command.allFinite()) ++s.non_finite_commands;
+    if (sink != nullptr) {
+      values.clear();
+      detail::visit_row(r, max_thrust, [&](const char*, double v) { values.push_back(v); });
+      sink->row(values);
+    }
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  s.steps = steps;
+  s.duration_s = double(steps) * period;
+  s.J_r = steps > 0 ? std::sqrt(sum_r / double(steps)) : 0.0;
+  s.J_omega = steps > 0 ? std::sqrt(sum_w / double(steps)) : 0.0;
+  // Step flights end at the stepped setpoint (attitude steps drift away from it by design).
+  const Vec3<double> end =
+      stepping ? detail::step_setpoint(o.step, hover, gravity, 1e300).position : mission->end();
+  s.final_position_error_m = (sim->plant().state().position - end).norm();
+  s.completed = !(s.duration_s < planned - 0.5 * period) && s.non_finite_commands == 0 &&
+                (detail::attitude_step(o.step) || s.final_position_error_m < 0.2);
+  s.wall_time_s = std::chrono::duration<double>(t1 - t0).count();
+  s.realtime_factor = s.wall_time_s > 0.0 ? s.duration_s / s.wall_time_s : 0.0;
+  return s;
+}
+
+}  // namespace quadcopter

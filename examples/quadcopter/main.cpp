@@ -1,0 +1,280 @@
+// quadcopter: flies the reference quadcopter (docs/quadcopter.md) through the order-n Hilbert
+// mission, or a step response, with the cascaded PX4-style autopilot, and reports J_r and J_omega
+// (docs/rcac.md section 9).
+//
+//   quadcopter [fly] [options]      fly one flight (the default action)
+//
+// Errors: one line `quadcopter: --flag: what is wrong` on stderr, exit status 2.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flight.hpp"
+
+using namespace quadcopter;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& msg) {
+  std::string line = msg;
+  for (char& ch : line)
+    if (ch == '\n') ch = ' ';
+  std::fprintf(stderr, "quadcopter: %s\n", line.c_str());
+  std::exit(2);
+}
+
+/// Flags whose values the library validates, and the raw values some of them need later.
+struct Cli {
+  FlightOptions o;
+  std::string log_path, summary_path;
+  bool quiet = false, no_noise = false;
+  double alpha = 1.0;
+  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout;
+  std::string step;
+  std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
+  bool given(const std::string& flag) const {
+    const auto it = opt.find(flag);
+    return it != opt.end() && it->second->count() > 0;
+  }
+};
+
+/// Registers the flags that describe one flight on `app` (shared by every subcommand).
+void add_flight_options(CLI::App& app, Cli& c) {
+  FlightOptions& o = c.o;
+  const auto add = [&](const std::string& flag, auto& value, const std::string& help) {
+    CLI::Option* op = app.add_option(flag, value, help);
+    c.opt[flag] = op;
+    return op;
+  };
+  add("--preset", o.preset, "plant: x500 (Holybro X500, PX4 Gazebo), sih (PX4 SIH), jmavsim")
+      ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
+      ->capture_default_str();
+  add("--duration", o.duration,
+      "seconds to fly (default: the whole mission; shorter truncates it, longer hovers at the end)");
+  add("--seed", o.seed, "seed of the sensor noise (and, derived from it, of the gust)")
+      ->capture_default_str();
+  c.opt["--float"] = app.add_flag("--float", o.single_precision,
+                                  "run the autopilot in single precision (default double)");
+  add("--rate", o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at 100 Hz)")
+      ->capture_default_str();
+  // Sensor noise.
+  add("--gyro-noise", o.gyro_noise, "gyro white noise sigma, rad/s")->capture_default_str();
+  add("--gyro-bias", c.gyro_bias, "constant gyro bias P,Q,R, rad/s (body FRD)")
+      ->delimiter(',')
+      ->type_name("P,Q,R");
+  add("--attitude-noise", o.attitude_noise, "attitude noise sigma, rad")->capture_default_str();
+  add("--position-noise", o.position_noise, "position noise sigma, m")->capture_default_str();
+  add("--velocity-noise", o.velocity_noise, "velocity noise sigma, m/s")->capture_default_str();
+  add("--accel-noise", o.acceleration_noise, "acceleration noise sigma, m/s^2")
+      ->capture_default_str();
+  c.opt["--no-noise"] =
+      app.add_flag("--no-noise", c.no_noise, "perfect sensors (noise flags given still apply)");
+  // alpha.
+  add("--alpha", c.alpha, "alpha of all four loops (scale of the fixed-gain output)")
+      ->capture_default_str();
+  add("--alpha-r", o.alpha_r, "alpha of G_r (position), overrides --alpha");
+  add("--alpha-v", o.alpha_v, "alpha of G_v (velocity), overrides --alpha");
+  add("--alpha-q", o.alpha_q, "alpha of G_q (attitude), overrides --alpha");
+  add("--alpha-w", o.alpha_w, "alpha of G_omega (body rate), overrides --alpha");
+  // Wind and faults.
+  add("--wind", c.wind, "constant wind N,E,D, m/s (velocity of the air, world NED)")
+      ->delimiter(',')
+      ->type_name("N,E,D");
+  add("--gust", c.gust, "gust sigma, m/s: one value (all axes) or N,E,D")
+      ->delimiter(',')
+      ->type_name("S|N,E,D");
+  add("--gust-tau", o.gust_time_constant, "gust correlation time, s")->capture_default_str();
+  add("--rotor-fault", c.rotor_fault,
+      "from T (s) on, rotor ROTOR (0..3, PX4 quad-X order) is capped at BETA * max thrust")
+      ->delimiter(',')
+      ->type_name("ROTOR,BETA,T");
+  add("--dropout", c.dropout, "every estimate is NaN during [T0, T1) s")
+      ->delimiter(',')
+      ->type_name("T0,T1");
+  // Mission.
+  add("--order", o.order, "Hilbert curve order (1..6; 2: 16 waypoints)")->capture_default_str();
+  add("--spacing", o.spacing, "Hilbert grid spacing, m")->capture_default_str();
+  add("--altitude", o.altitude, "mission (and step) altitude, m")->capture_default_str();
+  add("--speed", o.speed, "cruise speed along the legs, m/s")->capture_default_str();
+  add("--step", c.step,
+      "fly a step response instead of the mission, AXIS:SIZE, from hover: x|y|z:m (hover step), "
+      "yaw:rad, roll|pitch:rad (attitude step, outer loops open)")
+      ->type_name("AXIS:SIZE");
+  add("--step-time", o.step.time, "when the step happens, s")->capture_default_str();
+  // Output.
+  add("--log", c.log_path, "write the per-step CSV log to FILE")->type_name("FILE");
+  add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")
+      ->type_name("FILE");
+  c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
+}
+
+/// The flag for a library parameter name (FlightError / ConfigError::parameter).
+std::string flag_for(const std::string& p, const Cli& c) {
+  static const std::map<std::string, std::string> table = {
+      {"preset", "--preset"},
+      {"duration", "--duration"},
+      {"gyro_noise", "--gyro-noise"},
+      {"gyro_bias", "--gyro-bias"},
+      {"attitude_noise", "--attitude-noise"},
+      {"position_noise", "--position-noise"},
+      {"velocity_noise", "--velocity-noise"},
+      {"acceleration_noise", "--accel-noise"},
+      {"mean", "--wind"},
+      {"gust_std", "--gust"},
+      {"gust_time_constant", "--gust-tau"},
+      {"rotor_fault.rotor", "--rotor-fault"},
+      {"rotor_fault.beta", "--rotor-fault"},
+      {"rotor_fault.start_time", "--rotor-fault"},
+      {"dropout.start_time", "--dropout"},
+      {"dropout.end_time", "--dropout"},
+      {"order", "--order"},
+      {"spacing", "--spacing"},
+      {"altitude", "--altitude"},
+      {"cruise_speed", "--speed"},
+      {"step", "--step"},
+      {"step_time", "--step-time"},
+      {"step_rate_hz", "--rate"},
+      {"position_rate_hz", "--rate"},
+      {"velocity_rate_hz", "--rate"},
+      {"attitude_rate_hz", "--rate"},
+      {"rate_rate_hz", "--rate"},
+  };
+  const auto it = table.find(p);
+  if (it != table.end()) return it->second;
+  static const std::map<std::string, std::string> alphas = {{"alpha_position", "--alpha-r"},
+                                                            {"alpha_velocity", "--alpha-v"},
+                                                            {"alpha_attitude", "--alpha-q"},
+                                                            {"alpha_rate", "--alpha-w"}};
+  const auto a = alphas.find(p);
+  if (a != alphas.end()) return c.given(a->second) ? a->second : std::string("--alpha");
+  return p;
+}
+
+std::array<double, 3> three(const std::vector<double>& v, const char* flag, bool allow_one) {
+  if (allow_one && v.size() == 1) return {{v[0], v[0], v[0]}};
+  if (v.size() != 3)
+    fail(std::string(flag) + ": expected " + (allow_one ? "1 or 3" : "3") +
+         " comma-separated values, got " + std::to_string(v.size()));
+  return {{v[0], v[1], v[2]}};
+}
+
+/// Turns the parsed flags into FlightOptions (checks what CLI11 cannot: value counts, formats).
+void finish(Cli& c) {
+  FlightOptions& o = c.o;
+  if (c.given("--duration") && !(o.duration > 0.0 && std::isfinite(o.duration)))
+    fail("--duration: must be finite and > 0");
+  if (!c.given("--alpha-r")) o.alpha_r = c.alpha;
+  if (!c.given("--alpha-v")) o.alpha_v = c.alpha;
+  if (!c.given("--alpha-q")) o.alpha_q = c.alpha;
+  if (!c.given("--alpha-w")) o.alpha_w = c.alpha;
+  if (c.no_noise) {
+    if (!c.given("--gyro-noise")) o.gyro_noise = 0.0;
+    if (!c.given("--attitude-noise")) o.attitude_noise = 0.0;
+    if (!c.given("--position-noise")) o.position_noise = 0.0;
+    if (!c.given("--velocity-noise")) o.velocity_noise = 0.0;
+    if (!c.given("--accel-noise")) o.acceleration_noise = 0.0;
+  }
+  if (c.given("--gyro-bias")) o.gyro_bias = three(c.gyro_bias, "--gyro-bias", false);
+  if (c.given("--wind")) o.wind = three(c.wind, "--wind", false);
+  if (c.given("--gust")) o.gust = three(c.gust, "--gust", true);
+  if (c.given("--rotor-fault")) {
+    const auto& f = c.rotor_fault;
+    if (f.size() != 3)
+      fail("--rotor-fault: expected ROTOR,BETA,T, got " + std::to_string(f.size()) + " values");
+    if (!(f[0] >= 0.0 && f[0] <= 3.0) || std::floor(f[0]) < f[0])
+      fail("--rotor-fault: ROTOR must be 0, 1, 2 or 3");
+    o.fault_rotor = static_cast<int>(f[0]);
+    o.fault_beta = f[1];
+    o.fault_time = f[2];
+  }
+  if (c.given("--dropout")) {
+    if (c.dropout.size() != 2)
+      fail("--dropout: expected T0,T1, got " + std::to_string(c.dropout.size()) + " values");
+    o.dropout_start = c.dropout[0];
+    o.dropout_end = c.dropout[1];
+  }
+  if (c.given("--step")) {
+    const auto colon = c.step.find(':');
+    if (colon == std::string::npos) fail("--step: expected AXIS:SIZE, e.g. pitch:0.2");
+    const std::string axis = c.step.substr(0, colon), size = c.step.substr(colon + 1);
+    static const char* const axes[] = {"x", "y", "z", "yaw", "roll", "pitch"};
+    bool known = false;
+    for (const char* a : axes) known = known || axis == a;
+    if (!known) fail("--step: unknown axis '" + axis + "' (x, y, z, yaw, roll, pitch)");
+    char* end = nullptr;
+    const double v = std::strtod(size.c_str(), &end);
+    if (size.empty() || end != size.c_str() + size.size() || !std::isfinite(v))
+      fail("--step: '" + size + "' is not a number");
+    o.step.axis = axis;
+    o.step.size = v;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Cli c;
+  CLI::App app{
+      "Flies the reference quadcopter with the cascaded PX4-style autopilot through the Hilbert "
+      "mission (or a step response) and prints J_r and J_omega."};
+  app.name("quadcopter");
+  add_flight_options(app, c);
+  CLI::App* fly_cmd = app.add_subcommand("fly", "fly one flight (the default when no subcommand)");
+  fly_cmd->fallthrough();
+  app.require_subcommand(0, 1);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    fail(e.what());
+  }
+  finish(c);
+
+  std::unique_ptr<CsvWriter> log;
+  if (!c.log_path.empty()) {
+    try {
+      log = std::make_unique<CsvWriter>(c.log_path);
+    } catch (const std::exception& e) {
+      fail(std::string("--log: ") + e.what());
+    }
+  }
+  if (!c.summary_path.empty() && c.summary_path != "-") {
+    std::FILE* f = std::fopen(c.summary_path.c_str(), "ab");  // fail before flying, keep content
+    if (f == nullptr) fail("--summary: cannot write " + c.summary_path);
+    std::fclose(f);
+  }
+  FlightSummary s;
+  try {
+    s = fly(c.o, log.get());
+  } catch (const FlightError& e) {
+    const std::string& p = e.parameter;
+    if (p != "step_rate_hz" && p.size() > 8 && p.compare(p.size() - 8, 8, "_rate_hz") == 0)
+      fail("--rate: must be a multiple of the loops' rates (100 Hz for G_r and G_v)");
+    fail(flag_for(p, c) + ": " + e.what());
+  } catch (const std::exception& e) {
+    fail(std::string(c.log_path.empty() ? "" : "--log: ") + e.what());
+  }
+  if (log) {
+    try {
+      log->close();
+    } catch (const std::exception& e) {
+      fail("--log: " + c.log_path + ": " + e.what());
+    }
+  }
+  if (!c.summary_path.empty()) {
+    try {
+      write_summary_json(c.o, s, c.summary_path);
+    } catch (const std::exception& e) {
+      fail(std::string("--summary: ") + e.what());
+    }
+  }
+  if (!c.quiet) print_summary(c.o, s, c.summary_path == "-" ? stderr : stdout);
+  return 0;
+}

@@ -1,0 +1,81 @@
+// quadcopter program: the JSON summary and the short human summary.
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "flight.hpp"
+
+namespace quadcopter {
+
+namespace {
+nlohmann::json vec3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+}  // namespace
+
+void write_summary_json(const FlightOptions& o, const FlightSummary& s, const std::string& path) {
+  nlohmann::json j;
+  j["program"] = "quadcopter";
+  j["J_r"] = s.J_r;
+  j["J_omega"] = s.J_omega;
+  j["duration_s"] = s.duration_s;
+  j["mission_duration_s"] = s.mission_duration_s;
+  j["steps"] = s.steps;
+  j["period_s"] = s.period_s;
+  j["completed"] = s.completed;
+  j["max_position_error_m"] = s.max_position_error_m;
+  j["final_position_error_m"] = s.final_position_error_m;
+  j["non_finite_commands"] = s.non_finite_commands;
+  j["wall_time_s"] = s.wall_time_s;
+  j["realtime_factor"] = s.realtime_factor;
+  j["preset"] = o.preset;
+  j["controller"] = o.controller;
+  j["precision"] = o.single_precision ? "float" : "double";
+  j["seed"] = o.seed;
+  j["rate_hz"] = o.rate_hz;
+  j["alpha"] = {{"r", o.alpha_r}, {"v", o.alpha_v}, {"q", o.alpha_q}, {"omega", o.alpha_w}};
+  j["noise"] = {{"gyro", o.gyro_noise},         {"gyro_bias", vec3(o.gyro_bias)},
+                {"attitude", o.attitude_noise}, {"position", o.position_noise},
+                {"velocity", o.velocity_noise}, {"acceleration", o.acceleration_noise}};
+  j["wind"] = {{"mean", vec3(o.wind)}, {"gust_std", vec3(o.gust)},
+               {"gust_time_constant", o.gust_time_constant}};
+  j["faults"] = {{"rotor", o.fault_rotor},
+                 {"beta", o.fault_beta},
+                 {"rotor_fault_time", o.fault_time},
+                 {"dropout", {o.dropout_start, o.dropout_end}}};
+  if (o.step.axis.empty()) {
+    j["mission"] = {{"type", "hilbert"},  {"order", o.order},      {"spacing", o.spacing},
+                    {"altitude", o.altitude}, {"cruise_speed", o.speed}};
+  } else {
+    j["mission"] = {{"type", "step"},         {"axis", o.step.axis}, {"size", o.step.size},
+                    {"time", o.step.time},    {"altitude", o.altitude}};
+  }
+  const std::string text = j.dump(2) + "\n";
+  if (path == "-") {
+    std::cout << text << std::flush;
+    if (!std::cout) throw std::runtime_error("write error on stdout");
+    return;
+  }
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error("write error on " + path);
+}
+
+void print_summary(const FlightOptions& o, const FlightSummary& s, std::FILE* out) {
+  const std::string what =
+      o.step.axis.empty()
+          ? "Hilbert order " + std::to_string(o.order)
+          : "step " + o.step.axis + " " + std::to_string(o.step.size);
+  std::fprintf(out, "quadcopter: %s, %s, %s, seed %llu, alpha r/v/q/w %g/%g/%g/%g\n",
+               o.preset.c_str(), what.c_str(), o.single_precision ? "float" : "double",
+               static_cast<unsigned long long>(o.seed), o.alpha_r, o.alpha_v, o.alpha_q,
+               o.alpha_w);
+  std::fprintf(out, "  J_r     = %.4f m      (RMS position error)\n", s.J_r);
+  std::fprintf(out, "  J_omega = %.4f rad/s  (RMS pitch-rate error)\n", s.J_omega);
+  std::fprintf(out, "  flew %.2f s of %.2f s (%s), max position error %.3f m\n", s.duration_s,
+               s.mission_duration_s, s.completed ? "completed" : "not completed",
+               s.max_position_error_m);
+  std::fprintf(out, "  wall time %.3f s, %.0fx real time\n", s.wall_time_s, s.realtime_factor);
+}
+
+}  // namespace quadcopter
