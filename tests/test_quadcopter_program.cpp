@@ -1,0 +1,272 @@
+// The quadcopter program (examples/quadcopter), run as a separate process: determinism of its
+// log, its answers to bad input, its summary against its own log, and short flights it must fly.
+// Wiring (program path, build order, JSON): tests/quadcopter.cmake.
+#include <catch2/catch.hpp>
+
+#ifdef QUADCOPTER_PROGRAM
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A scratch directory per test process (CTest runs test cases as parallel processes).
+const fs::path& scratch() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("rcac_qc_test_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string path(const std::string& name) { return (scratch() / name).string(); }
+
+std::string slurp(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+// Runs the program with `args` (shell words), capturing stdout and stderr.
+Result run(const std::string& args, const std::string& tag) {
+  const std::string out = path(tag + ".stdout"), err = path(tag + ".stderr");
+  const std::string cmd =
+      std::string("'") + QUADCOPTER_PROGRAM + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const int raw = std::system(cmd.c_str());
+  Result r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+struct Csv {
+  std::map<std::string, std::size_t> column;
+  std::vector<std::vector<double>> rows;
+  double at(std::size_t row, const std::string& name) const {
+    const auto it = column.find(name);
+    if (it == column.end()) throw std::runtime_error("no column " + name);
+    return rows[row][it->second];
+  }
+};
+
+Csv read_csv(const std::string& file) {
+  std::ifstream in(file);
+  Csv csv;
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  std::stringstream header(line);
+  std::string name;
+  for (std::size_t i = 0; std::getline(header, name, ','); ++i) csv.column[name] = i;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    const char* p = line.c_str();
+    while (*p != '\0') {
+      char* end = nullptr;
+      row.push_back(std::strtod(p, &end));
+      REQUIRE(end != p);
+      p = *end == ',' ? end + 1 : end;
+    }
+    REQUIRE(row.size() == csv.column.size());
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
+}
+
+nlohmann::json read_json(const std::string& file) { return nlohmann::json::parse(slurp(file)); }
+
+}  // namespace
+
+TEST_CASE("quadcopter program: the same seed gives the same log bit for bit, another seed differs",
+          "[quadcopter_program]") {
+  for (const std::string precision : {"", "--float"}) {
+    INFO("precision flag '" << precision << "'");
+    // 4 s of the take-off, with noise on every sensor and a gust, so every random stream is used.
+    const std::string common = precision + " --duration 4 --gust 0.5 -q";
+    REQUIRE(run(common + " --seed 7 --log '" + path("a.csv") + "'", "a").status == 0);
+    REQUIRE(run(common + " --seed 7 --log '" + path("b.csv") + "'", "b").status == 0);
+    REQUIRE(run(common + " --seed 8 --log '" + path("c.csv") + "'", "c").status == 0);
+    const std::string a = slurp(path("a.csv")), b = slurp(path("b.csv")), c = slurp(path("c.csv"));
+    REQUIRE(a.size() > 100000);
+    CHECK(a == b);
+    CHECK(a != c);
+    // The seeds differ in the flight itself, not only in some noise column: the true position.
+    const Csv ca = read_csv(path("a.csv")), cc = read_csv(path("c.csv"));
+    REQUIRE(ca.rows.size() == 1600);  // 4 s at 400 Hz, one row per controller step
+    REQUIRE(cc.rows.size() == ca.rows.size());
+    CHECK(ca.at(1599, "x") != Approx(cc.at(1599, "x")).epsilon(1e-9).margin(0));
+  }
+}
+
+TEST_CASE("quadcopter program: bad flags and values exit 2 with a one-line error naming the flag",
+          "[quadcopter_program]") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"--bogus", "--bogus"},                      // unknown flag (CLI11)
+      {"--seed abc", "--seed"},                    // not a number (CLI11)
+      {"--preset foo", "--preset"},                // not a preset (CLI11 check)
+      {"--duration -1", "--duration"},             // program check
+      {"--gyro-noise -1", "--gyro-noise"},         // SensorParams validation
+      {"--position-noise=-0.1", "--position-noise"},
+      {"--order 7", "--order"},                    // hilbert_waypoints validation
+      {"--speed 0", "--speed"},                    // Mission validation
+      {"--alpha -1", "--alpha"},                   // PositionControl validation
+      {"--alpha-w -0.5", "--alpha-w"},             // AttitudeControl validation
+      {"--rotor-fault 1,2,3", "--rotor-fault"},    // FaultParams validation (beta)
+      {"--rotor-fault 4,0.5,3", "--rotor-fault"},  // program check (rotor index)
+      {"--dropout 5,1", "--dropout"},
+      {"--wind 1,2", "--wind"},
+      {"--gust-tau 0", "--gust-tau"},              // WindParams validation
+      {"--rate 333", "--rate"},                    // Autopilot validation
+      {"--step roll", "--step"},
+      {"--step pitch:2", "--step"},
+  };
+  for (const auto& c : cases) {
+    INFO("arguments: " << c.first);
+    const Result r = run(std::string(c.first) + " --duration 1", "bad");
+    CHECK(r.status == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err.rfind("quadcopter: ", 0) == 0);
+    CHECK(r.err.find(c.second) != std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+}
+
+TEST_CASE("quadcopter program: --help lists every option", "[quadcopter_program]") {
+  const Result r = run("--help", "help");
+  CHECK(r.status == 0);
+  for (const char* flag :
+       {"--preset", "--duration", "--seed", "--float", "--gyro-noise", "--gyro-bias",
+        "--attitude-noise", "--position-noise", "--velocity-noise", "--accel-noise", "--no-noise",
+        "--alpha", "--alpha-r", "--alpha-v", "--alpha-q", "--alpha-w", "--wind", "--gust",
+        "--gust-tau", "--rotor-fault", "--dropout", "--order", "--spacing", "--altitude",
+        "--speed", "--step", "--step-time", "--rate", "--log", "--summary", "fly"}) {
+    INFO(flag);
+    CHECK(r.out.find(flag) != std::string::npos);
+  }
+}
+
+TEST_CASE("quadcopter program: J_r and J_omega of the summary agree with the CSV log",
+          "[quadcopter_program]") {
+  for (const std::string precision : {"", "--float"}) {
+    INFO("precision flag '" << precision << "'");
+    const Result r = run(precision + " --duration 12 --seed 3 --wind 1,0.5,0 --log '" +
+                             path("j.csv") + "' --summary '" + path("j.json") + "' -q",
+                         "j");
+    REQUIRE(r.status == 0);
+    const Csv csv = read_csv(path("j.csv"));
+    const nlohmann::json s = read_json(path("j.json"));
+    REQUIRE(csv.rows.size() == 4800);
+    CHECK(s.at("steps").get<long>() == 4800);
+    CHECK(s.at("duration_s").get<double>() == Approx(12.0).epsilon(1e-12));
+    CHECK(csv.at(4799, "t") == Approx(12.0 - 0.0025).epsilon(1e-12));
+    // docs/rcac.md section 9: J_r = sqrt(mean |r_sp - r|^2), J_omega = sqrt(mean (w_sp - w)^2)
+    // for pitch, over every controller step.
+    double sr = 0.0, sw = 0.0;
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+      const double dx = csv.at(k, "x_sp") - csv.at(k, "x"), dy = csv.at(k, "y_sp") - csv.at(k, "y"),
+                   dz = csv.at(k, "z_sp") - csv.at(k, "z"), dw = csv.at(k, "wy_sp") - csv.at(k, "wy");
+      sr += dx * dx + dy * dy + dz * dz;
+      sw += dw * dw;
+    }
+    const double n = double(csv.rows.size());
+    CHECK(s.at("J_r").get<double>() == Approx(std::sqrt(sr / n)).epsilon(1e-12));
+    CHECK(s.at("J_omega").get<double>() == Approx(std::sqrt(sw / n)).epsilon(1e-12));
+    CHECK(s.at("J_r").get<double>() > 0.0);
+    CHECK(s.at("seed").get<int>() == 3);
+    CHECK(s.at("preset").get<std::string>() == "x500");
+    CHECK(s.at("precision").get<std::string>() == (precision.empty() ? "double" : "float"));
+    // Not an adaptive autopilot: the adaptive columns are there and zero.
+    for (std::size_t k = 0; k < csv.rows.size(); k += 97)
+      for (const char* c : {"adapt_r_x", "adapt_v_z", "adapt_q_pitch", "adapt_w_pitch"})
+        REQUIRE(!(std::abs(csv.at(k, c)) > 0.0));
+  }
+}
+
+TEST_CASE("quadcopter program: a short Hilbert mission is flown with J_r below its bound",
+          "[quadcopter_program]") {
+  // Order 1: 4 waypoints on a 5 m grid, default sensor noise: take-off 8.17 s, three 5 m legs of
+  // 4.5 s, landing 11 s: 32.67 s. Bound as in tests/test_closed_loop.cpp: at 2 m/s cruise the rotor
+  // drag (0.24 m/s^2) is held by G_v's and G_r's P gains as a lag of 0.24 / (1.8 * 0.95) = 0.14 m,
+  // which caps each leg's error; take-off and landing are vertical and nearly drag-free, and the
+  // sensor noise adds ~0.01 m, so the RMS over the mission must be below 0.15 m (measured 0.08).
+  const Result r =
+      run("--order 1 --summary '" + path("h.json") + "' -q", "h");
+  REQUIRE(r.status == 0);
+  const nlohmann::json s = read_json(path("h.json"));
+  INFO(s.dump());
+  CHECK(s.at("mission_duration_s").get<double>() == Approx(98.0 / 3.0).epsilon(1e-9));
+  CHECK(s.at("completed").get<bool>());
+  CHECK(s.at("J_r").get<double>() < 0.15);
+  CHECK(s.at("max_position_error_m").get<double>() < 0.3);
+  CHECK(s.at("final_position_error_m").get<double>() < 0.05);
+  CHECK(s.at("non_finite_commands").get<long>() == 0);
+  // alpha reaches the loops: halving every fixed gain tracks worse.
+  const Result d = run("--order 1 --alpha 0.5 --summary '" + path("h2.json") + "' -q", "h2");
+  REQUIRE(d.status == 0);
+  CHECK(read_json(path("h2.json")).at("J_r").get<double>() > 1.5 * s.at("J_r").get<double>());
+}
+
+TEST_CASE("quadcopter program: step flights settle on the stepped setpoint",
+          "[quadcopter_program]") {
+  {  // Attitude step, outer loops open: pitch 0.2 rad (see test_closed_loop's 0.3 rad analysis,
+     // zeta ~ 0.75: a few % overshoot, settled well within the 4 s after the step).
+    REQUIRE(run("--step pitch:0.2 --no-noise -q --log '" + path("sp.csv") + "'", "sp").status == 0);
+    const Csv csv = read_csv(path("sp.csv"));
+    REQUIRE(csv.rows.size() == 2000);  // default: 1 s before the step, 4 s after
+    double peak = 0.0;
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+      const double t = csv.at(k, "t");
+      if (t < 1.0) REQUIRE(std::abs(csv.at(k, "pitch")) < 1e-6);
+      peak = std::max(peak, csv.at(k, "pitch"));
+    }
+    CHECK(csv.at(1999, "pitch_sp") == Approx(0.2).epsilon(1e-9));
+    CHECK(csv.at(1999, "pitch") == Approx(0.2).epsilon(0.01));
+    CHECK(peak < 0.2 * 1.1);
+  }
+  {  // Hover step: 1 m up.
+    REQUIRE(run("--step z:-1 --duration 8 --no-noise --summary '" + path("sz.json") + "' -q", "sz")
+                .status == 0);
+    const nlohmann::json s = read_json(path("sz.json"));
+    CHECK(s.at("final_position_error_m").get<double>() < 0.02);
+    CHECK(s.at("completed").get<bool>());
+  }
+}
+
+#ifdef NDEBUG
+TEST_CASE("quadcopter program: a 60 s mission simulates in well under a second",
+          "[quadcopter_program]") {
+  const Result r = run("--duration 60 --summary '" + path("w.json") + "' -q", "w");
+  REQUIRE(r.status == 0);
+  const nlohmann::json s = read_json(path("w.json"));
+  INFO(s.dump());
+  CHECK(s.at("duration_s").get<double>() == Approx(60.0));
+  CHECK(s.at("wall_time_s").get<double>() < 0.5);  // measured 0.05-0.1 s on the shared host
+}
+#endif
+
+#else
+
+TEST_CASE("quadcopter program: not built (RCAC_BUILD_EXAMPLES is OFF)", "[quadcopter_program]") {
+  WARN("examples are not built; the quadcopter program tests are skipped");
+}
+
+#endif
