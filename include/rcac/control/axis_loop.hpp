@@ -21,6 +21,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
@@ -36,6 +37,12 @@ namespace rcac::control {
 /// this loop's limits and any later limiting reported through AxisLoop::report_applied), which is
 /// what the retrospective cost needs (docs/rcac.md section 2). The adaptive share of it, if wanted,
 /// is applied_prev - (alpha y_fixed + ff) of that step, available from AxisLoop::state().
+///
+/// An augmentation may instead have
+///   Scalar step(Scalar error, Scalar setpoint, Scalar applied_prev, Scalar adaptive_applied_prev);
+/// and the loop then also hands it AxisLoopState::adaptive_applied of the previous step, the
+/// adaptive share of what was applied (what RCAC's retrospective cost needs,
+/// rcac_augmentation.hpp).
 template <class Scalar>
 struct NoAugmentation {
   constexpr Scalar step(Scalar, Scalar, Scalar) noexcept { return Scalar(0); }
@@ -65,10 +72,22 @@ struct AxisLoopState {
   Scalar feedforward = Scalar(0);
   Scalar output = Scalar(0);      ///< u after this loop's limits
   Scalar applied = Scalar(0);     ///< what was finally applied (output unless report_applied)
+  /// The adaptive share of `applied`: `adaptive` when nothing clipped, else
+  /// applied - (alpha fixed + feedforward) (the fixed part keeps priority).
+  Scalar adaptive_applied = Scalar(0);
   Scalar integrator = Scalar(0);  ///< I, output units
   bool saturated = false;         ///< the limits (or a later limiter) clipped the output
   bool valid = true;              ///< false: a non-finite input; the output was held
 };
+
+namespace detail {
+template <class A, class S, class = void>
+struct takes_adaptive_share : std::false_type {};
+template <class A, class S>
+struct takes_adaptive_share<A, S,
+                            std::void_t<decltype(std::declval<A&>().step(S(), S(), S(), S()))>>
+    : std::true_type {};
+}  // namespace detail
 
 /// Checks the rules of AxisLoopParams; names the field that fails.
 template <class Scalar>
@@ -124,6 +143,7 @@ class AxisLoop {
     // false -Wstringop-overflow at -O2.
     state_.error = state_.fixed = state_.adaptive = state_.feedforward = Scalar(0);
     state_.output = state_.applied = state_.integrator = Scalar(0);
+    state_.adaptive_applied = Scalar(0);
     state_.saturated = false;
     state_.valid = true;
     integrator_before_ = Scalar(0);
@@ -157,12 +177,20 @@ class AxisLoop {
     s.error = error;
     s.feedforward = feedforward;
     s.fixed = params_.kp * error + s.integrator - params_.kd * measured_derivative;
-    s.adaptive = landed ? Scalar(0) : augmentation_.step(error, setpoint, s.applied);
+    if (landed) {
+      s.adaptive = Scalar(0);
+    } else if constexpr (detail::takes_adaptive_share<Augmentation, Scalar>::value) {
+      s.adaptive = augmentation_.step(error, setpoint, s.applied, s.adaptive_applied);
+    } else {
+      s.adaptive = augmentation_.step(error, setpoint, s.applied);
+    }
     const Scalar raw = params_.alpha * s.fixed + feedforward + s.adaptive;
     const bool high = raw > params_.output_max;
     const bool low = raw < params_.output_min;
     s.output = high ? params_.output_max : (low ? params_.output_min : raw);
     s.applied = s.output;
+    s.adaptive_applied =
+        high || low ? s.output - (params_.alpha * s.fixed + feedforward) : s.adaptive;
     s.saturated = high || low;
     // Conditional integration: stop when the output is clipped and e pushes it further out.
     // K_i >= 0 and alpha >= 0, so a positive e always raises the integral's contribution.
@@ -191,6 +219,8 @@ class AxisLoop {
       s.integrator = integrator_before_;
     s.saturated = s.saturated || cut_high || cut_low;
     s.applied = applied;
+    if (cut_high || cut_low)
+      s.adaptive_applied = applied - (params_.alpha * s.fixed + s.feedforward);
   }
 
   /// Sets the integrator (output units, clamped), e.g. to start from a known hover thrust.

@@ -2,3 +2,4 @@
 #pragma once
 
 #include "rcac/control/axis_loop.hpp"
+#include "rcac/control/rcac_augmentation.hpp"

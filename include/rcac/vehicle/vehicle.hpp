@@ -14,3 +14,4 @@
 #include "rcac/vehicle/mission.hpp"
 #include "rcac/vehicle/autopilot.hpp"
 #include "rcac/vehicle/simulation.hpp"
+#include "rcac/vehicle/adaptive_autopilot.hpp"

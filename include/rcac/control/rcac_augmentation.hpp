@@ -1,0 +1,141 @@
+// Layer 2: the RCAC augmentation of one loop axis (docs/rcac.md sections 1-6; the paper's
+// "adaptive G_r / G_v / G_q / G_omega"), to plug into the Augmentation slot of AxisLoop.
+//
+// Built only from the core: the updater (Rcac), a digital PID regressor (PidRegressor), the
+// run-time deadzone selector (Deadzone) and the run-time normalisation (Normalization). Per step,
+// with e_k = setpoint - measurement the loop's raw error:
+//
+//     e'_k  = N(e_k)            if the deadzone is placed in the regressor, else e_k
+//     phi_k = regressor(e'_k [, r_k])
+//     z_k   = g(N(e_k))         (deadzone in the cost; else g(e_k)); g: normalisation
+//     u_k   = Rcac.step(z_k, phi_k, v_{k-1})           the adaptive term, u_k = phi_k theta_k
+//
+// Which control enters the retrospective cost: the paper's loop output is alpha y_fixed + u_rcac,
+// and rcac.md section 2 wants the control "actually applied". From the adaptive controller's
+// view the fixed-gain loop is part of the plant, so v_{k-1} is the *adaptive share* of what was
+// applied at k-1: u_{k-1} itself when nothing clipped, and (applied - alpha y_fixed - ff) when
+// this loop's limits or a later limiter (mixer, thrust limits, speed limit) cut the output (the
+// fixed part keeps priority). AxisLoop computes that share (AxisLoopState::adaptive_applied) and
+// hands it over through the four-argument step() below.
+//
+// Index convention: phi_k is built from the current error and u_k is applied at once, so the
+// response of z to u is delayed by one extra sample and the flown filter is N = (0, N) with
+// NF = 2 (rcac.md section 3). The filter lives in Params::updater.filter.
+//
+// With `enabled == false` step() returns exactly 0 and touches nothing, so the loop is the
+// fixed-gain loop bit for bit (the same arithmetic as NoAugmentation).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "rcac/core/deadzone.hpp"
+#include "rcac/core/error.hpp"
+#include "rcac/core/normalization.hpp"
+#include "rcac/core/numeric.hpp"
+#include "rcac/core/regressor.hpp"
+#include "rcac/core/updater.hpp"
+
+namespace rcac::control {
+
+template <class Scalar, RegressorKind Kind, int NF = 2, bool Feedforward = false>
+class RcacAugmentation {
+ public:
+  using Regressor = PidRegressor<Scalar, Kind, Feedforward>;
+  static constexpr int n_theta = Regressor::size;
+  static constexpr int n_filter = NF;
+  using Updater = Rcac<Scalar, n_theta, NF>;
+  using Vector = typename Updater::Vector;
+  using scalar_type = Scalar;
+
+  struct Params {
+    bool enabled = true;                              ///< false: u = 0, the fixed-gain loop
+    typename Updater::Config updater{};               ///< P0, theta0, R_z, R_u, lambda, N_i
+    typename Regressor::Params regressor{};           ///< dt (the loop's period), integrator limit
+    typename Deadzone<Scalar>::Params deadzone{};     ///< none / N1 (hard) / N2 (cubic) / N3 (smooth)
+    bool deadzone_in_cost = true;                     ///< z_k = g(N(e_k)) (rcac.md section 5)
+    bool deadzone_in_regressor = true;                ///< phi_k from N(e_k) (Hammerstein)
+    typename Normalization<Scalar>::Params normalization{};  ///< g, in the cost only
+  };
+
+  /// Validates every part; the error names the rejected parameter as the part calls it (e.g.
+  /// "filter", "p0", "dt", "s1", "mu"). On error nothing changes. Resets the state.
+  ConfigError configure(const Params& p) noexcept {
+    Updater updater;
+    Regressor regressor;
+    Deadzone<Scalar> deadzone;
+    Normalization<Scalar> normalization;
+    if (auto e = updater.configure(p.updater)) return e;
+    if (auto e = regressor.configure(p.regressor)) return e;
+    if (auto e = deadzone.configure(p.deadzone)) return e;
+    if (auto e = normalization.configure(p.normalization)) return e;
+    params_ = p;
+    updater_ = updater;
+    regressor_ = regressor;
+    deadzone_ = deadzone;
+    normalization_ = normalization;
+    configured_ = true;
+    reset();
+    return config_ok();
+  }
+
+  /// Take-off: P = P0, theta = theta0, histories and regressor state cleared.
+  void reset() noexcept {
+    updater_.reset();
+    regressor_.reset();
+    output_ = Scalar(0);
+    z_ = Scalar(0);
+    status_ = StepStatus::not_configured;
+  }
+
+  /// One step. error = e_k, setpoint = r_k (feedforward regressor entry only), applied_prev =
+  /// the loop's total output applied at k-1 (unused), adaptive_applied_prev = v_{k-1}, the
+  /// adaptive share of it (see the header comment). Returns u_k.
+  Scalar step(Scalar error, Scalar setpoint, Scalar /*applied_prev*/,
+              Scalar adaptive_applied_prev) noexcept {
+    return step_adaptive(error, setpoint, adaptive_applied_prev);
+  }
+
+  /// The same with v_{k-1} given directly (for use outside AxisLoop).
+  Scalar step_adaptive(Scalar error, Scalar setpoint, Scalar adaptive_applied_prev) noexcept {
+    if (!params_.enabled || !configured_) return Scalar(0);
+    const Scalar dz = deadzone_(error);
+    const Scalar e_phi = params_.deadzone_in_regressor ? dz : error;
+    z_ = normalization_(params_.deadzone_in_cost ? dz : error);
+    typename Regressor::Row phi;
+    if constexpr (Feedforward) {
+      phi = regressor_.step(e_phi, setpoint);
+    } else {
+      static_cast<void>(setpoint);
+      phi = regressor_.step(e_phi);
+    }
+    const StepResult<Scalar> r = updater_.step(z_, phi, adaptive_applied_prev);
+    status_ = r.status;
+    output_ = all_finite(r.u) ? r.u : Scalar(0);
+    return output_;
+  }
+
+  const Vector& theta() const noexcept { return updater_.theta(); }
+  /// u_k of the last step (0 while disabled or after reset).
+  Scalar output() const noexcept { return output_; }
+  /// z_k that entered the cost at the last step (after deadzone and normalisation).
+  Scalar performance() const noexcept { return z_; }
+  StepStatus status() const noexcept { return status_; }
+  bool enabled() const noexcept { return params_.enabled; }
+  const Params& params() const noexcept { return params_; }
+  const Updater& updater() const noexcept { return updater_; }
+  Updater& updater() noexcept { return updater_; }
+  const Regressor& regressor() const noexcept { return regressor_; }
+
+ private:
+  Params params_{};
+  Updater updater_{};
+  Regressor regressor_{};
+  Deadzone<Scalar> deadzone_{};
+  Normalization<Scalar> normalization_{};
+  Scalar output_ = Scalar(0);
+  Scalar z_ = Scalar(0);
+  StepStatus status_ = StepStatus::not_configured;
+  bool configured_ = false;
+};
+
+}  // namespace rcac::control

@@ -1,0 +1,148 @@
+// The adaptive autopilot (paper Fig. 2-3; docs/results.md): the cascaded Autopilot with an RCAC
+// augmentation (control/rcac_augmentation.hpp) on every axis of G_r, G_v, G_q and G_omega.
+//
+//   loop         regressor              N (flown, n_f = 2)   P0        R_u     R_z  normalisation
+//   G_r  (P)     [e]                    (0, -1)              0.01      0.01    1    none
+//   G_v  (PI)    [e, int e dt]          (0, -1)              0.1       0.01    1    erf(mu 1, nu 1.1)
+//   G_q  (P)     [e_q]                  (0, -0.1)            1.0       0.001   1    none
+//   G_w  (PI)    [e, int e dt, +-0.3]   (0, -10)             1.1e-3    0.1     1    erf(mu 1, nu 1.1)
+//
+// These are rcac.md section 8 (P0 of the rate loop: the value flown in simulation), lambda = 1,
+// theta0 = 0, deadzone in the cost and in the regressor. They are the defaults of
+// default_adaptive_params(); docs/results.md says how they behave on the reference plant and
+// which values the experiment used. Each loop has a switch (`enabled`), each loop keeps its own
+// alpha (AutopilotParams::position.alpha_* / attitude.alpha_*; set_alpha() sets all four), and
+// each axis of G_omega has its own deadzone (the paper: pitch only, deadzone_on_pitch()).
+#pragma once
+
+#include <array>
+
+#include "rcac/control/rcac_augmentation.hpp"
+#include "rcac/core/error.hpp"
+#include "rcac/vehicle/autopilot.hpp"
+
+namespace rcac::vehicle {
+
+template <class Scalar>
+using PositionRcac = control::RcacAugmentation<Scalar, RegressorKind::P>;
+template <class Scalar>
+using VelocityRcac = control::RcacAugmentation<Scalar, RegressorKind::PI>;
+template <class Scalar>
+using AttitudeRcac = control::RcacAugmentation<Scalar, RegressorKind::P>;
+template <class Scalar>
+using RateRcac = control::RcacAugmentation<Scalar, RegressorKind::PI>;
+
+template <class Scalar>
+using AdaptiveAutopilot =
+    Autopilot<Scalar, PositionRcac<Scalar>, VelocityRcac<Scalar>, AttitudeRcac<Scalar>,
+              RateRcac<Scalar>>;
+
+/// One loop's augmentation parameters, per axis (x, y, z or roll, pitch, yaw).
+template <class Aug>
+using LoopRcacParams = std::array<typename Aug::Params, 3>;
+
+template <class Scalar>
+struct AdaptiveParams {
+  LoopRcacParams<PositionRcac<Scalar>> position{};
+  LoopRcacParams<VelocityRcac<Scalar>> velocity{};
+  LoopRcacParams<AttitudeRcac<Scalar>> attitude{};
+  LoopRcacParams<RateRcac<Scalar>> rate{};
+
+  /// The loop switches (all axes of a loop at once).
+  void enable(bool pos, bool vel, bool att, bool rat) noexcept {
+    for (auto& a : position) a.enabled = pos;
+    for (auto& a : velocity) a.enabled = vel;
+    for (auto& a : attitude) a.enabled = att;
+    for (auto& a : rate) a.enabled = rat;
+  }
+};
+
+namespace detail {
+template <class P, class Scalar>
+void rcac_defaults(P& a, Scalar n, Scalar p0, Scalar ru, Scalar dt, bool erf) noexcept {
+  a.enabled = true;
+  a.updater.set_p0(p0);
+  a.updater.theta0.setZero();
+  a.updater.rz = Scalar(1);
+  a.updater.ru = ru;
+  a.updater.lambda = Scalar(1);
+  a.updater.filter.setZero();
+  a.updater.filter(1) = n;  // flown convention: N1 = 0, N2 = N
+  a.updater.warmup = 2;
+  a.regressor.dt = dt;
+  a.regressor.integrator_limit = Scalar(0.3);
+  a.deadzone.kind = DeadzoneKind::none;
+  a.deadzone_in_cost = true;
+  a.deadzone_in_regressor = true;
+  a.normalization.kind = erf ? NormalizationKind::erf : NormalizationKind::none;
+  a.normalization.mu = Scalar(1);
+  a.normalization.nu = Scalar(1.1);
+}
+}  // namespace detail
+
+/// rcac.md section 8 for every axis, with each regressor's dt the period of its loop under `ap`'s
+/// loop rates.
+template <class Scalar>
+AdaptiveParams<Scalar> default_adaptive_params(const AutopilotParams<Scalar>& ap) noexcept {
+  AdaptiveParams<Scalar> p;
+  const Scalar dr = Scalar(1) / ap.position_rate_hz, dv = Scalar(1) / ap.velocity_rate_hz;
+  const Scalar dq = Scalar(1) / ap.attitude_rate_hz, dw = Scalar(1) / ap.rate_rate_hz;
+  for (auto& a : p.position) detail::rcac_defaults(a, Scalar(-1), Scalar(0.01), Scalar(0.01), dr, false);
+  for (auto& a : p.velocity) detail::rcac_defaults(a, Scalar(-1), Scalar(0.1), Scalar(0.01), dv, true);
+  for (auto& a : p.attitude) detail::rcac_defaults(a, Scalar(-0.1), Scalar(1), Scalar(0.001), dq, false);
+  for (auto& a : p.rate) detail::rcac_defaults(a, Scalar(-10), Scalar(1.1e-3), Scalar(0.1), dw, true);
+  return p;
+}
+
+/// The paper's deadzone placement: on G_omega's pitch axis only.
+template <class Scalar>
+void deadzone_on_pitch(AdaptiveParams<Scalar>& p,
+                       const typename Deadzone<Scalar>::Params& dz) noexcept {
+  p.rate[1].deadzone = dz;
+}
+
+/// alpha of all four loops' fixed-gain outputs.
+template <class Scalar>
+void set_alpha(AutopilotParams<Scalar>& ap, Scalar alpha) noexcept {
+  ap.position.alpha_position = ap.position.alpha_velocity = alpha;
+  ap.attitude.alpha_attitude = ap.attitude.alpha_rate = alpha;
+}
+
+/// Configures the twelve augmentations of `ap` (call before or after Autopilot::configure; the
+/// autopilot keeps them). Validates all first: on error nothing changes and the error names the
+/// parameter (its loop is not in the name: validate loop by loop if that matters).
+template <class Scalar>
+ConfigError configure_adaptive(AdaptiveAutopilot<Scalar>& ap, const AdaptiveParams<Scalar>& p) noexcept {
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (auto e = PositionRcac<Scalar>{}.configure(p.position[k])) return e;
+    if (auto e = VelocityRcac<Scalar>{}.configure(p.velocity[k])) return e;
+    if (auto e = AttitudeRcac<Scalar>{}.configure(p.attitude[k])) return e;
+    if (auto e = RateRcac<Scalar>{}.configure(p.rate[k])) return e;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    static_cast<void>(ap.position_loop().axis(i).augmentation().configure(p.position[k]));
+    static_cast<void>(ap.velocity_loop().axis(i).augmentation().configure(p.velocity[k]));
+    static_cast<void>(ap.attitude_loop().axis(i).augmentation().configure(p.attitude[k]));
+    static_cast<void>(ap.rate_loop().axis(i).augmentation().configure(p.rate[k]));
+  }
+  return config_ok();
+}
+
+/// theta of every axis of every loop, in the order position x y z (1 each), velocity x y z (2 each),
+/// attitude r p y (1 each), rate r p y (2 each): 18 values.
+template <class Scalar>
+std::array<Scalar, 18> adapted_gains(AdaptiveAutopilot<Scalar>& ap) noexcept {
+  std::array<Scalar, 18> g{};
+  std::size_t n = 0;
+  for (int i = 0; i < 3; ++i) g[n++] = ap.position_loop().axis(i).augmentation().theta()(0);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j) g[n++] = ap.velocity_loop().axis(i).augmentation().theta()(j);
+  for (int i = 0; i < 3; ++i) g[n++] = ap.attitude_loop().axis(i).augmentation().theta()(0);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j) g[n++] = ap.rate_loop().axis(i).augmentation().theta()(j);
+  return g;
+}
+
+}  // namespace rcac::vehicle
