@@ -3,7 +3,9 @@
 # flight.cpp (the autopilot templates), main.cpp (CLI11), summary.cpp (nlohmann/json).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(quadcopter main.cpp flight.cpp summary.cpp)
+find_package(Threads REQUIRED)
+# experiment.cpp: the `experiment` subcommand (its own flight runner over the adaptive autopilot).
+add_executable(quadcopter main.cpp flight.cpp summary.cpp experiment.cpp)
 target_link_libraries(quadcopter PRIVATE rcac::rcac CLI11::CLI11 nlohmann_json::nlohmann_json
-                                         rcac_warnings)
+                                         rcac_warnings Threads::Threads)
 install(TARGETS quadcopter)

@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "flight_impl.hpp"
+#include "rcac/vehicle/adaptive_autopilot.hpp"
 
 namespace quadcopter {
 
@@ -17,12 +18,50 @@ template FlightSummary fly<FixedDouble>(const FlightOptions&, RowSink*,
 template FlightSummary fly<FixedFloat>(const FlightOptions&, RowSink*,
                                        void (*)(FixedFloat&, const FlightOptions&));
 
+using AdaptiveDouble = rcac::vehicle::AdaptiveAutopilot<double>;
+using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
+
+namespace {
+// The adaptive autopilot's augmentations: rcac.md section 8 defaults, pitch deadzone as asked.
+template <class AP>
+void setup_adaptive(AP& ap, const FlightOptions& o) {
+  using S = typename AP::scalar_type;
+  auto p = rcac::vehicle::default_adaptive_params(ap.params());
+  typename rcac::Deadzone<S>::Params dz;
+  if (o.deadzone == "none") dz.kind = rcac::DeadzoneKind::none;
+  else if (o.deadzone == "n1") dz.kind = rcac::DeadzoneKind::hard;
+  else if (o.deadzone == "n2") dz.kind = rcac::DeadzoneKind::cubic;
+  else if (o.deadzone == "n3") dz.kind = rcac::DeadzoneKind::smooth;
+  else throw FlightError("deadzone", "unknown deadzone '" + o.deadzone + "' (none, n1, n2, n3)");
+  dz.hard.s = S(o.dz_s);
+  dz.cubic.s1 = S(o.dz_s1);
+  dz.cubic.a = S(o.dz_a);
+  dz.smooth.s1 = S(o.dz_s1);
+  dz.smooth.s2 = S(o.dz_s2);
+  rcac::vehicle::deadzone_on_pitch(p, dz);
+  detail::check(rcac::vehicle::configure_adaptive(ap, p));
+}
+}  // namespace
+
+template FlightSummary fly<AdaptiveDouble>(const FlightOptions&, RowSink*,
+                                           void (*)(AdaptiveDouble&, const FlightOptions&));
+template FlightSummary fly<AdaptiveFloat>(const FlightOptions&, RowSink*,
+                                          void (*)(AdaptiveFloat&, const FlightOptions&));
+
 FlightSummary fly(const FlightOptions& options, RowSink* sink) {
   if (options.controller == "fixed") {
+    if (options.deadzone != "none")
+      throw FlightError("deadzone", "a deadzone needs --controller adaptive");
     return options.single_precision ? fly<FixedFloat>(options, sink)
                                     : fly<FixedDouble>(options, sink);
   }
-  throw FlightError("controller", "unknown controller '" + options.controller + "' (fixed)");
+  if (options.controller == "adaptive") {
+    return options.single_precision
+               ? fly<AdaptiveFloat>(options, sink, &setup_adaptive<AdaptiveFloat>)
+               : fly<AdaptiveDouble>(options, sink, &setup_adaptive<AdaptiveDouble>);
+  }
+  throw FlightError("controller",
+                    "unknown controller '" + options.controller + "' (fixed, adaptive)");
 }
 
 std::vector<std::string> log_columns() {

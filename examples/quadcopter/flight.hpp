@@ -37,7 +37,14 @@ struct StepOptions {
 
 struct FlightOptions {
   std::string preset = "x500";     ///< x500 | sih | jmavsim
-  std::string controller = "fixed";  ///< fixed (PX4 gains); adaptive choices come later
+  std::string controller = "fixed";  ///< fixed (PX4 gains) | adaptive (RCAC on every loop)
+  /// Deadzone on G_omega's pitch adaptive part (adaptive only): none | n1 | n2 | n3, and its
+  /// parameters (rad/s; docs/rcac.md section 5).
+  std::string deadzone = "none";
+  double dz_s = 0.02;    ///< n1: s
+  double dz_s1 = 0.02;   ///< n2, n3: s1
+  double dz_a = 1000.0;  ///< n2: a
+  double dz_s2 = 0.05;   ///< n3: s2
   bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
   double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)
   std::uint64_t seed = 1;          ///< sensor noise; the gust uses a seed derived from it

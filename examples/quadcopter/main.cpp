@@ -3,6 +3,8 @@
 // (docs/rcac.md section 9).
 //
 //   quadcopter [fly] [options]      fly one flight (the default action)
+//   quadcopter experiment --out DIR [...]   the paper's five-configuration experiment
+//                                   (experiment.cpp; docs/results.md)
 //
 // Errors: one line `quadcopter: --flag: what is wrong` on stderr, exit status 2.
 #include <CLI/CLI.hpp>
@@ -17,6 +19,10 @@
 #include "flight.hpp"
 
 using namespace quadcopter;
+
+namespace rcac::experiment {
+int experiment_main(int argc, char** argv);  // experiment.cpp
+}
 
 namespace {
 
@@ -51,6 +57,16 @@ void add_flight_options(CLI::App& app, Cli& c) {
     c.opt[flag] = op;
     return op;
   };
+  add("--controller", o.controller, "fixed (PX4 gains) or adaptive (RCAC on every loop)")
+      ->check(CLI::IsMember({"fixed", "adaptive"}))
+      ->capture_default_str();
+  add("--deadzone", o.deadzone, "deadzone on the pitch-rate adaptive part: none, n1, n2, n3")
+      ->check(CLI::IsMember({"none", "n1", "n2", "n3"}))
+      ->capture_default_str();
+  add("--dz-s", o.dz_s, "n1 half-width s, rad/s")->capture_default_str();
+  add("--dz-s1", o.dz_s1, "n2/n3 half-width s1, rad/s")->capture_default_str();
+  add("--dz-a", o.dz_a, "n2 curvature a")->capture_default_str();
+  add("--dz-s2", o.dz_s2, "n3 end of the transition s2, rad/s")->capture_default_str();
   add("--preset", o.preset, "plant: x500 (Holybro X500, PX4 Gazebo), sih (PX4 SIH), jmavsim")
       ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
       ->capture_default_str();
@@ -117,6 +133,12 @@ void add_flight_options(CLI::App& app, Cli& c) {
 std::string flag_for(const std::string& p, const Cli& c) {
   static const std::map<std::string, std::string> table = {
       {"preset", "--preset"},
+      {"controller", "--controller"},
+      {"deadzone", "--deadzone"},
+      {"s", "--dz-s"},
+      {"s1", "--dz-s1"},
+      {"a", "--dz-a"},
+      {"s2", "--dz-s2"},
       {"duration", "--duration"},
       {"gyro_noise", "--gyro-noise"},
       {"gyro_bias", "--gyro-bias"},
@@ -218,6 +240,8 @@ void finish(Cli& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "experiment")
+    return rcac::experiment::experiment_main(argc - 2, argv + 2);
   Cli c;
   CLI::App app{
       "Flies the reference quadcopter with the cascaded PX4-style autopilot through the Hilbert "

@@ -1,0 +1,201 @@
+// The paper's experiment on the reference plant (docs/results.md): one flight of the order-2
+// Hilbert mission with the fixed-gain or the adaptive autopilot, its metrics, and the run table.
+//
+// One flight: X500 preset, default sensor noise except the gyro's (a parameter), take-off from
+// the origin, the 16 Hilbert waypoints (5 m grid, 10 m up, 2 m/s cruise), then hover at the last
+// waypoint until `duration` (no landing, so RCAC is not restarted mid-run). The autopilot runs in
+// float at 400 Hz (rate and attitude loops 400 Hz, position and velocity 100 Hz). The fixed-gain
+// flight is the adaptive autopilot with every augmentation disabled, which is the fixed-gain
+// autopilot bit for bit (tests/test_adaptive_autopilot.cpp).
+//
+// Metrics (rcac.md section 9), over every autopilot period of the flight:
+//   J_r      = sqrt(mean |p_sp - p|^2)                (true position, m)
+//   J_omega  = sqrt(mean (q_sp - q)^2)                (true pitch rate, rad/s)
+//   hf_moment_ratio = share of the spectral energy of the applied pitching moment (N m, mean
+//              removed) above hf_cutoff_hz (default 10 Hz). 10 Hz is a decade above what the
+//              mission asks of the attitude (legs of ~4 s, attitude loop ~1-2 Hz) and a decade
+//              below the 200 Hz Nyquist frequency of the 400 Hz rate loop, so it separates the
+//              flying from rate-loop chatter; the gyro noise fed through the fixed rate gains sets
+//              a floor that the fixed-gain flight shows.
+//   pitch_gain_drift  = largest |theta_i| of G_omega's pitch axis reached during the flight
+//   pitch_gain_growth = max_i |theta_i| at the end minus at half time (growth, second half)
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <complex>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rcac/vehicle/adaptive_autopilot.hpp"
+#include "rcac/vehicle/vehicle.hpp"
+
+namespace rcac::experiment {
+
+using Scalar = float;
+using AP = vehicle::AdaptiveAutopilot<Scalar>;
+using Sim = vehicle::Simulation<AP>;
+
+struct FlightSpec {
+  bool adaptive = false;
+  Deadzone<Scalar>::Params deadzone{};  ///< on G_omega's pitch axis (kind none: no deadzone)
+  double alpha = 1.0;                   ///< of every loop's fixed-gain output
+  std::uint64_t seed = 1;
+  double gyro_noise = 0.01;             ///< rad/s, sigma per axis
+  double duration = 0.0;                ///< s; <= 0: mission + 5 s
+  double hf_cutoff_hz = 10.0;
+  int log_every = 4;                    ///< keep every n-th period in the log (1: 400 Hz)
+  double rate_p0 = 0.0;                 ///< P0 of G_omega's augmentation; <= 0: the default
+  /// Optional overrides of the augmentation parameters (applied to default_adaptive_params).
+  bool override_params = false;
+  vehicle::AdaptiveParams<Scalar> params{};
+};
+
+/// One logged sample (decimated by log_every).
+struct Sample {
+  double t = 0;
+  std::array<double, 3> p{}, p_sp{}, w{}, w_sp{}, moment{};
+  std::array<double, 12> adaptive{};  ///< u_adaptive of G_r, G_v, G_q, G_omega (x y z each)
+  std::array<double, 18> theta{};     ///< vehicle::adapted_gains order
+};
+
+struct FlightResult {
+  double J_r = 0, J_omega = 0, hf_moment_ratio = 0;
+  double pitch_gain_drift = 0, pitch_gain_growth = 0;
+  std::array<double, 2> pitch_theta_final{};
+  double duration = 0;
+  bool finite = true;
+  std::vector<Sample> log;
+  std::vector<double> spectrum_f, spectrum_mag;  ///< one-sided |DFT| of the pitching moment, binned
+};
+
+inline std::size_t next_pow2(std::size_t n) {
+  std::size_t m = 1;
+  while (m < n) m <<= 1;
+  return m;
+}
+
+/// In-place iterative radix-2 FFT (size a power of two).
+inline void fft(std::vector<std::complex<double>>& a) {
+  const std::size_t n = a.size();
+  for (std::size_t i = 1, j = 0; i < n; ++i) {
+    std::size_t bit = n >> 1;
+    for (; j & bit; bit >>= 1) j ^= bit;
+    j ^= bit;
+    if (i < j) std::swap(a[i], a[j]);
+  }
+  for (std::size_t len = 2; len <= n; len <<= 1) {
+    const double ang = -2.0 * M_PI / double(len);
+    const std::complex<double> wl(std::cos(ang), std::sin(ang));
+    for (std::size_t i = 0; i < n; i += len) {
+      std::complex<double> w(1.0, 0.0);
+      for (std::size_t k = 0; k < len / 2; ++k) {
+        const std::complex<double> u = a[i + k], v = a[i + k + len / 2] * w;
+        a[i + k] = u + v;
+        a[i + k + len / 2] = u - v;
+        w *= wl;
+      }
+    }
+  }
+}
+
+/// Share of the energy of x (sampled at fs, mean removed, zero-padded to a power of two) above
+/// cutoff; also the one-sided magnitude spectrum in bins of `bin_hz`.
+inline double hf_ratio(const std::vector<double>& x, double fs, double cutoff,
+                       std::vector<double>* f_out = nullptr, std::vector<double>* mag_out = nullptr,
+                       double bin_hz = 0.25) {
+  if (x.empty()) return 0.0;
+  double mean = 0;
+  for (double v : x) mean += v;
+  mean /= double(x.size());
+  std::vector<std::complex<double>> a(next_pow2(x.size()));
+  for (std::size_t i = 0; i < x.size(); ++i) a[i] = x[i] - mean;
+  fft(a);
+  const std::size_t n = a.size();
+  double total = 0, high = 0;
+  const std::size_t nbins = std::size_t(fs / 2 / bin_hz) + 1;
+  std::vector<double> binned(nbins, 0.0);
+  std::vector<int> counts(nbins, 0);
+  for (std::size_t k = 0; k <= n / 2; ++k) {
+    const double f = double(k) * fs / double(n);
+    const double e = std::norm(a[k]) * ((k == 0 || k == n / 2) ? 1.0 : 2.0);
+    total += e;
+    if (f > cutoff) high += e;
+    const std::size_t b = std::min(nbins - 1, std::size_t(f / bin_hz));
+    binned[b] += std::abs(a[k]) / double(x.size());
+    ++counts[b];
+  }
+  if (f_out && mag_out) {
+    f_out->clear();
+    mag_out->clear();
+    for (std::size_t b = 0; b < nbins; ++b) {
+      if (counts[b] == 0) continue;
+      f_out->push_back((double(b) + 0.5) * bin_hz);
+      mag_out->push_back(2.0 * binned[b] / counts[b]);  // mean one-sided amplitude in the bin
+    }
+  }
+  return total > 0 ? high / total : 0.0;
+}
+
+/// The Hilbert mission of the experiment (no landing: the vehicle hovers at the end).
+inline vehicle::Mission<double, 16> experiment_mission() {
+  vehicle::HilbertParams<double> hp;
+  std::array<vehicle::Vec3<double>, 16> wp{};
+  int n = 0;
+  static_cast<void>(vehicle::hilbert_waypoints(hp, wp.data(), 16, n));
+  vehicle::MissionParams<double> mp;
+  mp.land = false;
+  vehicle::Mission<double, 16> m;
+  static_cast<void>(m.configure(mp, vehicle::Vec3<double>::Zero(), wp.data(), n));
+  return m;
+}
+
+/// Flies one run. Returns an empty, non-finite-flagged result if a configuration is rejected
+/// (message in `error`).
+FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error = nullptr);
+
+// ---- the experiment table (quadcopter experiment) ----
+
+/// The five configurations, index 0..4.
+inline constexpr const char* kConfigs[5] = {"fixed", "adaptive", "adaptive-n1", "adaptive-n2",
+                                            "adaptive-n3"};
+
+/// Parameters of the three deadzones (each run uses the one its configuration names).
+/// Defaults: s = s1 = 0.02 rad/s (the paper's figures), N2 a = 1000 (d = 0.018 rad/s), N3 s2 =
+/// 0.05 rad/s.
+struct DeadzoneParams {
+  DeadzoneParams();
+  Deadzone<Scalar>::Params dz{};
+};
+
+struct ExperimentOptions {
+  std::string out;                  ///< results folder ("" : keep nothing on disk)
+  std::vector<double> alphas{1.0, 0.5};
+  int seeds = 3;
+  double duration = 0.0;            ///< s; <= 0: mission + 5 s
+  double gyro_noise = 0.01;         ///< rad/s
+  double hf_cutoff_hz = 10.0;
+  int threads = 2;
+  int log_every = 4;
+  double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
+  DeadzoneParams deadzone{};
+};
+
+struct RunRecord {
+  int config = 0;
+  double alpha = 1.0;
+  std::uint64_t seed = 1;
+  FlightResult result{};
+};
+
+FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const ExperimentOptions& o);
+std::string run_name(int config, double alpha, std::uint64_t seed);
+/// Flies every (alpha, seed, config) on o.threads threads; writes logs into o.out if set.
+std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error = nullptr);
+std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
+std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
+/// The subcommand; argv holds the arguments after "experiment".
+int experiment_main(int argc, char** argv);
+
+}  // namespace rcac::experiment

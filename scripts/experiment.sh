@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# The paper's experiment on the reference plant, as reported in docs/results.md: builds the
+# quadcopter program, flies the five configurations for alpha 1 and 0.5 and three seeds, and
+# makes the figures.
+#   scripts/experiment.sh [RESULTS_DIR [FIG_DIR]]
+# Defaults: RESULTS_DIR=build/experiment (logs, summary.json, summary.md),
+#           FIG_DIR=docs/figures/results.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+results=${1:-build/experiment}
+figs=${2:-docs/figures/results}
+scripts/deps.sh run plots
+cmake -S . -B build -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build build --target quadcopter -j2
+# The settings of docs/results.md.
+build/examples/quadcopter/quadcopter experiment --out "$results" \
+  --alpha 1,0.5 --seeds 3 --duration 300 --gyro-noise 0.05 \
+  --n1-s 0.15 --n2-s1 0.15 --n2-a 1000 --n3-s1 0.15 --n3-s2 0.3 --log-every 8
+# Debian's python3 (where python3-matplotlib is), not one earlier on PATH.
+"${PYTHON:-/usr/bin/python3}" scripts/plot_experiment.py "$results" --out "$figs"
+echo "experiment.sh: results in $results, figures in $figs"

@@ -1,0 +1,159 @@
+#!/usr/bin/python3
+"""Turns a `quadcopter experiment` results folder into the paper's figures (PNG).
+
+    scripts/plot_experiment.py RESULTS_DIR [--out FIG_DIR] [--alpha A] [--seed K]
+
+Needs python3 and Debian's python3-matplotlib (scripts/deps.sh plots). Reads RESULTS_DIR/summary.json,
+the per-run logs <config>_a<alpha>_s<seed>.csv and their .spectrum.csv, and writes into FIG_DIR
+(default RESULTS_DIR/figures):
+  trajectory_a<alpha>.png      north/east track of the five configurations (and the setpoint)
+  pitch_rate_error_a<alpha>.png  q_sp - q over time
+  pitching_moment_a<alpha>.png   applied pitching moment M (N m) over time
+  moment_spectrum_a<alpha>.png   one-sided amplitude spectrum of M
+  pitch_gains_a<alpha>.png       adapted pitch-rate gains theta (K_p, K_i) over time, per adaptive config
+  costs.png                      bar chart of J_r and J_omega (mean, +- sd over seeds) per config and alpha
+"""
+import argparse
+import csv
+import json
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+CONFIGS = ["fixed", "adaptive", "adaptive-n1", "adaptive-n2", "adaptive-n3"]
+LABELS = {"fixed": "fixed gain", "adaptive": "RCAC", "adaptive-n1": "RCAC + N1",
+          "adaptive-n2": "RCAC + N2", "adaptive-n3": "RCAC + N3"}
+COLORS = {"fixed": "k", "adaptive": "tab:red", "adaptive-n1": "tab:blue",
+          "adaptive-n2": "tab:green", "adaptive-n3": "tab:orange"}
+
+
+def read_csv(path, columns):
+    out = {c: [] for c in columns}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            for c in columns:
+                out[c].append(float(row[c]))
+    return out
+
+
+def run_name(config, alpha, seed):
+    return "%s_a%.2f_s%d" % (config, alpha, seed)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("results")
+    ap.add_argument("--out")
+    ap.add_argument("--alpha", type=float, action="append",
+                    help="alpha of the time-history figures (default: every alpha)")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the time-history figures")
+    a = ap.parse_args()
+    out = a.out or os.path.join(a.results, "figures")
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(a.results, "summary.json")) as f:
+        summary = json.load(f)
+    alphas = a.alpha or summary["settings"]["alphas"]
+    cols = ["t", "x", "y", "x_sp", "y_sp", "q", "q_sp", "M", "th_rate_pitch_p", "th_rate_pitch_i"]
+
+    for alpha in alphas:
+        logs = {}
+        for c in CONFIGS:
+            p = os.path.join(a.results, run_name(c, alpha, a.seed) + ".csv")
+            if os.path.exists(p):
+                logs[c] = read_csv(p, cols)
+        if not logs:
+            continue
+        tag = "a%.2f" % alpha
+
+        fig, ax = plt.subplots(figsize=(6, 6))
+        first = next(iter(logs.values()))
+        ax.plot(first["y_sp"], first["x_sp"], "k--", lw=1, label="setpoint")
+        for c, d in logs.items():
+            ax.plot(d["y"], d["x"], color=COLORS[c], lw=0.8, label=LABELS[c])
+        ax.set_xlabel("east [m]")
+        ax.set_ylabel("north [m]")
+        ax.set_aspect("equal")
+        ax.legend(fontsize=8)
+        ax.set_title("Hilbert mission, alpha = %.2f" % alpha)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "trajectory_%s.png" % tag), dpi=120)
+        plt.close(fig)
+
+        for key, name, ylabel, fn in [
+            ("err", "pitch-rate error", "q_sp - q [rad/s]", "pitch_rate_error"),
+            ("M", "applied pitching moment", "M [N m]", "pitching_moment"),
+        ]:
+            fig, axes = plt.subplots(len(logs), 1, figsize=(8, 1.6 * len(logs)), sharex=True, sharey=True)
+            for axx, (c, d) in zip(axes, logs.items()):
+                y = [s - m for s, m in zip(d["q_sp"], d["q"])] if key == "err" else d["M"]
+                axx.plot(d["t"], y, color=COLORS[c], lw=0.4)
+                axx.set_ylabel(LABELS[c], fontsize=7)
+            axes[-1].set_xlabel("t [s]")
+            fig.suptitle("%s (%s), alpha = %.2f" % (name, ylabel, alpha), fontsize=9)
+            fig.tight_layout()
+            fig.savefig(os.path.join(out, "%s_%s.png" % (fn, tag)), dpi=120)
+            plt.close(fig)
+
+        fig, ax = plt.subplots(figsize=(8, 4))
+        cutoff = summary["settings"].get("hf_cutoff_hz", 10.0)
+        for c in CONFIGS:
+            p = os.path.join(a.results, run_name(c, alpha, a.seed) + ".spectrum.csv")
+            if os.path.exists(p):
+                d = read_csv(p, ["f_hz", "amplitude_nm"])
+                ax.semilogy(d["f_hz"], d["amplitude_nm"], color=COLORS[c], lw=0.7, label=LABELS[c])
+        ax.axvline(cutoff, color="gray", ls=":", label="HF cutoff %.0f Hz" % cutoff)
+        ax.set_xlabel("f [Hz]")
+        ax.set_ylabel("|M(f)| [N m] (0.25 Hz bins)")
+        ax.set_title("spectrum of the applied pitching moment, alpha = %.2f" % alpha)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "moment_spectrum_%s.png" % tag), dpi=120)
+        plt.close(fig)
+
+        adaptive = [c for c in CONFIGS[1:] if c in logs]
+        fig, axes = plt.subplots(len(adaptive), 1, figsize=(8, 1.8 * len(adaptive)), sharex=True, sharey=True)
+        if len(adaptive) == 1:
+            axes = [axes]
+        for axx, c in zip(axes, adaptive):
+            d = logs[c]
+            axx.plot(d["t"], d["th_rate_pitch_p"], color=COLORS[c], lw=1, label="K_p")
+            axx.plot(d["t"], d["th_rate_pitch_i"], color=COLORS[c], lw=1, ls="--", label="K_i")
+            axx.set_ylabel(LABELS[c], fontsize=7)
+            axx.legend(fontsize=7, loc="upper left")
+        axes[-1].set_xlabel("t [s]")
+        fig.suptitle("adapted pitch-rate gains theta, alpha = %.2f" % alpha, fontsize=9)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "pitch_gains_%s.png" % tag), dpi=120)
+        plt.close(fig)
+
+    agg = summary["aggregates"]
+    all_alphas = summary["settings"]["alphas"]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    width = 0.8 / max(1, len(all_alphas))
+    for k, (metric, ylabel) in enumerate([("J_r", "J_r [m]"), ("J_omega", "J_omega [rad/s]")]):
+        ax = axes[k]
+        for i, alpha in enumerate(all_alphas):
+            xs, ms, sds = [], [], []
+            for j, c in enumerate(CONFIGS):
+                for g in agg:
+                    if g["config"] == c and abs(g["alpha"] - alpha) < 1e-9:
+                        xs.append(j + (i - (len(all_alphas) - 1) / 2) * width)
+                        ms.append(g[metric]["mean"])
+                        sds.append(g[metric]["sd"])
+            ax.bar(xs, ms, width, yerr=sds, capsize=2, label="alpha = %.2f" % alpha)
+        ax.set_xticks(range(len(CONFIGS)))
+        ax.set_xticklabels([LABELS[c] for c in CONFIGS], rotation=20, fontsize=8)
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=8)
+    fig.suptitle("cost per configuration (mean +- sd over seeds)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "costs.png"), dpi=120)
+    plt.close(fig)
+    print("plot_experiment: figures in", out)
+
+
+if __name__ == "__main__":
+    main()

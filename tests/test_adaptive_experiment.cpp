@@ -1,0 +1,93 @@
+// The paper's claims as tests on the reference plant (docs/results.md): the adaptive autopilot
+// beats detuned fixed gains in J_r; with gyro noise the pitch-rate gains without a deadzone move
+// farther than with N1; no run is non-finite and a seed reproduces its summary. Flights use
+// examples/quadcopter/experiment.cpp (fly(), run_experiment()).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "experiment.hpp"
+
+using namespace rcac;
+using namespace rcac::experiment;
+
+TEST_CASE("experiment: with detuned fixed gains the adaptive autopilot tracks better",
+          "[experiment]") {
+  // alpha = 0.5, the Hilbert mission (~86 s) + 5 s of hover, default gyro noise.
+  FlightSpec s;
+  s.alpha = 0.5;
+  s.seed = 2;
+  const FlightResult fixed = fly(s, false);
+  s.adaptive = true;
+  const FlightResult adaptive = fly(s, false);
+  REQUIRE(fixed.finite);
+  REQUIRE(adaptive.finite);
+  INFO("J_r fixed " << fixed.J_r << " m, adaptive " << adaptive.J_r << " m");
+  // docs/results.md: 0.238 vs 0.089 m at this noise (0.124 vs 0.046 at 0.05 rad/s): the adaptive
+  // G_r/G_v restore most of the halved gains. 0.6 leaves room for seeds and rounding.
+  CHECK(adaptive.J_r < 0.6 * fixed.J_r);
+  // The detuned fixed-gain autopilot itself is worse than the nominal one (the test is not empty).
+  FlightSpec nominal;
+  CHECK(fly(nominal, false).J_r < fixed.J_r);
+}
+
+TEST_CASE("experiment: with gyro noise the pitch-rate gains drift less with N1", "[experiment]") {
+  // The reference experiment's conditions (docs/results.md): gyro noise 0.05 rad/s, 300 s (the
+  // mission, then ~210 s of hover), N1 with s = 0.15 rad/s = 3 sigma. In the second half of the
+  // flight (hover) theta_pitch keeps growing without a deadzone; over 4 seeds the growth was
+  // 0.0222 +- 0.0002 without and 0.0084 +- 0.0004 with N1 (ratio 2.5-2.8). A factor 2 is the
+  // margin; both must grow for the comparison to mean anything.
+  FlightSpec s;
+  s.adaptive = true;
+  s.gyro_noise = 0.05;
+  s.duration = 300;
+  s.seed = 5;  // not one of the seeds the numbers above came from
+  const FlightResult none = fly(s, false);
+  s.deadzone.kind = DeadzoneKind::hard;
+  s.deadzone.hard.s = 0.15f;
+  const FlightResult n1 = fly(s, false);
+  REQUIRE(none.finite);
+  REQUIRE(n1.finite);
+  INFO("growth none " << none.pitch_gain_growth << ", N1 " << n1.pitch_gain_growth);
+  CHECK(none.pitch_gain_growth > 0.01);
+  CHECK(none.pitch_gain_growth > 2.0 * n1.pitch_gain_growth);
+  CHECK(none.pitch_gain_drift >= n1.pitch_gain_drift);
+}
+
+TEST_CASE("experiment: every run is finite and a seed reproduces the summary", "[experiment]") {
+  ExperimentOptions o;
+  o.alphas = {0.5};
+  o.seeds = 1;
+  o.duration = 25;
+  o.gyro_noise = 0.05;
+  o.deadzone.dz.hard.s = 0.15f;
+  std::string err;
+  const auto a = run_experiment(o, &err);
+  REQUIRE(err.empty());
+  REQUIRE(a.size() == 5);
+  for (const auto& r : a) {
+    INFO(kConfigs[r.config]);
+    CHECK(r.result.finite);
+    CHECK(std::isfinite(r.result.J_r));
+    CHECK(std::isfinite(r.result.J_omega));
+    CHECK(std::isfinite(r.result.hf_moment_ratio));
+    CHECK(r.result.hf_moment_ratio >= 0.0);
+    CHECK(r.result.hf_moment_ratio <= 1.0);
+    CHECK(std::isfinite(r.result.pitch_gain_drift));
+  }
+  const auto b = run_experiment(o, &err);
+  CHECK(summary_json(a, o) == summary_json(b, o));
+  o.threads = 1;  // the thread schedule does not matter either
+  CHECK(summary_json(run_experiment(o, &err), o) == summary_json(a, o));
+}
+
+TEST_CASE("experiment: the HF ratio of a known signal", "[experiment]") {
+  // 1 Hz and 50 Hz sines of equal amplitude at 400 Hz: half the energy above 10 Hz.
+  std::vector<double> x(4096);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double t = double(i) / 400.0;
+    x[i] = std::sin(2 * M_PI * 1.5625 * t) + std::sin(2 * M_PI * 50.0 * t);
+  }
+  CHECK(hf_ratio(x, 400.0, 10.0) == Approx(0.5).margin(1e-6));
+  CHECK(hf_ratio(x, 400.0, 100.0) == Approx(0.0).margin(1e-9));
+}
