@@ -1,4 +1,4 @@
-# quadcopter: the closed-loop program (docs/quadcopter.md "The quadcopter program").
+# quadcopter: the closed-loop program (examples/quadcopter/README.md).
 # Three translation units so that the heavy parts build in parallel and are not rebuilt together:
 # flight.cpp (the autopilot templates), main.cpp (CLI11), summary.cpp (nlohmann/json).
 find_package(CLI11 REQUIRED)
