@@ -28,6 +28,7 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["realtime_factor"] = s.realtime_factor;
   j["preset"] = o.preset;
   j["controller"] = o.controller;
+  if (o.controller != "fixed") j["deadzone"] = o.deadzone;
   j["precision"] = o.single_precision ? "float" : "double";
   j["seed"] = o.seed;
   j["rate_hz"] = o.rate_hz;
@@ -62,12 +63,15 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
 }
 
 void print_summary(const FlightOptions& o, const FlightSummary& s, std::FILE* out) {
-  const std::string what =
-      o.step.axis.empty()
-          ? "Hilbert order " + std::to_string(o.order)
-          : "step " + o.step.axis + " " + std::to_string(o.step.size);
-  std::fprintf(out, "quadcopter: %s, %s, %s, seed %llu, alpha r/v/q/w %g/%g/%g/%g\n",
-               o.preset.c_str(), what.c_str(), o.single_precision ? "float" : "double",
+  char size[32];
+  std::snprintf(size, sizeof size, "%g", o.step.size);
+  const std::string what = o.step.axis.empty() ? "Hilbert order " + std::to_string(o.order)
+                                               : "step " + o.step.axis + ":" + size;
+  const std::string controller =
+      o.controller == "fixed" || o.deadzone == "none" ? o.controller
+                                                       : o.controller + " (deadzone " + o.deadzone + ")";
+  std::fprintf(out, "quadcopter: %s, %s, %s, %s, seed %llu, alpha r/v/q/w %g/%g/%g/%g\n",
+               o.preset.c_str(), controller.c_str(), what.c_str(), o.single_precision ? "float" : "double",
                static_cast<unsigned long long>(o.seed), o.alpha_r, o.alpha_v, o.alpha_q,
                o.alpha_w);
   std::fprintf(out, "  J_r     = %.4f m      (RMS position error)\n", s.J_r);
