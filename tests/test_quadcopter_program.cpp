@@ -22,14 +22,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A scratch directory per test process (CTest runs test cases as parallel processes).
+// A scratch directory per test process (CTest runs test cases as parallel processes), removed
+// when the process ends.
+struct Scratch {
+  fs::path dir = fs::temp_directory_path() / ("rcac_qc_test_" + std::to_string(::getpid()));
+  Scratch() { fs::create_directories(dir); }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+};
+
 const fs::path& scratch() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("rcac_qc_test_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const Scratch s;
+  return s.dir;
 }
 
 std::string path(const std::string& name) { return (scratch() / name).string(); }
