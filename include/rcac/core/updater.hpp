@@ -17,6 +17,22 @@
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
 
+// Small fixed-trip loops on the per-step path are unrolled and the update inlined into the step:
+// at lθ ≤ 12 loop control and call overhead are a large share of the work (docs/benchmarks.md).
+#if defined(__GNUC__) && !defined(__clang__)
+#define RCAC_PRAGMA(x) _Pragma(#x)
+#define RCAC_UNROLL RCAC_PRAGMA(GCC unroll 16)
+#elif defined(__clang__)
+#define RCAC_UNROLL _Pragma("unroll")
+#else
+#define RCAC_UNROLL
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#define RCAC_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define RCAC_ALWAYS_INLINE inline
+#endif
+
 namespace rcac {
 
 /// What one step did. Every status still returns a finite control u.
@@ -120,9 +136,15 @@ class Rcac {
   int samples() const noexcept { return samples_; }
 
  private:
-  using History = Eigen::Matrix<Scalar, NF, NTheta>;  // row i−1 holds φ_{k−i}
+  // The target filter runs in transposed direct form (docs/algorithm.md §3): instead of a history
+  // of past φ and u to be shifted and filtered each step, partial sums of the filtered signals.
+  //   phi_acc_.row(j) = Σ_{i=j+1..nf} N_i φ_{k+j+1−i}   (row 0 is Φ_f of the next step)
+  //   u_acc_(j)       = Σ_{i=j+2..nf} N_i u_{k+j+1−i}   (entry 0 completes u_f of the next step)
+  using PhiAcc = Eigen::Matrix<Scalar, NF, NTheta>;
+  using UAcc = Eigen::Matrix<Scalar, NF, 1>;  // the last entry stays 0
 
-  bool update(Scalar z, const Regressor& phi) noexcept;
+  template <bool Forgetting>
+  RCAC_ALWAYS_INLINE bool update(Scalar z, Scalar uf, const Regressor& b) noexcept;
   void clear_history() noexcept;
   static bool healthy(const Vector& theta, const Matrix& P) noexcept;
   static bool positive_definite(const Matrix& A) noexcept;
@@ -130,9 +152,8 @@ class Rcac {
   Config config_{};
   Vector theta_ = Vector::Zero();
   Matrix P_ = Matrix::Identity();
-  History phi_hist_ = History::Zero();
-  Filter u_hist_ = Filter::Zero();               // entry i−1 holds u_{k−i}
-  Regressor phi_last_ = Regressor::Zero();       // φ_{k−1}, pushed into phi_hist_ next step
+  PhiAcc phi_acc_ = PhiAcc::Zero();
+  UAcc u_acc_ = UAcc::Zero();
   Scalar residual_ = Scalar(0);
   Scalar lambda_over_rz_ = Scalar(1);            // λ / R_z
   Scalar lambda_over_ru_ = Scalar(0);            // λ / R_u (two-row form only)
@@ -197,9 +218,8 @@ void Rcac<Scalar, NTheta, NF>::reset() noexcept {
 
 template <class Scalar, int NTheta, int NF>
 void Rcac<Scalar, NTheta, NF>::clear_history() noexcept {
-  phi_hist_.setZero();
-  u_hist_.setZero();
-  phi_last_.setZero();
+  phi_acc_.setZero();
+  u_acc_.setZero();
   samples_ = 0;
 }
 
@@ -211,33 +231,45 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
   const Regressor phi = phi_in.transpose().template cast<Scalar>().transpose();
   if (!configured_) return {Scalar(0), StepStatus::not_configured};
 
-  const bool phi_ok = all_finite(phi);
-  if (!phi_ok || !all_finite(z) || !all_finite(u_prev)) {
+  // One test for every input: x·0 is 0 for finite x and NaN otherwise.
+  Scalar probe = z * Scalar(0) + u_prev * Scalar(0);
+  RCAC_UNROLL
+  for (int i = 0; i < NTheta; ++i) probe += phi(i) * Scalar(0);
+  if (std::isnan(probe)) {
     // Nothing non-finite may reach θ or P, and no later update may pair samples across the gap:
     // restart the histories (the next update waits for a fresh warm-up). θ and P are untouched.
     clear_history();
-    return {phi_ok ? Scalar(phi.dot(theta_.transpose())) : Scalar(0), StepStatus::non_finite_input};
+    const Scalar u = phi.dot(theta_.transpose());
+    return {all_finite(u) ? u : Scalar(0), StepStatus::non_finite_input};
   }
 
-  // Shift the histories: φ_{k−1} (kept from the previous step) and the applied u_{k−1}.
-  for (int i = NF - 1; i > 0; --i) {
-    phi_hist_.row(i) = phi_hist_.row(i - 1);
-    u_hist_(i) = u_hist_(i - 1);
-  }
-  phi_hist_.row(0) = phi_last_;
-  u_hist_(0) = u_prev;
-  phi_last_ = phi;
-
+  // The filtered regressor and control of this step, Φ_f = Σ N_i φ_{k−i} and u_f = Σ N_i u_{k−i},
+  // then the partial sums advanced with φ_k and u_{k−1}.
+  const Filter& N = config_.filter;
+  const Scalar uf = u_acc_(0) + N(0) * u_prev;
   StepStatus status;
   if (samples_ < config_.warmup) {
+    ++samples_;
     status = StepStatus::warming_up;
   } else if (frozen_) {
     status = StepStatus::frozen;
   } else {
-    status = update(z, phi) ? StepStatus::updated : StepStatus::numerical_guard;
+    const bool ok = forgetting_ ? update<true>(z, uf, phi) : update<false>(z, uf, phi);
+    status = ok ? StepStatus::updated : StepStatus::numerical_guard;
   }
-  if (samples_ < config_.warmup) ++samples_;
-  return {phi.dot(theta_.transpose()), status};
+  RCAC_UNROLL
+  for (int j = 0; j + 1 < NF; ++j) {
+    RCAC_UNROLL
+    for (int i = 0; i < NTheta; ++i) phi_acc_(j, i) = phi_acc_(j + 1, i) + N(j) * phi(i);
+    u_acc_(j) = u_acc_(j + 1) + N(j + 1) * u_prev;
+  }
+  RCAC_UNROLL
+  for (int i = 0; i < NTheta; ++i) phi_acc_(NF - 1, i) = N(NF - 1) * phi(i);
+
+  Scalar u = Scalar(0);
+  RCAC_UNROLL
+  for (int i = 0; i < NTheta; ++i) u += phi(i) * theta_(i);
+  return {u, status};
 }
 
 // The recursion (docs/algorithm.md §3). With a = Φ_f and b = φ_k, P a and P b are the only O(n²)
@@ -245,48 +277,87 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
 // columns k1, k2, and
 //     θ_k = θ_{k−1} − k1 ẑ_k(θ_{k−1}) − k2 (b θ_{k−1}),      P_k = (P − k1 (Pa)ᵀ − k2 (Pb)ᵀ) / λ,
 // of which only the upper triangle is computed and then mirrored, so P stays exactly symmetric.
+// Written as scalar loops over fixed trip counts rather than Eigen expressions: at these sizes
+// (lθ ≤ 12) vectorised partial packets cost more in shuffles than they save, and plain loops let the
+// compiler keep everything in registers on a Cortex-M as on x86 (docs/benchmarks.md).
 template <class Scalar, int NTheta, int NF>
-bool Rcac<Scalar, NTheta, NF>::update(Scalar z, const Regressor& b) noexcept {
-  const Regressor a = config_.filter.transpose() * phi_hist_;  // Φ_f = Σ N_i φ_{k−i}
-  const Scalar uf = config_.filter.dot(u_hist_);                // u_f = Σ N_i u_{k−i}
-  const Scalar zhat = z + a.dot(theta_.transpose()) - uf;       // ẑ_k(θ_{k−1})
-
-  const Vector Pa = P_ * a.transpose();
-  const Scalar saa = a.dot(Pa.transpose()) + lambda_over_rz_;
-
-  Vector theta_new;
-  Matrix P_new;
+template <bool Forgetting>
+bool Rcac<Scalar, NTheta, NF>::update(Scalar z, Scalar uf, const Regressor& b) noexcept {
+  constexpr int n = NTheta;
+  const auto a = phi_acc_.row(0);  // Φ_f = Σ N_i φ_{k−i}
+  Vector Pa, Pb, k1, k2, th;  // indexed element by element: no vector expressions
+  Scalar zhat = z - uf, saa = lambda_over_rz_;
+  RCAC_UNROLL
+  for (int i = 0; i < n; ++i) {
+    Scalar pa = Scalar(0);
+    RCAC_UNROLL
+    for (int j = 0; j < n; ++j) pa += P_(i, j) * a(j);
+    Pa(i) = pa;
+    saa += a(i) * pa;
+    zhat += a(i) * theta_(i);  // ẑ_k(θ_{k−1}) = z + Φ_f θ − u_f
+  }
   if (two_row_) {
-    const Vector Pb = P_ * b.transpose();
-    const Scalar sab = b.dot(Pa.transpose());
-    const Scalar sbb = b.dot(Pb.transpose()) + lambda_over_ru_;
+    Scalar sab = Scalar(0), sbb = lambda_over_ru_, eb = Scalar(0);
+    RCAC_UNROLL
+    for (int i = 0; i < n; ++i) {
+      Scalar pb = Scalar(0);
+      RCAC_UNROLL
+      for (int j = 0; j < n; ++j) pb += P_(i, j) * b(j);
+      Pb(i) = pb;
+      sab += b(i) * Pa(i);
+      sbb += b(i) * pb;
+      eb += b(i) * theta_(i);
+    }
     const Scalar det = saa * sbb - sab * sab;
-    if (!(det > Scalar(0)) || !all_finite(det)) return false;
+    if (!(det > Scalar(0))) return false;  // also rejects NaN
     const Scalar inv_det = Scalar(1) / det;
-    const Vector k1 = (sbb * inv_det) * Pa - (sab * inv_det) * Pb;
-    const Vector k2 = (saa * inv_det) * Pb - (sab * inv_det) * Pa;
-    const Scalar eb = b.dot(theta_.transpose());
-    theta_new = theta_ - k1 * zhat - k2 * eb;
-    for (int j = 0; j < NTheta; ++j) {
-      for (int i = 0; i <= j; ++i) P_new(i, j) = P_(i, j) - k1(i) * Pa(j) - k2(i) * Pb(j);
+    const Scalar c_aa = saa * inv_det, c_ab = sab * inv_det, c_bb = sbb * inv_det;
+    RCAC_UNROLL
+    for (int i = 0; i < n; ++i) {
+      k1(i) = c_bb * Pa(i) - c_ab * Pb(i);
+      k2(i) = c_aa * Pb(i) - c_ab * Pa(i);
+      th(i) = theta_(i) - k1(i) * zhat - k2(i) * eb;
     }
   } else {
-    if (!(saa > Scalar(0)) || !all_finite(saa)) return false;
-    const Vector k1 = Pa * (Scalar(1) / saa);
-    theta_new = theta_ - k1 * zhat;
-    for (int j = 0; j < NTheta; ++j) {
-      for (int i = 0; i <= j; ++i) P_new(i, j) = P_(i, j) - k1(i) * Pa(j);
+    if (!(saa > Scalar(0))) return false;
+    const Scalar inv = Scalar(1) / saa;
+    RCAC_UNROLL
+    for (int i = 0; i < n; ++i) {
+      k1(i) = Pa(i) * inv;
+      k2(i) = Pb(i) = Scalar(0);
+      th(i) = theta_(i) - k1(i) * zhat;
     }
   }
-  for (int j = 0; j < NTheta; ++j) {
-    if (forgetting_) {
-      for (int i = 0; i <= j; ++i) P_new(i, j) *= lambda_inv_;
-    }
-    for (int i = 0; i < j; ++i) P_new(j, i) = P_new(i, j);
+  // The new diagonal first: the update is kept only if it is finite and positive and θ finite, so P
+  // can then be written in place, without a temporary copy.
+  Vector diag;
+  Scalar probe = Scalar(0);
+  bool positive = true;
+  RCAC_UNROLL
+  for (int i = 0; i < n; ++i) {
+    Scalar d = P_(i, i) - k1(i) * Pa(i) - k2(i) * Pb(i);
+    if (Forgetting) d *= lambda_inv_;
+    diag(i) = d;
+    positive = positive && d > Scalar(0);  // false for NaN
+    // With λ = 1, P_k ⪯ P_{k−1}: a positive diagonal cannot have overflowed; with λ < 1 it can.
+    if (Forgetting) probe += d * Scalar(0);
+    probe += th(i) * Scalar(0);
   }
-  if (!healthy(theta_new, P_new)) return false;
-  theta_ = theta_new;
-  P_ = P_new;
+  if (!positive || std::isnan(probe)) return false;
+
+  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ on the upper triangle, mirrored: exactly symmetric.
+  RCAC_UNROLL
+  for (int j = 0; j < n; ++j) {
+    RCAC_UNROLL
+    for (int i = 0; i < j; ++i) {
+      Scalar v = P_(i, j) - k1(i) * Pa(j) - k2(i) * Pb(j);
+      if (Forgetting) v *= lambda_inv_;
+      P_(i, j) = v;
+      P_(j, i) = v;
+    }
+    P_(j, j) = diag(j);
+    theta_(j) = th(j);
+  }
   residual_ = zhat;
   return true;
 }
