@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 results=${1:-build/experiment}
 figs=${2:-docs/figures/results}
 scripts/deps.sh run plots
-cmake -S . -B build -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_TESTS=OFF -DRCAC_BUILD_BENCHMARKS=OFF -DRCAC_BUILD_EXAMPLES=ON >/dev/null
 cmake --build build --target quadcopter -j2
 # The settings of docs/results.md.
 build/examples/quadcopter/quadcopter experiment --out "$results" \
