@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -146,6 +147,7 @@ TEST_CASE("quadcopter program: bad flags and values exit 2 with a one-line error
       {"--rate 333", "--rate"},                    // Autopilot validation
       {"--step roll", "--step"},
       {"--step pitch:2", "--step"},
+      {"--hf-cutoff -1", "--hf-cutoff"},           // program check
   };
   for (const auto& c : cases) {
     INFO("arguments: " << c.first);
@@ -166,7 +168,8 @@ TEST_CASE("quadcopter program: --help lists every option", "[quadcopter_program]
         "--attitude-noise", "--position-noise", "--velocity-noise", "--accel-noise", "--no-noise",
         "--alpha", "--alpha-r", "--alpha-v", "--alpha-q", "--alpha-w", "--wind", "--gust",
         "--gust-tau", "--rotor-fault", "--dropout", "--order", "--spacing", "--altitude",
-        "--speed", "--step", "--step-time", "--rate", "--log", "--summary", "fly"}) {
+        "--speed", "--step", "--step-time", "--rate", "--hf-cutoff", "--log", "--summary",
+        "fly"}) {
     INFO(flag);
     CHECK(r.out.find(flag) != std::string::npos);
   }
@@ -202,10 +205,97 @@ TEST_CASE("quadcopter program: J_r and J_omega of the summary agree with the CSV
     CHECK(s.at("seed").get<int>() == 3);
     CHECK(s.at("preset").get<std::string>() == "x500");
     CHECK(s.at("precision").get<std::string>() == (precision.empty() ? "double" : "float"));
-    // Not an adaptive autopilot: the adaptive columns are there and zero.
+    // Not an adaptive autopilot: the adaptive and theta columns are there and zero, the drift
+    // figures are zero, the HF ratio is computed.
     for (std::size_t k = 0; k < csv.rows.size(); k += 97)
-      for (const char* c : {"adapt_r_x", "adapt_v_z", "adapt_q_pitch", "adapt_w_pitch"})
+      for (const char* c : {"adapt_r_x", "adapt_v_z", "adapt_q_pitch", "adapt_w_pitch", "th_pos_x",
+                            "th_vel_z_i", "th_att_pitch", "th_rate_pitch_p", "th_rate_pitch_i"})
         REQUIRE(!(std::abs(csv.at(k, c)) > 0.0));
+    CHECK(!(std::abs(s.at("pitch_gain_drift").get<double>()) > 0.0));
+    CHECK(!(std::abs(s.at("pitch_gain_growth").get<double>()) > 0.0));
+    CHECK(s.at("hf_moment_ratio").get<double>() > 0.0);
+    CHECK(s.at("hf_moment_ratio").get<double>() < 1.0);
+  }
+}
+
+namespace {
+
+// hf_moment_ratio recomputed from a logged signal, independently of the program's FFT: the mean
+// removed and zero-padded to N = 2^m >= n samples as the program does, the total energy from
+// Parseval (sum over all N bins of |X_k|^2 = N sum x^2) and the energy at or below the cutoff
+// from a direct DFT of those few bins (one-sided: bins 1 .. N/2 - 1 count twice).
+double hf_ratio_by_parseval(const std::vector<double>& x, double fs, double cutoff) {
+  double mean = 0.0;
+  for (double v : x) mean += v;
+  mean /= double(x.size());
+  std::size_t n = 1;
+  while (n < x.size()) n *= 2;
+  double total = 0.0;
+  for (double v : x) total += (v - mean) * (v - mean);
+  total *= double(n);
+  double low = 0.0;
+  for (std::size_t k = 0; k <= n / 2 && !(double(k) * fs / double(n) > cutoff); ++k) {
+    double re = 0.0, im = 0.0;
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      const double a = -2.0 * M_PI * double((k * j) % n) / double(n);
+      re += (x[j] - mean) * std::cos(a);
+      im += (x[j] - mean) * std::sin(a);
+    }
+    low += (re * re + im * im) * (k == 0 || k == n / 2 ? 1.0 : 2.0);
+  }
+  return (total - low) / total;
+}
+
+}  // namespace
+
+TEST_CASE("quadcopter program: the adaptive run logs theta, and its HF ratio and pitch-gain drift "
+          "agree with the log",
+          "[quadcopter_program]") {
+  for (const std::string precision : {"", "--float"}) {
+    INFO("precision flag '" << precision << "'");
+    const Result r = run(precision + " --controller adaptive --duration 10 --gyro-noise 0.05 "
+                                     "--seed 4 --log '" + path("ad.csv") + "' --summary '" +
+                             path("ad.json") + "' -q",
+                         "ad");
+    REQUIRE(r.status == 0);
+    const Csv csv = read_csv(path("ad.csv"));
+    const nlohmann::json s = read_json(path("ad.json"));
+    REQUIRE(csv.rows.size() == 4000);
+    const std::size_t last = csv.rows.size() - 1;
+    // Every axis's theta adapts over the flight (theta0 = 0: all start at or near zero).
+    for (const char* c :
+         {"th_pos_x", "th_pos_y", "th_pos_z", "th_vel_x_p", "th_vel_x_i", "th_vel_y_p",
+          "th_vel_y_i", "th_vel_z_p", "th_vel_z_i", "th_att_roll", "th_att_pitch", "th_att_yaw",
+          "th_rate_roll_p", "th_rate_roll_i", "th_rate_pitch_p", "th_rate_pitch_i",
+          "th_rate_yaw_p", "th_rate_yaw_i"}) {
+      INFO(c);
+      CHECK(std::abs(csv.at(last, c) - csv.at(0, c)) > 1e-4);
+    }
+    // And the adaptive outputs are not zero.
+    double adapt = 0.0;
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) adapt += std::abs(csv.at(k, "adapt_w_pitch"));
+    CHECK(adapt > 0.0);
+
+    // hf_moment_ratio: share of the applied pitching moment's (tau_y) energy above the cutoff.
+    CHECK(s.at("hf_cutoff_hz").get<double>() == Approx(10.0).epsilon(1e-15));
+    std::vector<double> tau;
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) tau.push_back(csv.at(k, "tau_y"));
+    const double hf = s.at("hf_moment_ratio").get<double>();
+    CHECK(hf > 0.0);
+    CHECK(hf < 1.0);
+    CHECK(hf == Approx(hf_ratio_by_parseval(tau, 400.0, 10.0)).epsilon(1e-9));
+
+    // pitch_gain_drift = largest max(|theta_p|, |theta_i|) of G_omega pitch after any step;
+    // pitch_gain_growth = that max after the last step minus after step steps/2.
+    const auto m = [&](std::size_t k) {
+      return std::max(std::abs(csv.at(k, "th_rate_pitch_p")), std::abs(csv.at(k, "th_rate_pitch_i")));
+    };
+    double drift = 0.0;
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) drift = std::max(drift, m(k));
+    CHECK(drift > 0.0);
+    CHECK(s.at("pitch_gain_drift").get<double>() == Approx(drift).epsilon(1e-15).margin(0));
+    CHECK(s.at("pitch_gain_growth").get<double>() ==
+          Approx(m(last) - m(csv.rows.size() / 2)).epsilon(1e-15).margin(1e-15));
   }
 }
 
@@ -259,22 +349,16 @@ TEST_CASE("quadcopter program: step flights settle on the stepped setpoint",
   }
 }
 
-#ifdef NDEBUG
-TEST_CASE("quadcopter program: a 60 s mission simulates in well under a second",
-          "[quadcopter_program]") {
+TEST_CASE("quadcopter program: a 60 s flight reports its duration and real-time factor", "[quadcopter_program]") {
+  // The speed itself is measured in the benchmarks (docs/benchmarks.md), never asserted here.
   const Result r = run("--duration 60 --summary '" + path("w.json") + "' -q", "w");
   REQUIRE(r.status == 0);
   const nlohmann::json s = read_json(path("w.json"));
   INFO(s.dump());
   CHECK(s.at("duration_s").get<double>() == Approx(60.0));
-  CHECK(s.at("wall_time_s").get<double>() < 0.5);  // measured 0.05-0.1 s on the shared host
-}
-#endif
-
-#else
-
-TEST_CASE("quadcopter program: not built (RCAC_BUILD_EXAMPLES is OFF)", "[quadcopter_program]") {
-  WARN("examples are not built; the quadcopter program tests are skipped");
+  CHECK(s.at("wall_time_s").get<double>() > 0.0);
+  CHECK(s.at("realtime_factor").get<double>() ==
+        Approx(60.0 / s.at("wall_time_s").get<double>()).epsilon(1e-6));
 }
 
 #endif
