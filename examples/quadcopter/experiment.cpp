@@ -21,17 +21,6 @@
 
 namespace rcac::experiment {
 
-namespace {
-
-template <class V>
-double max_abs(const V& v) {
-  double m = 0;
-  for (auto x : v) m = std::max(m, std::abs(double(x)));
-  return m;
-}
-
-}  // namespace
-
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   FlightResult res;
   const auto fail = [&](const ConfigError& e) {
@@ -61,11 +50,10 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   sim->reset();
   const double period = sim->period();
   const long steps = long(std::llround(T / period));
-  const long half = steps / 2;
   double sr = 0, sw = 0;
   std::vector<double> moment;
   moment.reserve(std::size_t(steps));
-  double theta_half = 0;
+  quadcopter::PitchGainDrift drift(steps);
   const int every = std::max(1, spec.log_every);
   for (long k = 0; k < steps; ++k) {
     const double t = double(k) * period;
@@ -79,9 +67,7 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
     const double m = double(r.log.moment_nm.y());
     moment.push_back(m);
     const auto& pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
-    const double th = max_abs(pitch);
-    res.pitch_gain_drift = std::max(res.pitch_gain_drift, th);
-    if (k == half) theta_half = th;
+    const double th = drift.add(k, double(pitch(0)), double(pitch(1)));
     if (!std::isfinite(er) || !std::isfinite(ew) || !std::isfinite(m) || !std::isfinite(th) ||
         !r.command.allFinite())
       res.finite = false;
@@ -107,7 +93,8 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   }
   const auto& pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
   res.pitch_theta_final = {double(pitch(0)), double(pitch(1))};
-  res.pitch_gain_growth = max_abs(pitch) - theta_half;
+  res.pitch_gain_drift = drift.drift();
+  res.pitch_gain_growth = drift.growth();
   res.J_r = std::sqrt(sr / double(steps));
   res.J_omega = std::sqrt(sw / double(steps));
   res.hf_moment_ratio = hf_ratio(moment, 1.0 / period, spec.hf_cutoff_hz,
@@ -169,10 +156,7 @@ void write_log(const std::string& path, const FlightResult& r) {
   const char* rax[3] = {"roll", "pitch", "yaw"};
   for (int l = 0; l < 4; ++l)
     for (int i = 0; i < 3; ++i) f << ",u_" << loops[l] << "_" << (l < 2 ? ax[i] : rax[i]);
-  for (int i = 0; i < 3; ++i) f << ",th_pos_" << ax[i];
-  for (int i = 0; i < 3; ++i) f << ",th_vel_" << ax[i] << "_p,th_vel_" << ax[i] << "_i";
-  for (int i = 0; i < 3; ++i) f << ",th_att_" << rax[i];
-  for (int i = 0; i < 3; ++i) f << ",th_rate_" << rax[i] << "_p,th_rate_" << rax[i] << "_i";
+  for (const char* name : quadcopter::kThetaColumns) f << ',' << name;
   f << "\n" << std::setprecision(7);
   for (const auto& s : r.log) {
     f << s.t;

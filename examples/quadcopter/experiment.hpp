@@ -11,23 +11,17 @@
 // Metrics (rcac.md section 9), over every autopilot period of the flight:
 //   J_r      = sqrt(mean |p_sp - p|^2)                (true position, m)
 //   J_omega  = sqrt(mean (q_sp - q)^2)                (true pitch rate, rad/s)
-//   hf_moment_ratio = share of the spectral energy of the applied pitching moment (N m, mean
-//              removed) above hf_cutoff_hz (default 10 Hz). 10 Hz is a decade above what the
-//              mission asks of the attitude (legs of ~4 s, attitude loop ~1-2 Hz) and a decade
-//              below the 200 Hz Nyquist frequency of the 400 Hz rate loop, so it separates the
-//              flying from rate-loop chatter; the gyro noise fed through the fixed rate gains sets
-//              a floor that the fixed-gain flight shows.
-//   pitch_gain_drift  = largest |theta_i| of G_omega's pitch axis reached during the flight
-//   pitch_gain_growth = max_i |theta_i| at the end minus at half time (growth, second half)
+//   hf_moment_ratio, pitch_gain_drift, pitch_gain_growth: metrics.hpp (the same code as the
+//              single flight's JSON summary), cutoff hf_cutoff_hz (default kHfCutoffHz = 10 Hz).
 #pragma once
 
 #include <array>
 #include <cmath>
-#include <complex>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "metrics.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
 
@@ -44,7 +38,7 @@ struct FlightSpec {
   std::uint64_t seed = 1;
   double gyro_noise = 0.01;             ///< rad/s, sigma per axis
   double duration = 0.0;                ///< s; <= 0: mission + 5 s
-  double hf_cutoff_hz = 10.0;
+  double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int log_every = 4;                    ///< keep every n-th period in the log (1: 400 Hz)
   double rate_p0 = 0.0;                 ///< P0 of G_omega's augmentation; <= 0: the default
   /// Optional overrides of the augmentation parameters (applied to default_adaptive_params).
@@ -70,73 +64,10 @@ struct FlightResult {
   std::vector<double> spectrum_f, spectrum_mag;  ///< one-sided |DFT| of the pitching moment, binned
 };
 
-inline std::size_t next_pow2(std::size_t n) {
-  std::size_t m = 1;
-  while (m < n) m <<= 1;
-  return m;
-}
-
-/// In-place iterative radix-2 FFT (size a power of two).
-inline void fft(std::vector<std::complex<double>>& a) {
-  const std::size_t n = a.size();
-  for (std::size_t i = 1, j = 0; i < n; ++i) {
-    std::size_t bit = n >> 1;
-    for (; j & bit; bit >>= 1) j ^= bit;
-    j ^= bit;
-    if (i < j) std::swap(a[i], a[j]);
-  }
-  for (std::size_t len = 2; len <= n; len <<= 1) {
-    const double ang = -2.0 * M_PI / double(len);
-    const std::complex<double> wl(std::cos(ang), std::sin(ang));
-    for (std::size_t i = 0; i < n; i += len) {
-      std::complex<double> w(1.0, 0.0);
-      for (std::size_t k = 0; k < len / 2; ++k) {
-        const std::complex<double> u = a[i + k], v = a[i + k + len / 2] * w;
-        a[i + k] = u + v;
-        a[i + k + len / 2] = u - v;
-        w *= wl;
-      }
-    }
-  }
-}
-
-/// Share of the energy of x (sampled at fs, mean removed, zero-padded to a power of two) above
-/// cutoff; also the one-sided magnitude spectrum in bins of `bin_hz`.
-inline double hf_ratio(const std::vector<double>& x, double fs, double cutoff,
-                       std::vector<double>* f_out = nullptr, std::vector<double>* mag_out = nullptr,
-                       double bin_hz = 0.25) {
-  if (x.empty()) return 0.0;
-  double mean = 0;
-  for (double v : x) mean += v;
-  mean /= double(x.size());
-  std::vector<std::complex<double>> a(next_pow2(x.size()));
-  for (std::size_t i = 0; i < x.size(); ++i) a[i] = x[i] - mean;
-  fft(a);
-  const std::size_t n = a.size();
-  double total = 0, high = 0;
-  const std::size_t nbins = std::size_t(fs / 2 / bin_hz) + 1;
-  std::vector<double> binned(nbins, 0.0);
-  std::vector<int> counts(nbins, 0);
-  for (std::size_t k = 0; k <= n / 2; ++k) {
-    const double f = double(k) * fs / double(n);
-    const double e = std::norm(a[k]) * ((k == 0 || k == n / 2) ? 1.0 : 2.0);
-    total += e;
-    if (f > cutoff) high += e;
-    const std::size_t b = std::min(nbins - 1, std::size_t(f / bin_hz));
-    binned[b] += std::abs(a[k]) / double(x.size());
-    ++counts[b];
-  }
-  if (f_out && mag_out) {
-    f_out->clear();
-    mag_out->clear();
-    for (std::size_t b = 0; b < nbins; ++b) {
-      if (counts[b] == 0) continue;
-      f_out->push_back((double(b) + 0.5) * bin_hz);
-      mag_out->push_back(2.0 * binned[b] / counts[b]);  // mean one-sided amplitude in the bin
-    }
-  }
-  return total > 0 ? high / total : 0.0;
-}
+// The metrics (FFT, HF ratio, pitch-gain drift) are the program's, shared with the single flight.
+using quadcopter::fft;
+using quadcopter::hf_ratio;
+using quadcopter::next_pow2;
 
 /// The Hilbert mission of the experiment (no landing: the vehicle hovers at the end).
 inline vehicle::Mission<double, 16> experiment_mission() {
@@ -175,7 +106,7 @@ struct ExperimentOptions {
   int seeds = 3;
   double duration = 0.0;            ///< s; <= 0: mission + 5 s
   double gyro_noise = 0.01;         ///< rad/s
-  double hf_cutoff_hz = 10.0;
+  double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int threads = 2;
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8

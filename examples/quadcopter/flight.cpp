@@ -66,7 +66,7 @@ FlightSummary fly(const FlightOptions& options, RowSink* sink) {
 
 std::vector<std::string> log_columns() {
   std::vector<std::string> names;
-  detail::visit_row(rcac::vehicle::SimulationRecord<double>{}, 1.0,
+  detail::visit_row(rcac::vehicle::SimulationRecord<double>{}, detail::Theta{}, 1.0,
                     [&](const char* name, double) { names.emplace_back(name); });
   return names;
 }

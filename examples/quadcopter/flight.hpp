@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "metrics.hpp"
+
 namespace quadcopter {
 
 /// A step-response flight instead of the mission (`--step AXIS:SIZE`).
@@ -80,6 +82,7 @@ struct FlightOptions {
   StepOptions step;
 
   double rate_hz = 400.0;  ///< autopilot step rate (every loop's rate is kept <= it)
+  double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
 };
 
 /// Result of one flight. J_r and J_omega as in docs/rcac.md section 9, over every controller step
@@ -99,6 +102,10 @@ struct FlightSummary {
   long non_finite_commands = 0;    ///< steps whose rotor command was not finite
   double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
   double realtime_factor = 0.0;    ///< duration_s / wall_time_s
+  // metrics.hpp (the same code as the experiment's summary.json):
+  double hf_moment_ratio = 0.0;    ///< share of tau_y's spectral energy above hf_cutoff_hz
+  double pitch_gain_drift = 0.0;   ///< largest max(|theta_p|, |theta_i|) of G_omega pitch (fixed: 0)
+  double pitch_gain_growth = 0.0;  ///< its value at the end minus at half time (fixed: 0)
 };
 
 /// A library configure() rejected a value. `parameter` is the library's name for it

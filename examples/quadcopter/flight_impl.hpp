@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "flight.hpp"
+#include "metrics.hpp"
+#include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
 
 namespace quadcopter {
@@ -40,10 +42,27 @@ inline Vec3<double> euler(const rcac::vehicle::Quat<double>& q) {
   return Vec3<double>(roll, std::asin(s), yaw);
 }
 
+/// The adapted gains theta (rcac::vehicle::adapted_gains order, kThetaColumns): zero for an
+/// autopilot without augmentations (the fixed-gain one).
+using Theta = std::array<double, kThetaColumns.size()>;
+template <class AutopilotT>
+Theta adapted_gains(AutopilotT&) {
+  return Theta{};
+}
+template <class Scalar>
+Theta adapted_gains(rcac::vehicle::AdaptiveAutopilot<Scalar>& ap) {
+  const auto g = rcac::vehicle::adapted_gains(ap);
+  Theta t{};
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = double(g[i]);
+  return t;
+}
+
 /// Every column of one step, in log order: f(name, value). The one place that defines the
-/// table, so that the header and the rows cannot disagree.
+/// table, so that the header and the rows cannot disagree. `theta`: the adapted gains after the
+/// step.
 template <class Scalar, class F>
-void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, double max_rotor_thrust, F&& f) {
+void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, const Theta& theta,
+               double max_rotor_thrust, F&& f) {
   const auto v3 = [&](const char* a, const char* b, const char* c, const auto& v) {
     f(a, double(v[0]));
     f(b, double(v[1]));
@@ -115,6 +134,7 @@ void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, double max_roto
   f("u1", r.command[1]);
   f("u2", r.command[2]);
   f("u3", r.command[3]);
+  for (std::size_t i = 0; i < theta.size(); ++i) f(kThetaColumns[i], theta[i]);
 }
 
 /// Setpoints of a step flight: hover at `hover`, then at step.time the setpoint steps.
@@ -229,7 +249,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   std::vector<double> values;
   if (sink != nullptr) {
     std::vector<std::string> names;
-    detail::visit_row(SimulationRecord<Scalar>{}, max_thrust,
+    detail::visit_row(SimulationRecord<Scalar>{}, detail::Theta{}, max_thrust,
                       [&](const char* name, double) { names.emplace_back(name); });
     values.reserve(names.size());
     sink->begin(names);
@@ -239,6 +259,9 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.period_s = period;
   s.mission_duration_s = planned;
   double sum_r = 0.0, sum_w = 0.0;
+  std::vector<double> moment;  // tau_y, N m, per step: hf_moment_ratio
+  moment.reserve(std::size_t(steps));
+  PitchGainDrift drift(steps);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
     const double t = sim->time();
@@ -251,9 +274,12 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     sum_w += e_w * e_w;
     s.max_position_error_m = std::max(s.max_position_error_m, std::sqrt(e_r));
     if (!r.command.allFinite()) ++s.non_finite_commands;
+    moment.push_back(double(r.log.moment_nm[1]));
+    const detail::Theta theta = detail::adapted_gains(sim->autopilot());
+    drift.add(k, theta[kThetaRatePitch], theta[kThetaRatePitch + 1]);
     if (sink != nullptr) {
       values.clear();
-      detail::visit_row(r, max_thrust, [&](const char*, double v) { values.push_back(v); });
+      detail::visit_row(r, theta, max_thrust, [&](const char*, double v) { values.push_back(v); });
       sink->row(values);
     }
   }
@@ -262,6 +288,9 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.duration_s = double(steps) * period;
   s.J_r = steps > 0 ? std::sqrt(sum_r / double(steps)) : 0.0;
   s.J_omega = steps > 0 ? std::sqrt(sum_w / double(steps)) : 0.0;
+  s.hf_moment_ratio = hf_ratio(moment, 1.0 / period, o.hf_cutoff_hz);
+  s.pitch_gain_drift = drift.drift();
+  s.pitch_gain_growth = drift.growth();
   // Step flights end at the stepped setpoint (attitude steps drift away from it by design).
   const Vec3<double> end =
       stepping ? detail::step_setpoint(o.step, hover, gravity, 1e300).position : mission->end();

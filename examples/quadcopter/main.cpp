@@ -123,6 +123,9 @@ void add_flight_options(CLI::App& app, Cli& c) {
       ->type_name("AXIS:SIZE");
   add("--step-time", o.step.time, "when the step happens, s")->capture_default_str();
   // Output.
+  add("--hf-cutoff", o.hf_cutoff_hz,
+      "cutoff of the summary's hf_moment_ratio (share of the pitching moment's energy above it), Hz")
+      ->capture_default_str();
   add("--log", c.log_path, "write the per-step CSV log to FILE")->type_name("FILE");
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")
       ->type_name("FILE");
@@ -190,6 +193,8 @@ void finish(Cli& c) {
   FlightOptions& o = c.o;
   if (c.given("--duration") && !(o.duration > 0.0 && std::isfinite(o.duration)))
     fail("--duration: must be finite and > 0");
+  if (!(o.hf_cutoff_hz >= 0.0 && std::isfinite(o.hf_cutoff_hz)))
+    fail("--hf-cutoff: must be finite and >= 0");
   if (!c.given("--alpha-r")) o.alpha_r = c.alpha;
   if (!c.given("--alpha-v")) o.alpha_v = c.alpha;
   if (!c.given("--alpha-q")) o.alpha_q = c.alpha;

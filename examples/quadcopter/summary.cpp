@@ -16,6 +16,10 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["program"] = "quadcopter";
   j["J_r"] = s.J_r;
   j["J_omega"] = s.J_omega;
+  j["hf_moment_ratio"] = s.hf_moment_ratio;
+  j["hf_cutoff_hz"] = o.hf_cutoff_hz;
+  j["pitch_gain_drift"] = s.pitch_gain_drift;
+  j["pitch_gain_growth"] = s.pitch_gain_growth;
   j["duration_s"] = s.duration_s;
   j["mission_duration_s"] = s.mission_duration_s;
   j["steps"] = s.steps;
