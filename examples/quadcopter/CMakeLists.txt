@@ -4,8 +4,12 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
-# experiment.cpp: the `experiment` subcommand (its own flight runner over the adaptive autopilot).
-add_executable(quadcopter main.cpp flight.cpp summary.cpp experiment.cpp)
-target_link_libraries(quadcopter PRIVATE rcac::rcac CLI11::CLI11 nlohmann_json::nlohmann_json
-                                         rcac_warnings Threads::Threads)
+# experiment.cpp: the `experiment` subcommand (its own flight runner over the adaptive autopilot),
+# a library of its own so that the test suite links the same object instead of compiling it again.
+add_library(quadcopter_experiment STATIC experiment.cpp)
+target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(quadcopter_experiment PUBLIC rcac::rcac Threads::Threads PRIVATE rcac_warnings)
+add_executable(quadcopter main.cpp flight.cpp summary.cpp)
+target_link_libraries(quadcopter PRIVATE quadcopter_experiment rcac::rcac CLI11::CLI11
+                                         nlohmann_json::nlohmann_json rcac_warnings Threads::Threads)
 install(TARGETS quadcopter)
