@@ -3,6 +3,7 @@
 #pragma once
 
 #include "kernels.hpp"
+#include "vehicle_kernels.hpp"
 
 namespace rcac_bench {
 
@@ -38,10 +39,32 @@ RCAC_BENCH_NOINLINE void visit_map(Visitor& v, KernelFn fn, const char* symbol, 
   v(c);
 }
 
+// The vehicle cases (vehicle_kernels.hpp): large objects, on the heap of the host and in static
+// storage of the Cortex-M harness would both work; a local keeps all harnesses alike (the M-profile
+// stack is 1 MiB of RAM minus data).
+template <class Visitor>
+RCAC_BENCH_NOINLINE void visit_autopilot(Visitor& v) {
+  AutopilotCase c;
+  c.init(&kernel_autopilot_f, "kernel_autopilot_f", true);
+  v(c);
+  c.init(&kernel_autopilot_f, "kernel_autopilot_f", false);
+  v(c);
+}
+
+#ifndef RCAC_BENCH_NO_PLANT
+template <class Visitor>
+RCAC_BENCH_NOINLINE void visit_plant(Visitor& v) {
+  PlantCase c;
+  c.init(&kernel_plant_step, "kernel_plant_step");
+  v(c);
+}
+#endif
+
 /// Options: which parts of the suite a target runs.
 struct SuiteOptions {
   bool rcac_double = true;  // false on the Cortex-M4F (double is software floating point there)
   bool components = true;   // PID regressors, deadzones, normalisations
+  bool autopilot = true;    // the whole adaptive autopilot step (float)
 };
 
 template <class Visitor>
@@ -54,6 +77,10 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
   }
 #endif
 #undef RCAC_BENCH_VISIT_RCAC
+  if (opt.autopilot) visit_autopilot(v);
+#ifndef RCAC_BENCH_NO_PLANT
+  visit_plant(v);  // host only (the plant is double; not built for the Cortex-M images)
+#endif
   if (!opt.components) return;
 #define RCAC_BENCH_VISIT_PID(name, Scalar, Kind) visit_pid<Scalar, rcac::RegressorKind::Kind>(v, &name, #name);
   RCAC_BENCH_PID_LIST(RCAC_BENCH_VISIT_PID)

@@ -19,6 +19,7 @@ add_executable(rcac_bench_${RCAC_TARGET_NAME}.elf
   ${CMAKE_CURRENT_SOURCE_DIR}/harness.cpp
   ${RCAC_ROOT}/benchmarks/kernels.cpp
   ${RCAC_ROOT}/benchmarks/kernels_components.cpp
+  ${RCAC_ROOT}/benchmarks/kernels_autopilot.cpp
   $<$<BOOL:${RCAC_BENCH_DOUBLE}>:${RCAC_ROOT}/benchmarks/kernels_double.cpp>)
 # The harness only sets up and times; its code is outside every measured window except timed_call(),
 # which is the same for all kernels and calibrated away. -O1 halves the build time.
@@ -32,7 +33,7 @@ else()
   set(dbl 0)
 endif()
 target_compile_definitions(rcac_bench_${RCAC_TARGET_NAME}.elf PRIVATE
-  RCAC_TARGET_NAME="${RCAC_TARGET_NAME}" RCAC_BENCH_DOUBLE_ON_TARGET=${dbl} RCAC_BENCH_TABLE=64)
+  RCAC_TARGET_NAME="${RCAC_TARGET_NAME}" RCAC_BENCH_DOUBLE_ON_TARGET=${dbl} RCAC_BENCH_TABLE=64 RCAC_BENCH_NO_PLANT)
 if(NOT RCAC_BENCH_DOUBLE)
   # No double RCAC kernels on the M4F (software floating point); the scalar maps keep theirs.
   target_compile_definitions(rcac_bench_${RCAC_TARGET_NAME}.elf PRIVATE RCAC_BENCH_NO_DOUBLE)
