@@ -38,7 +38,7 @@ namespace rcac {
 /// What one step did. Every status still returns a finite control u.
 enum class StepStatus : std::uint8_t {
   updated,           ///< θ and P were updated; u = φ_k θ_k
-  warming_up,        ///< not enough history yet (or warm-up steps); θ = θ₀ kept
+  warming_up,        ///< not enough history yet (warm-up after a (re)start); θ kept
   frozen,            ///< adaptation frozen by the caller; u = φ_k θ
   non_finite_input,  ///< z, φ or u_prev non-finite: θ, P untouched, history restarted
   numerical_guard,   ///< the update would have produced a non-finite or non-positive P: rejected
@@ -108,15 +108,15 @@ class Rcac {
   /// Validates and applies a configuration; on error the updater keeps its previous configuration.
   ConfigError configure(const Config& config) noexcept;
 
-  /// One RCAC step (docs/algorithm.md §4): z = z_k (performance variable, possibly deadzoned),
+  /// One RCAC step (docs/algorithm.md §3): z = z_k (performance variable, possibly deadzoned),
   /// phi = φ_k, u_prev = u_{k−1}, the control that was actually applied at the previous step
   /// (after saturation). Returns u_k = φ_k θ_k and what the step did.
   template <class Derived>
   StepResult<Scalar> step(Scalar z, const Eigen::MatrixBase<Derived>& phi, Scalar u_prev) noexcept;
 
-  /// θ = θ₀, P = P₀, histories cleared. Call at every take-off.
+  /// θ = θ₀, P = P₀, target-filter state cleared. Call at every take-off.
   void reset() noexcept;
-  /// Keep u = φθ but stop adapting (histories keep shifting, so unfreezing resumes cleanly).
+  /// Keep u = φθ but stop adapting (the filter state keeps advancing, so unfreezing resumes cleanly).
   void freeze(bool frozen = true) noexcept { frozen_ = frozen; }
   bool frozen() const noexcept { return frozen_; }
 
@@ -132,7 +132,7 @@ class Rcac {
   const Config& config() const noexcept { return config_; }
   bool configured() const noexcept { return configured_; }
   bool two_row() const noexcept { return two_row_; }
-  /// Finite samples since the last (re)start of the histories (saturates).
+  /// Finite samples since the last (re)start of the filter state (saturates at the warm-up).
   int samples() const noexcept { return samples_; }
 
  private:
