@@ -93,15 +93,10 @@ struct takes_adaptive_share<A, S,
 template <class Scalar>
 ConfigError validate(const AxisLoopParams<Scalar>& p) noexcept {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
-  const auto gain = [](Scalar g, const char* name) {
-    if (!all_finite(g)) return config_error(ErrorCode::non_finite, name, "must be finite");
-    if (!(g >= Scalar(0))) return config_error(ErrorCode::negative, name, "must be >= 0");
-    return config_ok();
-  };
-  if (auto e = gain(p.kp, "kp")) return e;
-  if (auto e = gain(p.ki, "ki")) return e;
-  if (auto e = gain(p.kd, "kd")) return e;
-  if (auto e = gain(p.alpha, "alpha")) return e;
+  if (auto e = check_nonnegative(p.kp, "kp")) return e;
+  if (auto e = check_nonnegative(p.ki, "ki")) return e;
+  if (auto e = check_nonnegative(p.kd, "kd")) return e;
+  if (auto e = check_nonnegative(p.alpha, "alpha")) return e;
   if (std::isnan(p.integrator_limit))
     return config_error(ErrorCode::non_finite, "integrator_limit", "must not be NaN");
   if (!(p.integrator_limit > Scalar(0)))
@@ -115,9 +110,7 @@ ConfigError validate(const AxisLoopParams<Scalar>& p) noexcept {
     return config_error(ErrorCode::non_finite, "output_min", "must not be NaN");
   if (!(p.output_min < Scalar(0)))
     return config_error(ErrorCode::not_positive, "output_min", "must be < 0 (its magnitude > 0)");
-  if (!all_finite(p.dt)) return config_error(ErrorCode::non_finite, "dt", "must be finite");
-  if (!(p.dt > Scalar(0))) return config_error(ErrorCode::not_positive, "dt", "must be > 0");
-  return config_ok();
+  return check_positive(p.dt, "dt");
 }
 
 /// One axis: fixed-gain P/PI/PID + feedforward + adaptive slot, limits, anti-windup.
@@ -223,8 +216,11 @@ class AxisLoop {
       s.adaptive_applied = applied - (params_.alpha * s.fixed + s.feedforward);
   }
 
-  /// Sets the integrator (output units, clamped), e.g. to start from a known hover thrust.
+  /// Sets the integrator (output units, clamped), e.g. to start from a known hover thrust. A
+  /// non-finite value is ignored: clamp_abs passes NaN through, and a NaN integrator would stay
+  /// NaN (step_error's input check does not cover state).
   void set_integrator(Scalar value) noexcept {
+    if (!all_finite(value)) return;
     state_.integrator = clamp_abs(value, params_.integrator_limit);
   }
 
@@ -236,8 +232,7 @@ class AxisLoop {
 
   /// alpha may be changed in flight (detuning experiments) without resetting the state.
   ConfigError set_alpha(Scalar alpha) noexcept {
-    if (!all_finite(alpha)) return config_error(ErrorCode::non_finite, "alpha", "must be finite");
-    if (!(alpha >= Scalar(0))) return config_error(ErrorCode::negative, "alpha", "must be >= 0");
+    if (auto e = check_nonnegative(alpha, "alpha")) return e;
     params_.alpha = alpha;
     return config_ok();
   }

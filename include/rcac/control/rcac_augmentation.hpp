@@ -73,7 +73,6 @@ class RcacAugmentation {
     regressor_ = regressor;
     deadzone_ = deadzone;
     normalization_ = normalization;
-    configured_ = true;
     reset();
     return config_ok();
   }
@@ -97,7 +96,9 @@ class RcacAugmentation {
 
   /// The same with v_{k-1} given directly (for use outside AxisLoop).
   Scalar step_adaptive(Scalar error, Scalar setpoint, Scalar adaptive_applied_prev) noexcept {
-    if (!params_.enabled || !configured_) return Scalar(0);
+    // Before a successful configure() the regressor must not advance either, so not only the
+    // updater's own not_configured answer is needed here.
+    if (!params_.enabled || !updater_.configured()) return Scalar(0);
     const Scalar dz = deadzone_(error);
     const Scalar e_phi = params_.deadzone_in_regressor ? dz : error;
     z_ = normalization_(params_.deadzone_in_cost ? dz : error);
@@ -135,7 +136,6 @@ class RcacAugmentation {
   Scalar output_ = Scalar(0);
   Scalar z_ = Scalar(0);
   StepStatus status_ = StepStatus::not_configured;
-  bool configured_ = false;
 };
 
 }  // namespace rcac::control

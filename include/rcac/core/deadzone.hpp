@@ -73,8 +73,7 @@ class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>
   using detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>::operator();
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.s)) return config_error(ErrorCode::non_finite, "s", "must be finite");
-    if (!(p.s > Scalar(0))) return config_error(ErrorCode::not_positive, "s", "must be > 0");
+    if (auto e = check_positive(p.s, "s")) return e;
     params_ = p;
     return config_ok();
   }
@@ -108,10 +107,8 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
   CubicDeadzone() noexcept { (void)configure(Params{}); }
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.s1)) return config_error(ErrorCode::non_finite, "s1", "must be finite");
-    if (!(p.s1 > Scalar(0))) return config_error(ErrorCode::not_positive, "s1", "must be > 0");
-    if (!all_finite(p.a)) return config_error(ErrorCode::non_finite, "a", "must be finite");
-    if (!(p.a > Scalar(0))) return config_error(ErrorCode::not_positive, "a", "must be > 0");
+    if (auto e = check_positive(p.s1, "s1")) return e;
+    if (auto e = check_positive(p.a, "a")) return e;
     const Scalar d = Scalar(1) / std::sqrt(Scalar(3) * p.a);
     const Scalar s2 = p.s1 + d;
     const Scalar offset = p.s1 + Scalar(2) / Scalar(3) * d;
@@ -181,9 +178,8 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
   SmoothDeadzone() noexcept { (void)configure(Params{}); }
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.s1)) return config_error(ErrorCode::non_finite, "s1", "must be finite");
-    if (!(p.s1 > Scalar(0))) return config_error(ErrorCode::not_positive, "s1", "must be > 0");
-    if (!all_finite(p.s2)) return config_error(ErrorCode::non_finite, "s2", "must be finite");
+    if (auto e = check_positive(p.s1, "s1")) return e;
+    if (auto e = check_finite(p.s2, "s2")) return e;
     if (!(p.s2 > p.s1)) return config_error(ErrorCode::inconsistent, "s2", "must be > s1");
     const Scalar d = p.s2 - p.s1;
     const Scalar inv_d = Scalar(1) / d;

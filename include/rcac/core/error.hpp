@@ -8,6 +8,8 @@
 // reads naturally. The strings are static: no allocation, usable with -fno-exceptions.
 #pragma once
 
+#include "rcac/core/numeric.hpp"
+
 namespace rcac {
 
 enum class ErrorCode {
@@ -33,6 +35,39 @@ struct ConfigError {
 constexpr ConfigError config_ok() noexcept { return {}; }
 constexpr ConfigError config_error(ErrorCode code, const char* parameter, const char* message) noexcept {
   return ConfigError{code, parameter, message};
+}
+
+// The checks every configure() repeats, written once so that a parameter's error code and message
+// do not depend on which header validates it. Each names `parameter` and reports NaN and ±inf as
+// non_finite before the sign test (a NaN fails every comparison and would otherwise read as
+// "not positive").
+
+/// x must be finite (a scalar or any Eigen matrix).
+template <class T>
+ConfigError check_finite(const T& x, const char* parameter) noexcept {
+  return all_finite(x) ? config_ok() : config_error(ErrorCode::non_finite, parameter, "must be finite");
+}
+
+/// x must be finite and > 0.
+template <class Scalar>
+ConfigError check_positive(Scalar x, const char* parameter) noexcept {
+  if (auto e = check_finite(x, parameter)) return e;
+  if (!(x > Scalar(0))) return config_error(ErrorCode::not_positive, parameter, "must be > 0");
+  return config_ok();
+}
+
+/// x must be finite and >= 0 (for an Eigen matrix: every entry).
+template <class T>
+ConfigError check_nonnegative(const T& x, const char* parameter) noexcept {
+  if (auto e = check_finite(x, parameter)) return e;
+  bool ok;
+  if constexpr (std::is_floating_point<T>::value) {
+    ok = x >= T(0);
+  } else {
+    ok = (x.array() >= typename T::Scalar(0)).all();
+  }
+  if (!ok) return config_error(ErrorCode::negative, parameter, "must be >= 0");
+  return config_ok();
 }
 
 /// Human-readable name of an error code.

@@ -41,12 +41,9 @@ struct NormalizationParams {
 namespace detail {
 
 template <class Scalar>
-constexpr ConfigError check_normalization(const NormalizationParams<Scalar>& p) noexcept {
-  if (!all_finite(p.mu)) return config_error(ErrorCode::non_finite, "mu", "must be finite");
-  if (!(p.mu > Scalar(0))) return config_error(ErrorCode::not_positive, "mu", "must be > 0");
-  if (!all_finite(p.nu)) return config_error(ErrorCode::non_finite, "nu", "must be finite");
-  if (!(p.nu > Scalar(0))) return config_error(ErrorCode::not_positive, "nu", "must be > 0");
-  return config_ok();
+ConfigError check_normalization(const NormalizationParams<Scalar>& p) noexcept {
+  if (auto e = check_positive(p.mu, "mu")) return e;
+  return check_positive(p.nu, "nu");
 }
 
 /// Shared state: the parameters and the two constants every map uses, k (inner scale) and c (outer

@@ -42,8 +42,7 @@ class Leakage {
   };
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.sigma)) return config_error(ErrorCode::non_finite, "sigma", "must be finite");
-    if (!(p.sigma > Scalar(0))) return config_error(ErrorCode::not_positive, "sigma", "must be > 0");
+    if (auto e = check_positive(p.sigma, "sigma")) return e;
     if (p.sigma > Scalar(1)) {
       return config_error(ErrorCode::out_of_range, "sigma", "must be <= 1 (larger overshoots theta0)");
     }
@@ -75,8 +74,7 @@ class EModification {
   };
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.sigma)) return config_error(ErrorCode::non_finite, "sigma", "must be finite");
-    if (!(p.sigma > Scalar(0))) return config_error(ErrorCode::not_positive, "sigma", "must be > 0");
+    if (auto e = check_positive(p.sigma, "sigma")) return e;
     params_ = p;
     return config_ok();
   }
@@ -166,8 +164,8 @@ class EllipsoidProjection {
   EllipsoidProjection() noexcept { (void)configure(Params{}); }
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.center)) return config_error(ErrorCode::non_finite, "center", "must be finite");
-    if (!all_finite(p.weights)) return config_error(ErrorCode::non_finite, "weights", "must be finite");
+    if (auto e = check_finite(p.center, "center")) return e;
+    if (auto e = check_finite(p.weights, "weights")) return e;
     if (!(p.weights.array() > Scalar(0)).all()) {
       return config_error(ErrorCode::not_positive, "weights", "must all be > 0");
     }
@@ -236,8 +234,7 @@ class CovarianceBound {
   ConfigError configure(const Params& p) noexcept {
     if (std::isnan(p.max)) return config_error(ErrorCode::non_finite, "max", "must not be NaN");
     if (!(p.max > Scalar(0))) return config_error(ErrorCode::not_positive, "max", "must be > 0");
-    if (!all_finite(p.min)) return config_error(ErrorCode::non_finite, "min", "must be finite");
-    if (p.min < Scalar(0)) return config_error(ErrorCode::negative, "min", "must be >= 0");
+    if (auto e = check_nonnegative(p.min, "min")) return e;
     if (!(p.min < p.max)) return config_error(ErrorCode::inconsistent, "min", "must be < max");
     if (p.measure != CovarianceMeasure::trace && p.measure != CovarianceMeasure::max_diagonal) {
       return config_error(ErrorCode::out_of_range, "measure", "is not a CovarianceMeasure");

@@ -65,14 +65,8 @@ class PidRegressor {
   /// Both parameters are validated for every kind (defaults are valid), so switching a loop from P to
   /// PI never meets a silently unvalidated Δt. On error nothing changes.
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.dt)) return config_error(ErrorCode::non_finite, "dt", "must be finite");
-    if (!(p.dt > Scalar(0))) return config_error(ErrorCode::not_positive, "dt", "must be > 0");
-    if (!all_finite(p.integrator_limit)) {
-      return config_error(ErrorCode::non_finite, "integrator_limit", "must be finite");
-    }
-    if (!(p.integrator_limit > Scalar(0))) {
-      return config_error(ErrorCode::not_positive, "integrator_limit", "must be > 0");
-    }
+    if (auto e = check_positive(p.dt, "dt")) return e;
+    if (auto e = check_positive(p.integrator_limit, "integrator_limit")) return e;
     params_ = p;
     return config_ok();
   }

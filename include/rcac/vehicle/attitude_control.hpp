@@ -141,40 +141,26 @@ class AttitudeControl {
   /// Checks every rule of Params; names the field that fails. configure() calls it first, so a
   /// rejected set leaves the controller as it was.
   static ConfigError validate(const Params& p) noexcept {
-    for (int i = 0; i < 3; ++i) {
-      if (!all_finite(p.rate_limit[i]) || !(p.rate_limit[i] > Scalar(0)))
-        return config_error(ErrorCode::not_positive, "rate_limit", "must be finite and > 0");
-    }
+    for (int i = 0; i < 3; ++i)
+      if (auto e = check_positive(p.rate_limit[i], "rate_limit")) return e;
     if (!all_finite(p.yaw_weight) || !(p.yaw_weight > Scalar(0)) || p.yaw_weight > Scalar(1))
       return config_error(ErrorCode::out_of_range, "yaw_weight", "must be in (0, 1]");
     if (!all_finite(p.moment_limit) || !(p.moment_limit > Scalar(0)) || p.moment_limit > Scalar(1))
       return config_error(ErrorCode::out_of_range, "moment_limit", "must be in (0, 1]");
-    if (!all_finite(p.angular_acceleration_cutoff_hz) ||
-        !(p.angular_acceleration_cutoff_hz > Scalar(0)))
-      return config_error(ErrorCode::not_positive, "angular_acceleration_cutoff_hz",
-                          "must be finite and > 0");
-    const auto gains = [](const Vec3<Scalar>& k, const char* name) {
-      if (!all_finite(k)) return config_error(ErrorCode::non_finite, name, "must be finite");
-      if (k.minCoeff() < Scalar(0)) return config_error(ErrorCode::negative, name, "must be >= 0");
-      return config_ok();
-    };
-    if (auto e = gains(p.attitude_p, "attitude_p")) return e;
-    if (auto e = gains(p.rate_p, "rate_p")) return e;
-    if (auto e = gains(p.rate_i, "rate_i")) return e;
-    if (auto e = gains(p.rate_d, "rate_d")) return e;
+    if (auto e = check_positive(p.angular_acceleration_cutoff_hz, "angular_acceleration_cutoff_hz"))
+      return e;
+    if (auto e = check_nonnegative(p.attitude_p, "attitude_p")) return e;
+    if (auto e = check_nonnegative(p.rate_p, "rate_p")) return e;
+    if (auto e = check_nonnegative(p.rate_i, "rate_i")) return e;
+    if (auto e = check_nonnegative(p.rate_d, "rate_d")) return e;
     for (int i = 0; i < 3; ++i) {
       if (std::isnan(p.rate_integrator_limit[i]) || !(p.rate_integrator_limit[i] > Scalar(0)))
         return config_error(ErrorCode::not_positive, "rate_integrator_limit", "must be > 0");
     }
-    if (!all_finite(p.alpha_attitude) || p.alpha_attitude < Scalar(0))
-      return config_error(ErrorCode::negative, "alpha_attitude", "must be finite and >= 0");
-    if (!all_finite(p.alpha_rate) || p.alpha_rate < Scalar(0))
-      return config_error(ErrorCode::negative, "alpha_rate", "must be finite and >= 0");
-    if (!all_finite(p.attitude_dt) || !(p.attitude_dt > Scalar(0)))
-      return config_error(ErrorCode::not_positive, "attitude_dt", "must be finite and > 0");
-    if (!all_finite(p.rate_dt) || !(p.rate_dt > Scalar(0)))
-      return config_error(ErrorCode::not_positive, "rate_dt", "must be finite and > 0");
-    return config_ok();
+    if (auto e = check_nonnegative(p.alpha_attitude, "alpha_attitude")) return e;
+    if (auto e = check_nonnegative(p.alpha_rate, "alpha_rate")) return e;
+    if (auto e = check_positive(p.attitude_dt, "attitude_dt")) return e;
+    return check_positive(p.rate_dt, "rate_dt");
   }
 
   ConfigError configure(const Params& p) noexcept {

@@ -85,8 +85,7 @@ class Autopilot {
   using Attitude = AttitudeControl<Scalar, AttitudeAugmentation, RateAugmentation>;
 
   ConfigError configure(const Params& p) noexcept {
-    if (!all_finite(p.step_rate_hz) || !(p.step_rate_hz > Scalar(0)))
-      return config_error(ErrorCode::not_positive, "step_rate_hz", "must be finite and > 0");
+    if (auto e = check_positive(p.step_rate_hz, "step_rate_hz")) return e;
     std::uint32_t dec[4] = {0, 0, 0, 0};
     const Scalar rates[4] = {p.position_rate_hz, p.velocity_rate_hz, p.attitude_rate_hz,
                              p.rate_rate_hz};
@@ -94,8 +93,7 @@ class Autopilot {
                             "rate_rate_hz"};
     for (int i = 0; i < 4; ++i) {
       const Scalar f = rates[i];
-      if (!all_finite(f) || !(f > Scalar(0)))
-        return config_error(ErrorCode::not_positive, names[i], "must be finite and > 0");
+      if (auto e = check_positive(f, names[i])) return e;
       if (f > p.step_rate_hz)
         return config_error(ErrorCode::out_of_range, names[i], "must be <= step_rate_hz");
       const Scalar ratio = p.step_rate_hz / f;

@@ -115,17 +115,12 @@ class Mission {
   /// A rejected mission leaves the previous one in place.
   ConfigError configure(const Params& p, const Vec3<Scalar>& home, const Vec3<Scalar>* waypoints,
                         int count) noexcept {
-    const auto positive = [](Scalar x, const char* name) {
-      if (!all_finite(x)) return config_error(ErrorCode::non_finite, name, "must be finite");
-      if (!(x > Scalar(0))) return config_error(ErrorCode::not_positive, name, "must be > 0");
-      return config_ok();
-    };
-    if (auto e = positive(p.cruise_speed, "cruise_speed")) return e;
-    if (auto e = positive(p.climb_speed, "climb_speed")) return e;
-    if (auto e = positive(p.descent_speed, "descent_speed")) return e;
-    if (auto e = positive(p.max_acceleration, "max_acceleration")) return e;
-    if (!all_finite(p.yaw)) return config_error(ErrorCode::non_finite, "yaw", "must be finite");
-    if (!all_finite(home)) return config_error(ErrorCode::non_finite, "home", "must be finite");
+    if (auto e = check_positive(p.cruise_speed, "cruise_speed")) return e;
+    if (auto e = check_positive(p.climb_speed, "climb_speed")) return e;
+    if (auto e = check_positive(p.descent_speed, "descent_speed")) return e;
+    if (auto e = check_positive(p.max_acceleration, "max_acceleration")) return e;
+    if (auto e = check_finite(p.yaw, "yaw")) return e;
+    if (auto e = check_finite(home, "home")) return e;
     if (waypoints == nullptr || count < 1)
       return config_error(ErrorCode::out_of_range, "waypoints", "must hold at least one waypoint");
     if (count > Capacity)
@@ -135,7 +130,6 @@ class Mission {
         return config_error(ErrorCode::non_finite, "waypoints", "every waypoint must be finite");
 
     params_ = p;
-    home_ = home;
     n_ = 0;
     Scalar t = Scalar(0);
     Vec3<Scalar> at = home;
@@ -215,7 +209,6 @@ class Mission {
   Params params_{};
   std::array<Segment, static_cast<std::size_t>(max_segments)> segments_{};
   int n_ = 0;
-  Vec3<Scalar> home_ = Vec3<Scalar>::Zero();
   Vec3<Scalar> start_ = Vec3<Scalar>::Zero();
   Vec3<Scalar> end_ = Vec3<Scalar>::Zero();
   Scalar duration_ = Scalar(0);
@@ -262,11 +255,9 @@ ConfigError hilbert_waypoints(const HilbertParams<Scalar>& p, Vec3<Scalar>* out,
   count = 0;
   if (p.order < 1 || p.order > 6)
     return config_error(ErrorCode::out_of_range, "order", "must be in 1..6");
-  if (!all_finite(p.spacing) || !(p.spacing > Scalar(0)))
-    return config_error(ErrorCode::not_positive, "spacing", "must be finite and > 0");
-  if (!all_finite(p.altitude) || !(p.altitude > Scalar(0)))
-    return config_error(ErrorCode::not_positive, "altitude", "must be finite and > 0");
-  if (!all_finite(p.origin)) return config_error(ErrorCode::non_finite, "origin", "must be finite");
+  if (auto e = check_positive(p.spacing, "spacing")) return e;
+  if (auto e = check_positive(p.altitude, "altitude")) return e;
+  if (auto e = check_finite(p.origin, "origin")) return e;
   const int n = 1 << (2 * p.order);
   if (out == nullptr || capacity < n)
     return config_error(ErrorCode::out_of_range, "capacity", "must hold 4^order waypoints");

@@ -49,13 +49,11 @@ class Mixer {
 
   /// Rejects a non-finite or singular geometry, or one that cannot produce a moment both ways.
   ConfigError configure(const RotorGeometry<Scalar>& g) noexcept {
-    if (!all_finite(g.x)) return config_error(ErrorCode::non_finite, "x", "must be finite");
-    if (!all_finite(g.y)) return config_error(ErrorCode::non_finite, "y", "must be finite");
-    if (!all_finite(g.spin)) return config_error(ErrorCode::non_finite, "spin", "must be finite");
-    if (!all_finite(g.max_thrust) || !(g.max_thrust > Scalar(0)))
-      return config_error(ErrorCode::not_positive, "max_thrust", "must be finite and > 0");
-    if (!all_finite(g.yaw_per_thrust) || !(g.yaw_per_thrust > Scalar(0)))
-      return config_error(ErrorCode::not_positive, "yaw_per_thrust", "must be finite and > 0");
+    if (auto e = check_finite(g.x, "x")) return e;
+    if (auto e = check_finite(g.y, "y")) return e;
+    if (auto e = check_finite(g.spin, "spin")) return e;
+    if (auto e = check_positive(g.max_thrust, "max_thrust")) return e;
+    if (auto e = check_positive(g.yaw_per_thrust, "yaw_per_thrust")) return e;
     Mat4 B;
     for (int i = 0; i < 4; ++i)
       B.col(i) << Scalar(1), -g.y[i], g.x[i], g.spin[i] * g.yaw_per_thrust;

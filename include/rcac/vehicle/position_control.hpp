@@ -133,36 +133,23 @@ class PositionControl {
   /// Checks every rule of Params; names the field that fails. configure() calls it first, so a
   /// rejected set leaves the controller as it was.
   static ConfigError validate(const Params& p) noexcept {
-    const auto positive = [](Scalar x, const char* name) {
-      if (!all_finite(x)) return config_error(ErrorCode::non_finite, name, "must be finite");
-      if (!(x > Scalar(0))) return config_error(ErrorCode::not_positive, name, "must be > 0");
-      return config_ok();
-    };
-    const auto gains = [](const Vec3<Scalar>& k, const char* name) {
-      if (!all_finite(k)) return config_error(ErrorCode::non_finite, name, "must be finite");
-      if (k.minCoeff() < Scalar(0)) return config_error(ErrorCode::negative, name, "must be >= 0");
-      return config_ok();
-    };
-    if (auto e = gains(p.position_p, "position_p")) return e;
-    if (auto e = gains(p.velocity_p, "velocity_p")) return e;
-    if (auto e = gains(p.velocity_i, "velocity_i")) return e;
-    if (auto e = gains(p.velocity_d, "velocity_d")) return e;
-    if (auto e = positive(p.velocity_integrator_limit, "velocity_integrator_limit")) return e;
-    if (auto e = positive(p.max_speed_xy, "max_speed_xy")) return e;
-    if (auto e = positive(p.max_speed_up, "max_speed_up")) return e;
-    if (auto e = positive(p.max_speed_down, "max_speed_down")) return e;
-    if (auto e = positive(p.hover_thrust, "hover_thrust")) return e;
-    if (auto e = positive(p.thrust_min, "thrust_min")) return e;
-    if (auto e = positive(p.thrust_max, "thrust_max")) return e;
-    if (auto e = positive(p.gravity, "gravity")) return e;
-    if (auto e = positive(p.position_dt, "position_dt")) return e;
-    if (auto e = positive(p.velocity_dt, "velocity_dt")) return e;
-    if (!all_finite(p.thrust_xy_margin) || p.thrust_xy_margin < Scalar(0))
-      return config_error(ErrorCode::negative, "thrust_xy_margin", "must be finite and >= 0");
-    if (!all_finite(p.alpha_position) || p.alpha_position < Scalar(0))
-      return config_error(ErrorCode::negative, "alpha_position", "must be finite and >= 0");
-    if (!all_finite(p.alpha_velocity) || p.alpha_velocity < Scalar(0))
-      return config_error(ErrorCode::negative, "alpha_velocity", "must be finite and >= 0");
+    if (auto e = check_nonnegative(p.position_p, "position_p")) return e;
+    if (auto e = check_nonnegative(p.velocity_p, "velocity_p")) return e;
+    if (auto e = check_nonnegative(p.velocity_i, "velocity_i")) return e;
+    if (auto e = check_nonnegative(p.velocity_d, "velocity_d")) return e;
+    if (auto e = check_positive(p.velocity_integrator_limit, "velocity_integrator_limit")) return e;
+    if (auto e = check_positive(p.max_speed_xy, "max_speed_xy")) return e;
+    if (auto e = check_positive(p.max_speed_up, "max_speed_up")) return e;
+    if (auto e = check_positive(p.max_speed_down, "max_speed_down")) return e;
+    if (auto e = check_positive(p.hover_thrust, "hover_thrust")) return e;
+    if (auto e = check_positive(p.thrust_min, "thrust_min")) return e;
+    if (auto e = check_positive(p.thrust_max, "thrust_max")) return e;
+    if (auto e = check_positive(p.gravity, "gravity")) return e;
+    if (auto e = check_positive(p.position_dt, "position_dt")) return e;
+    if (auto e = check_positive(p.velocity_dt, "velocity_dt")) return e;
+    if (auto e = check_nonnegative(p.thrust_xy_margin, "thrust_xy_margin")) return e;
+    if (auto e = check_nonnegative(p.alpha_position, "alpha_position")) return e;
+    if (auto e = check_nonnegative(p.alpha_velocity, "alpha_velocity")) return e;
     if (p.thrust_max > Scalar(1))
       return config_error(ErrorCode::out_of_range, "thrust_max", "must be <= 1");
     // Hover must be reachable with room both ways, or the vertical loop cannot work.
