@@ -267,3 +267,18 @@ TEMPLATE_TEST_CASE("axis loop: three-axis helper runs the axes independently", "
   CHECK(std::string(loops.configure(p).parameter) == "dt");
   CHECK(loops.axis(1).params().kp == Approx(2.0));
 }
+
+TEST_CASE("axis loop: set_integrator ignores a non-finite value", "[axis_loop]") {
+  using S = double;
+  AxisLoop<S> loop;
+  AxisLoopParams<S> p;
+  p.kp = S(1);
+  p.ki = S(1);
+  p.dt = S(0.01);
+  REQUIRE(loop.configure(p).ok());
+  loop.set_integrator(S(0.25));
+  loop.set_integrator(std::numeric_limits<S>::quiet_NaN());
+  loop.set_integrator(std::numeric_limits<S>::infinity());
+  CHECK(loop.state().integrator == Approx(0.25));
+  CHECK(std::isfinite(loop.step(S(1), S(0))));
+}
