@@ -5,6 +5,8 @@ cd "$(dirname "$0")/.."
 scripts/deps.sh test
 BUILD=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
+# Explicit switches: scripts/run.sh shares build/ and configures it without tests.
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_TESTS=ON -DRCAC_BUILD_EXAMPLES=ON \
+  -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$BUILD" -j "$JOBS"
-ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" "$@"
+ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "$JOBS" "$@"
