@@ -60,7 +60,7 @@ struct BaselineCase {
   const void* next() noexcept {
     auto& e = table[idx];
     e.u_prev = out.u;
-    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    idx = next_index(idx);
     return &e;
   }
   bool ok() const noexcept { return true; }

@@ -28,6 +28,9 @@
 
 namespace rcac_bench {
 
+/// The next index into a kernel's input table, cycling.
+constexpr int next_index(int idx) noexcept { return idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1; }
+
 using KernelFn = void (*)(void* state, const void* in, void* out);
 
 /// What a measurement reports beside its count (the JSON fields of issue 5).
@@ -128,7 +131,7 @@ struct RcacCase {
   const void* next() noexcept {
     In& e = table[idx];
     e.u_prev = out.u;
-    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    idx = next_index(idx);
     return &e;
   }
   bool ok() const noexcept { return out.status == static_cast<int>(rcac::StepStatus::updated); }
@@ -171,7 +174,7 @@ struct PidCase {
   }
   const void* next() noexcept {
     const Scalar* e = &table[idx];
-    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    idx = next_index(idx);
     return e;
   }
   bool ok() const noexcept { return true; }
@@ -208,7 +211,7 @@ struct MapCase {
   }
   const void* next() noexcept {
     const Scalar* e = &table[idx];
-    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    idx = next_index(idx);
     return e;
   }
   bool ok() const noexcept { return true; }

@@ -33,7 +33,7 @@ void PlantCase::init(KernelFn kernel, const char* symbol) noexcept {
 const void* PlantCase::next() noexcept {
   if (idx == 0) state.reset(initial);
   const auto* u = &table[idx];
-  idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+  idx = next_index(idx);
   return u;
 }
 

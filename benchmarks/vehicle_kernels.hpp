@@ -41,7 +41,7 @@ struct AutopilotCase {
   void init(KernelFn kernel, const char* symbol, bool every_tick) noexcept;  // kernels_autopilot.cpp
   const void* next() noexcept {
     const AutopilotIn* e = &table[idx];
-    idx = idx + 1 == RCAC_BENCH_TABLE ? 0 : idx + 1;
+    idx = next_index(idx);
     return e;
   }
   /// All 12 augmentations' last status is `updated` and the rotor commands are finite.
