@@ -520,7 +520,7 @@ TEST_CASE("Protected: protections run in order, only on steps that updated", "[p
   CHECK(log.empty());
   // Forwarded accessors agree with the wrapped updater.
   CHECK(&prot.theta() == &prot.updater().theta());
-  CHECK(&prot.covariance() == &prot.updater().covariance());
+  CHECK(prot.covariance() == prot.updater().covariance());
   CHECK(prot.configured());
 }
 

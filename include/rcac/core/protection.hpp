@@ -317,7 +317,7 @@ class Protected {
   void freeze(bool frozen = true) noexcept { updater_.freeze(frozen); }
   bool frozen() const noexcept { return updater_.frozen(); }
   const Vector& theta() const noexcept { return updater_.theta(); }
-  const Matrix& covariance() const noexcept { return updater_.covariance(); }
+  Matrix covariance() const noexcept { return updater_.covariance(); }
   const Config& config() const noexcept { return updater_.config(); }
   bool configured() const noexcept { return updater_.configured(); }
   scalar_type residual() const noexcept { return updater_.residual(); }

@@ -117,7 +117,10 @@ class Rcac {
   /// θ = θ₀, P = P₀, target-filter state cleared. Call at every take-off.
   void reset() noexcept;
   /// Keep u = φθ but stop adapting (the filter state keeps advancing, so unfreezing resumes cleanly).
-  void freeze(bool frozen = true) noexcept { frozen_ = frozen; }
+  void freeze(bool frozen = true) noexcept {
+    frozen_ = frozen;
+    set_mode();
+  }
   bool frozen() const noexcept { return frozen_; }
 
   /// Applies f(θ, P) to copies of θ and P, and keeps the result only if it is finite with a
@@ -126,7 +129,13 @@ class Rcac {
   bool adjust(F&& f) noexcept;
 
   const Vector& theta() const noexcept { return theta_; }
-  const Matrix& covariance() const noexcept { return P_; }
+  /// P_k, exactly symmetric. The step keeps only the upper triangle of its stored P (one store per
+  /// distinct entry); this returns the full matrix, mirrored from it.
+  Matrix covariance() const noexcept {
+    Matrix P = P_;
+    P.template triangularView<Eigen::StrictlyLower>() = P_.transpose();
+    return P;
+  }
   /// ẑ_k(θ_{k−1}): the retrospective performance of the last updating step, before its update.
   Scalar residual() const noexcept { return residual_; }
   const Config& config() const noexcept { return config_; }
@@ -143,15 +152,28 @@ class Rcac {
   using PhiAcc = Eigen::Matrix<Scalar, NF, NTheta>;
   using UAcc = Eigen::Matrix<Scalar, NF, 1>;  // the last entry stays 0
 
-  template <bool Forgetting>
+  // What the next finite step does, precomputed from configured_, samples_ < warmup, frozen_,
+  // two_row_ and forgetting_ (set_mode() after any of them changes): one test on the per-step path.
+  enum class Mode : std::uint8_t {
+    not_configured,
+    warming_up,
+    frozen,
+    one_row,
+    one_row_forgetting,
+    two_row,
+    two_row_forgetting,
+  };
+
+  template <bool TwoRow, bool Forgetting>
   RCAC_ALWAYS_INLINE bool update(Scalar z, Scalar uf, const Regressor& b) noexcept;
+  void set_mode() noexcept;
   void clear_history() noexcept;
   static bool healthy(const Vector& theta, const Matrix& P) noexcept;
   static bool positive_definite(const Matrix& A) noexcept;
 
   Config config_{};
   Vector theta_ = Vector::Zero();
-  Matrix P_ = Matrix::Identity();
+  Matrix P_ = Matrix::Identity();  // upper triangle authoritative (the step writes only that)
   PhiAcc phi_acc_ = PhiAcc::Zero();
   UAcc u_acc_ = UAcc::Zero();
   Scalar residual_ = Scalar(0);
@@ -163,6 +185,7 @@ class Rcac {
   bool forgetting_ = false;                      // λ < 1
   bool frozen_ = false;
   bool configured_ = false;
+  Mode mode_ = Mode::not_configured;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -217,10 +240,25 @@ void Rcac<Scalar, NTheta, NF>::reset() noexcept {
 }
 
 template <class Scalar, int NTheta, int NF>
+void Rcac<Scalar, NTheta, NF>::set_mode() noexcept {
+  if (!configured_)
+    mode_ = Mode::not_configured;
+  else if (samples_ < config_.warmup)
+    mode_ = Mode::warming_up;
+  else if (frozen_)
+    mode_ = Mode::frozen;
+  else if (two_row_)
+    mode_ = forgetting_ ? Mode::two_row_forgetting : Mode::two_row;
+  else
+    mode_ = forgetting_ ? Mode::one_row_forgetting : Mode::one_row;
+}
+
+template <class Scalar, int NTheta, int NF>
 void Rcac<Scalar, NTheta, NF>::clear_history() noexcept {
   phi_acc_.setZero();
   u_acc_.setZero();
   samples_ = 0;
+  set_mode();
 }
 
 template <class Scalar, int NTheta, int NF>
@@ -229,7 +267,8 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
                                                  Scalar u_prev) noexcept {
   EIGEN_STATIC_ASSERT_VECTOR_SPECIFIC_SIZE(Derived, NTheta);
   const Regressor phi = phi_in.transpose().template cast<Scalar>().transpose();
-  if (!configured_) return {Scalar(0), StepStatus::not_configured};
+  const Mode mode = mode_;
+  if (mode == Mode::not_configured) return {Scalar(0), StepStatus::not_configured};
 
   // One test for every input: x·0 is 0 for finite x and NaN otherwise.
   Scalar probe = z * Scalar(0) + u_prev * Scalar(0);
@@ -248,27 +287,33 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
   const Filter& N = config_.filter;
   const Scalar uf = u_acc_(0) + N(0) * u_prev;
   StepStatus status;
-  if (samples_ < config_.warmup) {
+  if (mode == Mode::two_row)  // the flown configuration first
+    status = update<true, false>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
+  else if (mode == Mode::warming_up) {
     ++samples_;
+    set_mode();
     status = StepStatus::warming_up;
-  } else if (frozen_) {
+  } else if (mode == Mode::frozen)
     status = StepStatus::frozen;
-  } else {
-    const bool ok = forgetting_ ? update<true>(z, uf, phi) : update<false>(z, uf, phi);
-    status = ok ? StepStatus::updated : StepStatus::numerical_guard;
-  }
+  else if (mode == Mode::two_row_forgetting)
+    status = update<true, true>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
+  else if (mode == Mode::one_row)
+    status = update<false, false>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
+  else
+    status = update<false, true>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
+  // u_acc_(NF − 1) is always 0: the last partial sums are the newest terms alone.
   RCAC_UNROLL
   for (int j = 0; j + 1 < NF; ++j) {
     RCAC_UNROLL
     for (int i = 0; i < NTheta; ++i) phi_acc_(j, i) = phi_acc_(j + 1, i) + N(j) * phi(i);
-    u_acc_(j) = u_acc_(j + 1) + N(j + 1) * u_prev;
+    u_acc_(j) = j + 2 < NF ? u_acc_(j + 1) + N(j + 1) * u_prev : N(j + 1) * u_prev;
   }
   RCAC_UNROLL
   for (int i = 0; i < NTheta; ++i) phi_acc_(NF - 1, i) = N(NF - 1) * phi(i);
 
-  Scalar u = Scalar(0);
+  Scalar u = phi(0) * theta_(0);
   RCAC_UNROLL
-  for (int i = 0; i < NTheta; ++i) u += phi(i) * theta_(i);
+  for (int i = 1; i < NTheta; ++i) u += phi(i) * theta_(i);
   return {u, status};
 }
 
@@ -276,37 +321,46 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
 // products; the 2×2 S = λR̄⁻¹ + Φ̃PΦ̃ᵀ is inverted in closed form, the gain K = PΦ̃ᵀS⁻¹ has two
 // columns k1, k2, and
 //     θ_k = θ_{k−1} − k1 ẑ_k(θ_{k−1}) − k2 (b θ_{k−1}),      P_k = (P − k1 (Pa)ᵀ − k2 (Pb)ᵀ) / λ,
-// of which only the upper triangle is computed and then mirrored, so P stays exactly symmetric.
+// of which only the upper triangle is computed and stored (covariance() mirrors it), so P is exactly
+// symmetric.
 // Written as scalar loops over fixed trip counts rather than Eigen expressions: at these sizes
 // (lθ ≤ 12) vectorised partial packets cost more in shuffles than they save, and plain loops let the
-// compiler keep everything in registers on a Cortex-M as on x86 (docs/benchmarks.md).
+// compiler keep everything in registers on a Cortex-M as on x86 (docs/benchmarks.md). P is symmetric,
+// so only its upper triangle is read, once, into locals; sums start from their first term.
 template <class Scalar, int NTheta, int NF>
-template <bool Forgetting>
+template <bool TwoRow, bool Forgetting>
 bool Rcac<Scalar, NTheta, NF>::update(Scalar z, Scalar uf, const Regressor& b) noexcept {
   constexpr int n = NTheta;
-  const auto a = phi_acc_.row(0);  // Φ_f = Σ N_i φ_{k−i}
-  Vector Pa, Pb, k1, k2, th;  // indexed element by element: no vector expressions
+  Matrix P;  // indexed element by element: no vector expressions
+  Vector a, t, Pa, Pb, k1, k2, th;
+  RCAC_UNROLL
+  for (int i = 0; i < n; ++i) {
+    a(i) = phi_acc_(0, i);  // Φ_f = Σ N_i φ_{k−i}
+    t(i) = theta_(i);
+    RCAC_UNROLL
+    for (int j = i; j < n; ++j) P(i, j) = P(j, i) = P_(i, j);
+  }
   Scalar zhat = z - uf, saa = lambda_over_rz_;
   RCAC_UNROLL
   for (int i = 0; i < n; ++i) {
-    Scalar pa = Scalar(0);
+    Scalar pa = P(i, 0) * a(0);
     RCAC_UNROLL
-    for (int j = 0; j < n; ++j) pa += P_(i, j) * a(j);
+    for (int j = 1; j < n; ++j) pa += P(i, j) * a(j);
     Pa(i) = pa;
     saa += a(i) * pa;
-    zhat += a(i) * theta_(i);  // ẑ_k(θ_{k−1}) = z + Φ_f θ − u_f
+    zhat += a(i) * t(i);  // ẑ_k(θ_{k−1}) = z + Φ_f θ − u_f
   }
-  if (two_row_) {
-    Scalar sab = Scalar(0), sbb = lambda_over_ru_, eb = Scalar(0);
+  if (TwoRow) {
+    Scalar sab = b(0) * Pa(0), sbb = lambda_over_ru_, eb = b(0) * t(0);
     RCAC_UNROLL
     for (int i = 0; i < n; ++i) {
-      Scalar pb = Scalar(0);
+      Scalar pb = P(i, 0) * b(0);
       RCAC_UNROLL
-      for (int j = 0; j < n; ++j) pb += P_(i, j) * b(j);
+      for (int j = 1; j < n; ++j) pb += P(i, j) * b(j);
       Pb(i) = pb;
-      sab += b(i) * Pa(i);
+      if (i > 0) sab += b(i) * Pa(i);
       sbb += b(i) * pb;
-      eb += b(i) * theta_(i);
+      if (i > 0) eb += b(i) * t(i);
     }
     const Scalar det = saa * sbb - sab * sab;
     if (!(det > Scalar(0))) return false;  // also rejects NaN
@@ -316,7 +370,7 @@ bool Rcac<Scalar, NTheta, NF>::update(Scalar z, Scalar uf, const Regressor& b) n
     for (int i = 0; i < n; ++i) {
       k1(i) = c_bb * Pa(i) - c_ab * Pb(i);
       k2(i) = c_aa * Pb(i) - c_ab * Pa(i);
-      th(i) = theta_(i) - k1(i) * zhat - k2(i) * eb;
+      th(i) = t(i) - k1(i) * zhat - k2(i) * eb;
     }
   } else {
     if (!(saa > Scalar(0))) return false;
@@ -325,35 +379,34 @@ bool Rcac<Scalar, NTheta, NF>::update(Scalar z, Scalar uf, const Regressor& b) n
     for (int i = 0; i < n; ++i) {
       k1(i) = Pa(i) * inv;
       k2(i) = Pb(i) = Scalar(0);
-      th(i) = theta_(i) - k1(i) * zhat;
+      th(i) = t(i) - k1(i) * zhat;
     }
   }
   // The new diagonal first: the update is kept only if it is finite and positive and θ finite, so P
   // can then be written in place, without a temporary copy.
   Vector diag;
-  Scalar probe = Scalar(0);
+  Scalar probe = th(0) * Scalar(0);
   bool positive = true;
   RCAC_UNROLL
   for (int i = 0; i < n; ++i) {
-    Scalar d = P_(i, i) - k1(i) * Pa(i) - k2(i) * Pb(i);
+    Scalar d = TwoRow ? P(i, i) - k1(i) * Pa(i) - k2(i) * Pb(i) : P(i, i) - k1(i) * Pa(i);
     if (Forgetting) d *= lambda_inv_;
     diag(i) = d;
     positive = positive && d > Scalar(0);  // false for NaN
     // With λ = 1, P_k ⪯ P_{k−1}: a positive diagonal cannot have overflowed; with λ < 1 it can.
     if (Forgetting) probe += d * Scalar(0);
-    probe += th(i) * Scalar(0);
+    if (i > 0) probe += th(i) * Scalar(0);
   }
   if (!positive || std::isnan(probe)) return false;
 
-  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ on the upper triangle, mirrored: exactly symmetric.
+  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ on the upper triangle; the lower one is never read.
   RCAC_UNROLL
   for (int j = 0; j < n; ++j) {
     RCAC_UNROLL
     for (int i = 0; i < j; ++i) {
-      Scalar v = P_(i, j) - k1(i) * Pa(j) - k2(i) * Pb(j);
+      Scalar v = TwoRow ? P(i, j) - k1(i) * Pa(j) - k2(i) * Pb(j) : P(i, j) - k1(i) * Pa(j);
       if (Forgetting) v *= lambda_inv_;
-      P_(i, j) = v;
-      P_(j, i) = v;
+      P_(i, j) = v;  // the upper triangle only: covariance() mirrors it
     }
     P_(j, j) = diag(j);
     theta_(j) = th(j);
@@ -393,7 +446,7 @@ template <class Scalar, int NTheta, int NF>
 template <class F>
 bool Rcac<Scalar, NTheta, NF>::adjust(F&& f) noexcept {
   Vector theta = theta_;
-  Matrix P = P_;
+  Matrix P = covariance();
   f(theta, P);
   if (!healthy(theta, P) || !all_finite(P)) return false;
   theta_ = theta;
