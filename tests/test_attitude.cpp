@@ -2,7 +2,9 @@
 // from a thrust vector, and the G_q / G_omega wiring.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "rcac/vehicle/attitude_control.hpp"
 
@@ -126,4 +128,34 @@ TEMPLATE_TEST_CASE("attitude: G_q and G_omega outputs", "[attitude]", float, dou
   p = AttitudeControlParams<S>{};
   p.rate_limit[2] = S(0);
   CHECK(std::string(ac.configure(p).parameter) == "rate_limit");
+}
+
+TEMPLATE_TEST_CASE("attitude: the yaw-weighted setpoint equals PX4's acos/asin form", "[attitude]", float,
+                   double) {
+  // PX4 AttitudeControl: q_mix = q_red^-1 q_sp (canonical), q_d = q_red (cos(w acos(q_mix.w)), 0, 0,
+  // sin(w asin(q_mix.z))), written out here in double from the same reduced attitude; the library
+  // takes one atan2 for both angles.
+  using S = TestType;
+  const double tol = std::is_same<S, float>::value ? 5e-6 : 1e-12;
+  std::mt19937 rng(17);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> w(0.0, 1.0);
+  for (int k = 0; k < 3000; ++k) {
+    const Quat<double> q = Quat<double>(n(rng), n(rng), n(rng), n(rng)).normalized();
+    const Quat<double> q_sp = Quat<double>(n(rng), n(rng), n(rng), n(rng)).normalized();
+    const double yw = w(rng);
+    const Vec3<double> e_z = q * Vec3<double>::UnitZ(), e_z_sp = q_sp * Vec3<double>::UnitZ();
+    if (e_z.dot(e_z_sp) < -0.99) continue;  // near a half turn of the thrust axis: another branch
+    const Quat<double> q_red = Quat<double>::FromTwoVectors(e_z, e_z_sp) * q;
+    Quat<double> q_mix = q_red.conjugate() * q_sp;
+    if (q_mix.w() < 0) q_mix.coeffs() = -q_mix.coeffs();
+    const double cw = std::min(1.0, q_mix.w()), cz = std::max(-1.0, std::min(1.0, q_mix.z()));
+    const Quat<double> px4 =
+        q_red * Quat<double>(std::cos(yw * std::acos(cw)), 0.0, 0.0, std::sin(yw * std::asin(cz)));
+    const Quat<S> got = weighted_attitude_setpoint<S>(q.cast<S>(), q_sp.cast<S>(), S(yw));
+    // Same rotation: |<q1, q2>| = 1.
+    CHECK(std::abs(got.template cast<double>().coeffs().dot(px4.normalized().coeffs())) ==
+          Approx(1.0).margin(tol));
+    CHECK(double(got.norm()) == Approx(1.0).margin(tol));
+  }
 }

@@ -141,3 +141,32 @@ TEMPLATE_TEST_CASE("mixer: rejects a bad geometry, naming it", "[mixer]", float,
   g.y[2] = std::numeric_limits<S>::quiet_NaN();
   CHECK(std::string(m.configure(g).parameter) == "y");
 }
+
+TEMPLATE_TEST_CASE("mixer: yaw gets the largest share that fits", "[mixer]", float, double) {
+  // The yaw scale s is the largest in [0, 1] that keeps every rotor in [0, 1] (compared crosswise in
+  // the mixer). Independent check: the achieved yaw has the demand's sign and at most its size, and
+  // when it falls short, some rotor sits at a bound, and a slightly larger yaw would leave [0, 1].
+  using S = TestType;
+  const double tol = std::is_same<S, float>::value ? 2e-5 : 1e-10;
+  Mixer<S> m;
+  REQUIRE(m.configure(x500_geometry<S>()).ok());
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> c(0.0, 1.0), rp(-0.6, 0.6), yw(-1.0, 1.0);
+  int short_of_demand = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const double yaw = yw(rng);
+    const MixerOutput<S> out = m.mix(S(c(rng)), Vec3<S>(S(rp(rng)), S(rp(rng)), S(yaw)));
+    const double got = double(out.moment[2]);
+    CHECK(got * yaw >= -tol);
+    CHECK(std::abs(got) <= std::abs(yaw) + tol);
+    if (std::abs(got) < std::abs(yaw) - 1e-3) {
+      ++short_of_demand;
+      const double lo = double(out.rotors.minCoeff()), hi = double(out.rotors.maxCoeff());
+      CHECK((lo <= tol || hi >= 1 - tol));
+      // One percent more of the yaw column would push that rotor out.
+      const Vec4<S> more = out.rotors + S(0.01 * yaw) * m.allocation().col(3);
+      CHECK((double(more.minCoeff()) < 0 || double(more.maxCoeff()) > 1));
+    }
+  }
+  CHECK(short_of_demand > 200);
+}

@@ -22,31 +22,44 @@ struct AttitudeSetpoint {
   Scalar collective = Scalar(0);                     ///< normalised thrust magnitude
 };
 
-/// Attitude whose body z axis is along -thrust and whose x axis points along the heading `yaw`
+/// cos and sin of a yaw angle, computed once per new yaw setpoint rather than every tick.
+template <class Scalar>
+struct Heading {
+  Scalar cos_yaw = Scalar(1);
+  Scalar sin_yaw = Scalar(0);
+  static Heading of(Scalar yaw) noexcept { return {std::cos(yaw), std::sin(yaw)}; }
+};
+
+/// Attitude whose body z axis is along -thrust and whose x axis points along the heading
 /// as closely as that tilt allows. thrust: world NED, normalised (hover: (0, 0, -hover_thrust)).
 template <class Scalar>
-AttitudeSetpoint<Scalar> attitude_from_thrust(const Vec3<Scalar>& thrust, Scalar yaw) noexcept {
+AttitudeSetpoint<Scalar> attitude_from_thrust(const Vec3<Scalar>& thrust, const Heading<Scalar>& heading) noexcept {
   AttitudeSetpoint<Scalar> sp;
   const Scalar n = thrust.norm();
   sp.collective = n;
   Vec3<Scalar> z(Scalar(0), Scalar(0), Scalar(1));
   // Without thrust there is no direction to follow; level is the safe attitude to ask for.
-  if (n > Scalar(1e-6)) z = -thrust / n;
-  const Vec3<Scalar> y_heading(-std::sin(yaw), std::cos(yaw), Scalar(0));
+  if (n > Scalar(1e-6)) z = thrust * (Scalar(-1) / n);
+  const Vec3<Scalar> y_heading(-heading.sin_yaw, heading.cos_yaw, Scalar(0));
   Vec3<Scalar> x = y_heading.cross(z);
   // Upside down the cross product points backwards; keep the nose along the heading.
   if (z.z() < Scalar(0)) x = -x;
   // Thrust in the horizontal plane: the heading is undefined; any x orthogonal to z will do.
   if (std::abs(z.z()) < Scalar(1e-6)) x = Vec3<Scalar>(Scalar(0), Scalar(0), Scalar(1));
-  x.normalize();
+  x = unit(x);
   const Vec3<Scalar> y = z.cross(x);
   Eigen::Matrix<Scalar, 3, 3> R;
   R.col(0) = x;
   R.col(1) = y;
   R.col(2) = z;
-  sp.attitude = Quat<Scalar>(R);
-  sp.attitude.normalize();
+  sp.attitude = unit(Quat<Scalar>(R));
   return sp;
+}
+
+/// The same for a yaw angle, rad.
+template <class Scalar>
+AttitudeSetpoint<Scalar> attitude_from_thrust(const Vec3<Scalar>& thrust, Scalar yaw) noexcept {
+  return attitude_from_thrust(thrust, Heading<Scalar>::of(yaw));
 }
 
 /// Shortest rotation taking direction `from` to direction `to` (both non-zero).
@@ -55,7 +68,7 @@ Quat<Scalar> rotation_between(const Vec3<Scalar>& from, const Vec3<Scalar>& to) 
   Vec3<Scalar> axis = from.cross(to);
   const Scalar d = from.dot(to);
   Scalar w;
-  if (axis.norm() < Scalar(1e-5) && d < Scalar(0)) {
+  if (axis.squaredNorm() < Scalar(1e-10) && d < Scalar(0)) {
     // Opposite vectors: any axis orthogonal to `from` is a shortest path; pick the best conditioned.
     const Vec3<Scalar> a = from.cwiseAbs();
     Vec3<Scalar> e = Vec3<Scalar>::UnitZ();
@@ -67,9 +80,7 @@ Quat<Scalar> rotation_between(const Vec3<Scalar>& from, const Vec3<Scalar>& to) 
     // Half-way quaternion: (|a||b| + a.b, a x b) normalised is the rotation by the angle between.
     w = d + std::sqrt(from.squaredNorm() * to.squaredNorm());
   }
-  Quat<Scalar> q(w, axis.x(), axis.y(), axis.z());
-  q.normalize();
-  return q;
+  return unit(Quat<Scalar>(w, axis.x(), axis.y(), axis.z()));
 }
 
 /// e_q = 2 sign(q_e,w) vec(q_e), q_e = q^-1 (x) q_sp: the rotation (body frame) that takes the
@@ -98,13 +109,12 @@ Quat<Scalar> weighted_attitude_setpoint(const Quat<Scalar>& q, const Quat<Scalar
   }
   Quat<Scalar> q_mix = q_red.conjugate() * q_sp;  // pure yaw about the setpoint's body z
   if (q_mix.w() < Scalar(0)) q_mix.coeffs() = -q_mix.coeffs();
-  const Scalar w = q_mix.w() > Scalar(1) ? Scalar(1) : q_mix.w();
-  const Scalar z = q_mix.z() > Scalar(1) ? Scalar(1) : (q_mix.z() < Scalar(-1) ? Scalar(-1) : q_mix.z());
-  const Quat<Scalar> yaw_part(std::cos(yaw_weight * std::acos(w)), Scalar(0), Scalar(0),
-                              std::sin(yaw_weight * std::asin(z)));
-  Quat<Scalar> out = q_red * yaw_part;
-  out.normalize();
-  return out;
+  // q_mix = (cos(a/2), 0, 0, sin(a/2)) with w >= 0: a/2 = atan2(z, w) in [-pi/2, pi/2] (PX4 takes
+  // acos(w) for its cosine and asin(z) for its sine, the same angle for a unit q_mix). Keep the
+  // fraction yaw_weight of it.
+  const Scalar half = yaw_weight * std::atan2(q_mix.z(), q_mix.w());
+  const Quat<Scalar> yaw_part(std::cos(half), Scalar(0), Scalar(0), std::sin(half));
+  return unit(Quat<Scalar>(q_red * yaw_part));
 }
 
 template <class Scalar>
@@ -190,6 +200,7 @@ class AttitudeControl {
     static_cast<void>(rate_loop_.configure(w));
     params_ = p;
     // First-order low-pass, exact for a constant input over one rate-loop period.
+    inverse_rate_dt_ = Scalar(1) / p.rate_dt;
     derivative_gain_ = Scalar(1) - std::exp(-Scalar(2) * Scalar(EIGEN_PI) *
                                             p.angular_acceleration_cutoff_hz * p.rate_dt);
     reset();
@@ -226,7 +237,7 @@ class AttitudeControl {
                            bool landed) noexcept {
     if (all_finite(rates)) {
       if (have_previous_rates_) {
-        const Vec3<Scalar> raw = (rates - previous_rates_) / params_.rate_dt;
+        const Vec3<Scalar> raw = (rates - previous_rates_) * inverse_rate_dt_;
         angular_acceleration_ += derivative_gain_ * (raw - angular_acceleration_);
       }
       previous_rates_ = rates;
@@ -259,6 +270,7 @@ class AttitudeControl {
   Vec3<Scalar> attitude_error_ = Vec3<Scalar>::Zero();
   Quat<Scalar> tracked_setpoint_ = Quat<Scalar>::Identity();
   Scalar derivative_gain_ = Scalar(1);
+  Scalar inverse_rate_dt_ = Scalar(1);  // 1 / rate_dt
   bool have_previous_rates_ = false;
 };
 

@@ -133,6 +133,8 @@ class Autopilot {
     velocity_sp_.setZero();
     thrust_ = Vec3<Scalar>(Scalar(0), Scalar(0), -params_.position.hover_thrust);
     attitude_sp_ = AttitudeSetpoint<Scalar>{};
+    heading_yaw_ = Scalar(0);
+    heading_ = Heading<Scalar>{};
     rate_sp_.setZero();
     mixed_ = MixerOutput<Scalar>{};
     moment_.setZero();
@@ -156,7 +158,13 @@ class Autopilot {
       ran |= 2u;
     }
     if (tick_ % decimation_[2] == 0) {
-      attitude_sp_ = attitude_from_thrust(thrust_, sp.yaw);
+      // The heading's cos and sin only when the yaw setpoint changes (a mission holds it for long
+      // stretches); a NaN yaw keeps the last heading.
+      if (sp.yaw < heading_yaw_ || sp.yaw > heading_yaw_) {
+        heading_yaw_ = sp.yaw;
+        heading_ = Heading<Scalar>::of(sp.yaw);
+      }
+      attitude_sp_ = attitude_from_thrust(thrust_, heading_);
       rate_sp_ = attitude_.update_attitude(est.attitude, attitude_sp_.attitude, sp.yaw_rate, landed);
       ran |= 4u;
     }
@@ -230,6 +238,8 @@ class Autopilot {
   Vec3<Scalar> velocity_sp_ = Vec3<Scalar>::Zero();
   Vec3<Scalar> thrust_ = Vec3<Scalar>::Zero();
   AttitudeSetpoint<Scalar> attitude_sp_{};
+  Scalar heading_yaw_ = Scalar(0);  // the yaw setpoint heading_ was computed for
+  Heading<Scalar> heading_{};
   Vec3<Scalar> rate_sp_ = Vec3<Scalar>::Zero();
   Vec3<Scalar> moment_ = Vec3<Scalar>::Zero();
   MixerOutput<Scalar> mixed_{};

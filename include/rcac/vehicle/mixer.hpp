@@ -112,15 +112,28 @@ class Mixer {
     const Scalar lo = t.minCoeff();
     if (hi > Scalar(1)) t.array() -= (hi - Scalar(1)) * mix_.col(0).array();
     else if (lo < Scalar(0)) t.array() -= lo * mix_.col(0).array();
-    // Yaw: the largest s in [0, 1] with every t_i + s y_i in [0, 1].
+    // Yaw: the largest s in [0, 1] with every t_i + s y_i in [0, 1], i.e. the smallest of 1 and the
+    // rooms num_i / den_i (den_i = |y_i| > 0). The fractions are compared crosswise, so that only
+    // the smallest is divided (a division is ~14 cycles on a Cortex-M).
     const Vec4<Scalar> y = m[2] * mix_.col(3);
-    Scalar s = Scalar(1);
+    Scalar num = Scalar(1), den = Scalar(1);
     for (int i = 0; i < 4; ++i) {
-      Scalar room = Scalar(1);
-      if (y[i] > Scalar(0)) room = (Scalar(1) - t[i]) / y[i];
-      else if (y[i] < Scalar(0)) room = t[i] / -y[i];
-      if (room < s) s = room;
+      Scalar n, d;
+      if (y[i] > Scalar(0)) {
+        n = Scalar(1) - t[i];
+        d = y[i];
+      } else if (y[i] < Scalar(0)) {
+        n = t[i];
+        d = -y[i];
+      } else {
+        continue;
+      }
+      if (n * den < num * d) {
+        num = n;
+        den = d;
+      }
     }
+    Scalar s = num / den;
     if (s < Scalar(0)) s = Scalar(0);
     t += s * y;
     // Rounding only; the construction above already keeps t in [0, 1].

@@ -51,18 +51,32 @@ Scalar hover_thrust(Scalar mass, Scalar gravity, const RotorGeometry<Scalar>& g)
   return mass * gravity / (Scalar(4) * g.max_thrust);
 }
 
-/// Turns `unit` (a unit vector) towards `up` so that the angle between them is at most `max_angle`,
+/// cos and sin of the tilt limit, computed once at configure() rather than every tick.
+template <class Scalar>
+struct TiltLimit {
+  Scalar cos_max = Scalar(1);
+  Scalar sin_max = Scalar(0);
+  static TiltLimit of(Scalar max_angle) noexcept { return {std::cos(max_angle), std::sin(max_angle)}; }
+};
+
+/// Turns `unit` (a unit vector) towards `up` so that the angle between them is at most the limit's,
 /// keeping the azimuth. Returns true when it had to.
 template <class Scalar>
-bool limit_tilt(Vec3<Scalar>& unit, const Vec3<Scalar>& up, Scalar max_angle) noexcept {
-  const Scalar c = unit.dot(up);
-  const Scalar angle = std::acos(c > Scalar(1) ? Scalar(1) : (c < Scalar(-1) ? Scalar(-1) : c));
-  if (!(angle > max_angle)) return false;
-  Vec3<Scalar> side = unit - c * up;
+bool limit_tilt(Vec3<Scalar>& unit_dir, const Vec3<Scalar>& up, const TiltLimit<Scalar>& limit) noexcept {
+  const Scalar c = unit_dir.dot(up);
+  // angle > max_angle <=> cos(angle) < cos(max_angle), both angles in [0, pi].
+  if (!(c < limit.cos_max)) return false;
+  Vec3<Scalar> side = unit_dir - c * up;
   // Straight down the azimuth is undefined; any horizontal direction serves.
   if (side.squaredNorm() < Scalar(1e-12)) side = Vec3<Scalar>::UnitX();
-  unit = std::cos(max_angle) * up + std::sin(max_angle) * side.normalized();
+  unit_dir = limit.cos_max * up + limit.sin_max * unit(side);
   return true;
+}
+
+/// The same for a limit angle in (0, pi), rad.
+template <class Scalar>
+bool limit_tilt(Vec3<Scalar>& unit_dir, const Vec3<Scalar>& up, Scalar max_angle) noexcept {
+  return limit_tilt(unit_dir, up, TiltLimit<Scalar>::of(max_angle));
 }
 
 template <class Scalar>
@@ -73,18 +87,30 @@ struct ThrustResult {
   bool limited_z = false;   ///< the vertical acceleration was cut (thrust limits)
 };
 
+/// What acceleration_to_thrust derives from its parameters, computed once (PositionControl does
+/// so at configure()): no trigonometry and fewer divisions per tick.
+template <class Scalar>
+struct ThrustMap {
+  TiltLimit<Scalar> tilt{};
+  Scalar hover_per_g = Scalar(0);  ///< h / g
+  Scalar g_per_hover = Scalar(0);  ///< g / h
+  static ThrustMap of(const PositionControlParams<Scalar>& p) noexcept {
+    return {TiltLimit<Scalar>::of(p.tilt_max), p.hover_thrust / p.gravity, p.gravity / p.hover_thrust};
+  }
+};
+
 /// Acceleration setpoint -> thrust vector with PX4's limits and vertical priority.
 template <class Scalar>
-ThrustResult<Scalar> acceleration_to_thrust(const Vec3<Scalar>& a,
-                                            const PositionControlParams<Scalar>& p) noexcept {
+ThrustResult<Scalar> acceleration_to_thrust(const Vec3<Scalar>& a, const PositionControlParams<Scalar>& p,
+                                            const ThrustMap<Scalar>& m) noexcept {
   ThrustResult<Scalar> r;
   const Scalar g = p.gravity;
   const Scalar h = p.hover_thrust;
-  Vec3<Scalar> body_z = Vec3<Scalar>(-a.x(), -a.y(), g).normalized();
+  Vec3<Scalar> body_z = unit(Vec3<Scalar>(-a.x(), -a.y(), g));
   const Vec3<Scalar> down = Vec3<Scalar>::UnitZ();
-  r.limited_xy = limit_tilt(body_z, down, p.tilt_max);
-  const Scalar vertical = a.z() * h / g - h;  // NED: negative is up
-  Scalar collective = vertical / body_z.z();  // tilt < 90 deg keeps body_z.z > 0
+  r.limited_xy = limit_tilt(body_z, down, m.tilt);
+  const Scalar vertical = a.z() * m.hover_per_g - h;  // NED: negative is up
+  Scalar collective = vertical / body_z.z();          // tilt < 90 deg keeps body_z.z > 0
   if (collective > -p.thrust_min) {
     collective = -p.thrust_min;
     r.limited_z = true;
@@ -109,16 +135,24 @@ ThrustResult<Scalar> acceleration_to_thrust(const Vec3<Scalar>& a,
   // Invert the unsaturated map above (thrust_xy = -a_xy thrust_z / g, thrust_z = a_z h/g - h), so
   // the result equals `a` whenever nothing was limited.
   const Scalar tz = r.thrust.z();
-  r.acceleration.z() = g * (tz + h) / h;
+  r.acceleration.z() = (tz + h) * m.g_per_hover;
   if (r.limited_xy) {
-    r.acceleration.x() = -g * r.thrust.x() / tz;
-    r.acceleration.y() = -g * r.thrust.y() / tz;
+    const Scalar k = -g / tz;
+    r.acceleration.x() = r.thrust.x() * k;
+    r.acceleration.y() = r.thrust.y() * k;
   } else {
     r.acceleration.x() = a.x();
     r.acceleration.y() = a.y();
   }
   if (!r.limited_z) r.acceleration.z() = a.z();
   return r;
+}
+
+/// The same, deriving the map from `p` on every call.
+template <class Scalar>
+ThrustResult<Scalar> acceleration_to_thrust(const Vec3<Scalar>& a,
+                                            const PositionControlParams<Scalar>& p) noexcept {
+  return acceleration_to_thrust(a, p, ThrustMap<Scalar>::of(p));
 }
 
 /// G_r and G_v, each a three-axis use of the layer-2 loop block.
@@ -192,6 +226,7 @@ class PositionControl {
     static_cast<void>(position_loop_.configure(r));
     static_cast<void>(velocity_loop_.configure(v));
     params_ = p;
+    thrust_map_ = ThrustMap<Scalar>::of(p);
     reset();
     return config_ok();
   }
@@ -229,7 +264,7 @@ class PositionControl {
         !velocity_loop_.axis(2).state().valid) {
       return result_.thrust;  // dropout: hold the last thrust vector
     }
-    result_ = acceleration_to_thrust(a, params_);
+    result_ = acceleration_to_thrust(a, params_, thrust_map_);
     // Only report when a limit acted, so that rounding in the inverse map never counts as
     // saturation.
     if (result_.limited_xy || result_.limited_z) {
@@ -255,6 +290,7 @@ class PositionControl {
   VelocityLoop velocity_loop_{};
   Vec3<Scalar> velocity_setpoint_ = Vec3<Scalar>::Zero();
   ThrustResult<Scalar> result_{};
+  ThrustMap<Scalar> thrust_map_{};
 };
 
 }  // namespace rcac::vehicle

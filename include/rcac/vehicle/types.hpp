@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace rcac::vehicle {
 
@@ -14,6 +15,22 @@ template <class Scalar>
 using Vec4 = Eigen::Matrix<Scalar, 4, 1>;
 template <class Scalar>
 using Quat = Eigen::Quaternion<Scalar>;
+
+/// v / |v| with one division and one square root (Eigen's normalized() divides each entry: on a
+/// Cortex-M every division is ~14 non-pipelined cycles). A zero v is returned unchanged.
+template <class Scalar, int N>
+Eigen::Matrix<Scalar, N, 1> unit(const Eigen::Matrix<Scalar, N, 1>& v) noexcept {
+  const Scalar n2 = v.squaredNorm();
+  return n2 > Scalar(0) ? Eigen::Matrix<Scalar, N, 1>(v * (Scalar(1) / std::sqrt(n2))) : v;
+}
+
+/// q / |q|, as unit() for vectors.
+template <class Scalar>
+Quat<Scalar> unit(const Quat<Scalar>& q) noexcept {
+  Quat<Scalar> r = q;
+  r.coeffs() = unit<Scalar, 4>(q.coeffs());
+  return r;
+}
 
 /// What the autopilot sees of the vehicle (truth + sensor noise; no estimator in the loop).
 template <class Scalar>
