@@ -275,6 +275,7 @@ class Deadzone : public detail::ElementwiseMap<Deadzone<Scalar>, Scalar> {
   DeadzoneKind kind() const noexcept { return kind_; }
 
   Scalar operator()(Scalar x) const noexcept {
+    if (kind_ == DeadzoneKind::none) return x;  // the common case first: one compare
     switch (kind_) {
       case DeadzoneKind::hard: return hard_(x);
       case DeadzoneKind::cubic: return cubic_(x);

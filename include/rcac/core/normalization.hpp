@@ -279,16 +279,9 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
   }
   NormalizationKind kind() const noexcept { return kind_; }
 
+  // The identity inline (no call on a loop without normalisation); the maps out of line.
   Scalar operator()(Scalar z) const noexcept {
-    switch (kind_) {
-      case NormalizationKind::rational: return rational_(z);
-      case NormalizationKind::arctangent: return atan_(z);
-      case NormalizationKind::algebraic: return algebraic_(z);
-      case NormalizationKind::tanh: return tanh_(z);
-      case NormalizationKind::erf: return erf_(z);
-      case NormalizationKind::none: break;
-    }
-    return z;
+    return kind_ == NormalizationKind::none ? z : apply(z);
   }
   Scalar derivative(Scalar z) const noexcept {
     switch (kind_) {
@@ -303,6 +296,18 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
   }
 
  private:
+  // The maps (erf, tanh, atan with their libm calls) are large: the compiler may keep this a call.
+  Scalar apply(Scalar z) const noexcept {
+    switch (kind_) {
+      case NormalizationKind::rational: return rational_(z);
+      case NormalizationKind::arctangent: return atan_(z);
+      case NormalizationKind::algebraic: return algebraic_(z);
+      case NormalizationKind::tanh: return tanh_(z);
+      case NormalizationKind::erf: return erf_(z);
+      case NormalizationKind::none: break;
+    }
+    return z;
+  }
   NormalizationKind kind_ = NormalizationKind::none;
   RationalNormalization<Scalar> rational_{};
   AtanNormalization<Scalar> atan_{};
