@@ -146,6 +146,7 @@ def main():
     files = collections.Counter()
     lines = collections.Counter()
     called = collections.Counter()
+    slow = collections.Counter()  # executed vdiv/vsqrt by source
     for pc, k in count.items():
         op, args = ins.get(pc, ("?", ""))
         mix[classify(op)] += k / n
@@ -160,6 +161,8 @@ def main():
                 where = "include/" + loc.split("/include/")[-1].split(" ")[0]
                 break
         lines[where or "(library) " + short_function(fr[0][0])] += k / n
+        if op.startswith(("vdiv", "vsqrt")):
+            slow[(op.split(".")[0], where or "(library) " + short_function(fr[0][0]))] += k / n
 
     divs = mix["vdiv (FP divide)"] + mix["vsqrt (FP square root)"]
     print(f"# Profile of `{a.kernel}`: {n} timed calls, {total:.1f} instructions per call\n")
@@ -173,6 +176,9 @@ def main():
     print("\n| source line (innermost rcac frame) | instructions per call |\n|---|---:|")
     for k, v in lines.most_common(a.top):
         print(f"| {k} | {v:.1f} |")
+    print("\n| divisions and square roots (source line) | executed per call |\n|---|---:|")
+    for (op, where), v in slow.most_common():
+        print(f"| {op} {where} | {v:.1f} |")
     print("\n| called out of line | calls per call |\n|---|---:|")
     demangled = subprocess.run(["c++filt"], input="\n".join(called), capture_output=True, text=True).stdout
     names = dict(zip(called, demangled.splitlines())) if demangled else {}
