@@ -35,7 +35,8 @@
 
 namespace rcac {
 
-/// What one step did. Every status still returns a finite control u.
+/// What one step did. Every status still returns a control u = φ_k θ (θ is always finite, so u is
+/// finite unless that product overflows; RcacAugmentation replaces a non-finite u by 0).
 enum class StepStatus : std::uint8_t {
   updated,           ///< θ and P were updated; u = φ_k θ_k
   warming_up,        ///< not enough history yet (warm-up after a (re)start); θ kept
