@@ -36,7 +36,8 @@ TEMPLATE_TEST_CASE("position: limit_tilt by the angle it is defined by", "[posit
     if (did) {
       ++limited;
       // Exactly at the limit, still a unit vector, same azimuth.
-      CHECK(angle_between(v.template cast<double>(), Vec3<double>::UnitZ()) == Approx(max_angle).margin(10 * tol));
+      CHECK(angle_between(v.template cast<double>(), Vec3<double>::UnitZ()) ==
+            Approx(max_angle).margin(10 * tol));
       CHECK(double(v.norm()) == Approx(1.0).margin(10 * tol));
       const double az0 = std::atan2(double(before.y()), double(before.x()));
       const double az1 = std::atan2(double(v.y()), double(v.x()));
@@ -64,7 +65,7 @@ TEMPLATE_TEST_CASE("position: acceleration_to_thrust inverts exactly when nothin
   const ThrustMap<S> map = ThrustMap<S>::of(p);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> xy(-12, 12), z(-6, 6);
-  int free = 0;
+  int unlimited = 0;
   for (int k = 0; k < 5000; ++k) {
     const Vec3<S> a(S(xy(rng)), S(xy(rng)), S(z(rng)));
     const ThrustResult<S> r = acceleration_to_thrust<S>(a, p, map);
@@ -78,16 +79,17 @@ TEMPLATE_TEST_CASE("position: acceleration_to_thrust inverts exactly when nothin
     const double tilt = angle_between(-r.thrust.template cast<double>(), Vec3<double>::UnitZ());
     CHECK(tilt <= double(p.tilt_max) + 1e-5);
     if (!r.limited_xy && !r.limited_z) {
-      ++free;
+      ++unlimited;
       // Unlimited: PX4's map written out in double (body axis normalise(-a_x, -a_y, g), vertical
       // thrust a_z h/g - h), and the acceleration handed back unchanged.
       const Vec3<double> ad = a.template cast<double>();
       const Vec3<double> dir = Vec3<double>(-ad.x(), -ad.y(), double(p.gravity)).normalized();
-      const double collective = (ad.z() * double(p.hover_thrust) / double(p.gravity) - double(p.hover_thrust)) / dir.z();
+      const double h = double(p.hover_thrust), g = double(p.gravity);
+      const double collective = (ad.z() * h / g - h) / dir.z();
       const Vec3<double> expected = collective * dir;
       for (int i = 0; i < 3; ++i) CHECK(double(r.thrust[i]) == Approx(expected[i]).margin(tol));
       CHECK(r.acceleration == a);
     }
   }
-  CHECK(free > 500);
+  CHECK(unlimited > 500);
 }

@@ -280,9 +280,7 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
   NormalizationKind kind() const noexcept { return kind_; }
 
   // The identity inline (no call on a loop without normalisation); the maps out of line.
-  Scalar operator()(Scalar z) const noexcept {
-    return kind_ == NormalizationKind::none ? z : apply(z);
-  }
+  Scalar operator()(Scalar z) const noexcept { return kind_ == NormalizationKind::none ? z : apply(z); }
   Scalar derivative(Scalar z) const noexcept {
     switch (kind_) {
       case NormalizationKind::rational: return rational_.derivative(z);

@@ -33,7 +33,8 @@ struct Heading {
 /// Attitude whose body z axis is along -thrust and whose x axis points along the heading
 /// as closely as that tilt allows. thrust: world NED, normalised (hover: (0, 0, -hover_thrust)).
 template <class Scalar>
-AttitudeSetpoint<Scalar> attitude_from_thrust(const Vec3<Scalar>& thrust, const Heading<Scalar>& heading) noexcept {
+AttitudeSetpoint<Scalar> attitude_from_thrust(const Vec3<Scalar>& thrust,
+                                              const Heading<Scalar>& heading) noexcept {
   AttitudeSetpoint<Scalar> sp;
   const Scalar n = thrust.norm();
   sp.collective = n;
@@ -199,8 +200,8 @@ class AttitudeControl {
     static_cast<void>(attitude_loop_.configure(q));
     static_cast<void>(rate_loop_.configure(w));
     params_ = p;
-    // First-order low-pass, exact for a constant input over one rate-loop period.
     inverse_rate_dt_ = Scalar(1) / p.rate_dt;
+    // First-order low-pass, exact for a constant input over one rate-loop period.
     derivative_gain_ = Scalar(1) - std::exp(-Scalar(2) * Scalar(EIGEN_PI) *
                                             p.angular_acceleration_cutoff_hz * p.rate_dt);
     reset();
