@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "rcac/vehicle/vehicle.hpp"
 
@@ -394,4 +395,31 @@ TEST_CASE("closed loop: the autopilot step and the mission setpoint do not alloc
   }
   Eigen::internal::set_is_malloc_allowed(true);
   CHECK(u.allFinite());
+}
+
+TEST_CASE("closed loop: a NaN yaw set-point keeps the last heading", "[closed_loop]") {
+  // The autopilot computes the heading's cos/sin only when the yaw set-point changes; a NaN yaw
+  // must neither reach the attitude set-point nor idle the rotors: the flight goes on exactly as if
+  // the last yaw were still asked for.
+  Simulation<Autopilot<float>> held, nan;
+  REQUIRE(held.configure(noiseless(), AutopilotParams<float>{}).ok());
+  REQUIRE(nan.configure(noiseless(), AutopilotParams<float>{}).ok());
+  const Vec3<double> p0(0, 0, -10);
+  held.reset(hovering_at(p0));
+  nan.reset(hovering_at(p0));
+  TrajectorySetpoint<double> sp;
+  sp.position = p0;
+  sp.yaw = 0.5;
+  TrajectorySetpoint<double> sp_nan = sp;
+  for (int k = 0; k < 400 * 6; ++k) {
+    if (k == 400 * 2) sp_nan.yaw = std::numeric_limits<double>::quiet_NaN();
+    const auto a = held.step(sp);
+    const auto b = nan.step(sp_nan);
+    REQUIRE(b.command.allFinite());
+    REQUIRE(b.command.minCoeff() > 0.1);  // never idled
+    REQUIRE(a.command == b.command);
+  }
+  CHECK(nan.plant().state().position == held.plant().state().position);
+  const Quat<double> q = nan.plant().state().attitude;
+  CHECK(2 * std::atan2(q.z(), q.w()) == Approx(0.5).margin(0.05));
 }
