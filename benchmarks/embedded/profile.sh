@@ -7,7 +7,7 @@
 #   benchmarks/embedded/profile.sh OUTDIR [TARGET] [KERNEL]
 # TARGET: cortex-m7 (default) or cortex-m4; KERNEL: a wrapper symbol (default kernel_autopilot_f, the
 # whole adaptive autopilot step; its first variant is the all-loops-400Hz worst tick).
-# Writes OUTDIR/profile-TARGET-KERNEL.md. Takes about two minutes (the trace is ~400 MB, deleted after).
+# Writes OUTDIR/profile-TARGET-KERNEL.md. Takes about a minute (the trace is ~400 MB, deleted after).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=${1:?usage: benchmarks/embedded/profile.sh OUTDIR [TARGET] [KERNEL]}

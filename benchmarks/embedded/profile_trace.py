@@ -160,9 +160,10 @@ def main():
             if "/include/rcac/" in loc:
                 where = "include/" + loc.split("/include/")[-1].split(" ")[0]
                 break
-        lines[where or "(library) " + short_function(fr[0][0])] += k / n
+        place = where or "(library) " + short_function(fr[0][0])
+        lines[place] += k / n
         if op.startswith(("vdiv", "vsqrt")):
-            slow[(op.split(".")[0], where or "(library) " + short_function(fr[0][0]))] += k / n
+            slow[(op.split(".")[0], place)] += k / n
 
     divs = mix["vdiv (FP divide)"] + mix["vsqrt (FP square root)"]
     print(f"# Profile of `{a.kernel}`: {n} timed calls, {total:.1f} instructions per call\n")

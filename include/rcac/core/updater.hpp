@@ -141,7 +141,7 @@ class Rcac {
   Scalar residual() const noexcept { return residual_; }
   const Config& config() const noexcept { return config_; }
   bool configured() const noexcept { return configured_; }
-  bool two_row() const noexcept { return two_row_; }
+  bool two_row() const noexcept { return config_.ru > Scalar(0); }
   /// Finite samples since the last (re)start of the filter state (saturates at the warm-up).
   int samples() const noexcept { return samples_; }
 
@@ -154,7 +154,7 @@ class Rcac {
   using UAcc = Eigen::Matrix<Scalar, NF, 1>;  // the last entry stays 0
 
   // What the next finite step does, precomputed from configured_, samples_ < warmup, frozen_,
-  // two_row_ and forgetting_ (set_mode() after any of them changes): one test on the per-step path.
+  // R_u > 0 and λ < 1 (set_mode() after any of them changes): one test on the per-step path.
   enum class Mode : std::uint8_t {
     not_configured,
     warming_up,
@@ -182,8 +182,6 @@ class Rcac {
   Scalar lambda_over_ru_ = Scalar(0);            // λ / R_u (two-row form only)
   Scalar lambda_inv_ = Scalar(1);                // 1 / λ
   int samples_ = 0;
-  bool two_row_ = false;
-  bool forgetting_ = false;                      // λ < 1
   bool frozen_ = false;
   bool configured_ = false;
   Mode mode_ = Mode::not_configured;
@@ -225,8 +223,6 @@ ConfigError Rcac<Scalar, NTheta, NF>::configure(const Config& c) noexcept {
   lambda_over_rz_ = l_rz;
   lambda_over_ru_ = l_ru;
   lambda_inv_ = Scalar(1) / c.lambda;
-  two_row_ = c.ru > Scalar(0);
-  forgetting_ = c.lambda < Scalar(1);
   configured_ = true;
   reset();
   return config_ok();
@@ -248,10 +244,10 @@ void Rcac<Scalar, NTheta, NF>::set_mode() noexcept {
     mode_ = Mode::warming_up;
   else if (frozen_)
     mode_ = Mode::frozen;
-  else if (two_row_)
-    mode_ = forgetting_ ? Mode::two_row_forgetting : Mode::two_row;
+  else if (config_.ru > Scalar(0))
+    mode_ = config_.lambda < Scalar(1) ? Mode::two_row_forgetting : Mode::two_row;
   else
-    mode_ = forgetting_ ? Mode::one_row_forgetting : Mode::one_row;
+    mode_ = config_.lambda < Scalar(1) ? Mode::one_row_forgetting : Mode::one_row;
 }
 
 template <class Scalar, int NTheta, int NF>
