@@ -90,9 +90,9 @@ typename rcac::Rcac<Scalar, N, 2>::Config flown_config(bool two_row) noexcept {
   return c;
 }
 
-template <class Scalar, int N>
+template <class Scalar, int N, rcac::Kernel K = rcac::default_kernel<Scalar, N>()>
 inline void rcac_step_body(void* s, const void* in, void* out) noexcept {
-  auto& r = *static_cast<rcac::Rcac<Scalar, N, 2>*>(s);
+  auto& r = *static_cast<rcac::Rcac<Scalar, N, 2, K>*>(s);
   const auto& x = *static_cast<const StepIn<Scalar, N>*>(in);
   const auto res = r.step(x.z, Eigen::Map<const Eigen::Matrix<Scalar, 1, N>>(x.phi), x.u_prev);
   auto& o = *static_cast<StepOut<Scalar>*>(out);
@@ -101,9 +101,12 @@ inline void rcac_step_body(void* s, const void* in, void* out) noexcept {
 }
 
 /// A measurable case: state, input table, output, and how to run one more step.
-template <class Scalar, int N>
+/// K: the updater's kernel; a row whose kernel is not the target's default says `scalar-kernel` in
+/// its variant (on x86-64, the scalar kernel beside the default sse one for float, 2 <= lθ <= 4).
+template <class Scalar, int N, rcac::Kernel K = rcac::default_kernel<Scalar, N>()>
 struct RcacCase {
-  using State = rcac::Rcac<Scalar, N, 2>;
+  using State = rcac::Rcac<Scalar, N, 2, K>;
+  static constexpr bool non_default = K != rcac::default_kernel<Scalar, N>();
   using In = StepIn<Scalar, N>;
   State state;
   In table[RCAC_BENCH_TABLE];
@@ -114,8 +117,10 @@ struct RcacCase {
 
   void init(KernelFn kernel, const char* symbol, bool two_row, bool third_zero) noexcept {
     fn = kernel;
-    info = {"rcac_step", "rcac", scalar_name<Scalar>(), N, two_row ? "two-row" : "one-row",
-            third_zero ? "third-zero" : "", rcac_bench::rcac_step_flops(N, 2, two_row, false), symbol};
+    const char* variant = third_zero ? (non_default ? "third-zero+scalar-kernel" : "third-zero")
+                                     : (non_default ? "scalar-kernel" : "");
+    info = {"rcac_step", "rcac", scalar_name<Scalar>(), N, two_row ? "two-row" : "one-row", variant,
+            rcac_bench::rcac_step_flops(N, 2, two_row, false), symbol};
     (void)state.configure(flown_config<Scalar, N>(two_row));
     Lcg g;
     for (auto& e : table) {
@@ -226,6 +231,10 @@ struct MapCase {
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::rcac_step_body<Scalar, N>(s, in, out);                               \
   }
+#define RCAC_BENCH_RCAC_SCALAR_KERNEL(name, Scalar, N)                               \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::rcac_step_body<Scalar, N, rcac::Kernel::scalar>(s, in, out);         \
+  }
 #define RCAC_BENCH_PID_KERNEL(name, Scalar, Kind)                                    \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::pid_body<Scalar, rcac::RegressorKind::Kind>(s, in, out);             \
@@ -240,6 +249,13 @@ struct MapCase {
   X(kernel_rcac_f1, float, 1)                                                        \
   X(kernel_rcac_f2, float, 2) X(kernel_rcac_f3, float, 3) X(kernel_rcac_f4, float, 4) \
   X(kernel_rcac_f6, float, 6) X(kernel_rcac_f12, float, 12)
+/// The scalar kernel where the default is another one (x86-64: sse for float, 2 <= lθ <= 4).
+#if defined(RCAC_HAVE_SSE)
+#define RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(X) \
+  X(kernel_rcac_f2_scalar, float, 2) X(kernel_rcac_f3_scalar, float, 3) X(kernel_rcac_f4_scalar, float, 4)
+#else
+#define RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(X)
+#endif
 #define RCAC_BENCH_RCAC_DOUBLE_LIST(X)                                                   \
   X(kernel_rcac_d1, double, 1)                                                          \
   X(kernel_rcac_d2, double, 2) X(kernel_rcac_d3, double, 3) X(kernel_rcac_d4, double, 4) \
@@ -270,6 +286,7 @@ struct MapCase {
 
 extern "C" void kernel_empty(void* s, const void* in, void* out);
 RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_PID_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MAP_LIST(RCAC_BENCH_DECLARE)

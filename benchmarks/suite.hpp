@@ -9,9 +9,9 @@ namespace rcac_bench {
 
 // The visit functions are kept out of line: inlined, every case of the suite would land in one giant
 // function, which takes the compiler minutes to optimise.
-template <class Scalar, int N, class Visitor>
+template <class Scalar, int N, rcac::Kernel K, class Visitor>
 RCAC_BENCH_NOINLINE void visit_rcac(Visitor& v, KernelFn fn, const char* symbol) {
-  RcacCase<Scalar, N> c;
+  RcacCase<Scalar, N, K> c;
   c.init(fn, symbol, true, false);
   v(c);
   c.init(fn, symbol, false, false);
@@ -69,8 +69,12 @@ struct SuiteOptions {
 
 template <class Visitor>
 void for_each_case(Visitor& v, const SuiteOptions& opt) {
-#define RCAC_BENCH_VISIT_RCAC(name, Scalar, N) visit_rcac<Scalar, N>(v, &name, #name);
+#define RCAC_BENCH_VISIT_RCAC(name, Scalar, N) \
+  visit_rcac<Scalar, N, rcac::default_kernel<Scalar, N>()>(v, &name, #name);
   RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_VISIT_RCAC)
+#define RCAC_BENCH_VISIT_RCAC_SCALAR(name, Scalar, N) visit_rcac<Scalar, N, rcac::Kernel::scalar>(v, &name, #name);
+  RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(RCAC_BENCH_VISIT_RCAC_SCALAR)
+#undef RCAC_BENCH_VISIT_RCAC_SCALAR
 #ifndef RCAC_BENCH_NO_DOUBLE
   if (opt.rcac_double) {
     RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_VISIT_RCAC)

@@ -519,7 +519,7 @@ TEST_CASE("Protected: protections run in order, only on steps that updated", "[p
   CHECK(step(std::numeric_limits<double>::quiet_NaN()).status == StepStatus::non_finite_input);
   CHECK(log.empty());
   // Forwarded accessors agree with the wrapped updater.
-  CHECK(&prot.theta() == &prot.updater().theta());
+  CHECK(prot.theta() == prot.updater().theta());
   CHECK(prot.covariance() == prot.updater().covariance());
   CHECK(prot.configured());
 }

@@ -27,11 +27,17 @@ Ld round_to(Ld x) {
 
 // Runs the recursive updater over K random steps and returns the largest error against the batch
 // minimiser, relative to max(1, |θ*|), over all steps, together with the largest condition number.
-template <class Scalar, int L, int NF>
+// The kernel under test: `sse` where the build and size allow it, else the scalar one.
+template <class Scalar, int L, bool Simd>
+constexpr rcac::Kernel kernel_for() {
+  return Simd ? rcac::default_kernel<Scalar, L>() : rcac::Kernel::scalar;
+}
+
+template <class Scalar, int L, int NF, bool Simd>
 std::pair<Ld, Ld> batch_error(std::mt19937_64& rng, const Case& c, int K) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uni(-2.0, 2.0);
-  using R = rcac::Rcac<Scalar, L, NF>;
+  using R = rcac::Rcac<Scalar, L, NF, kernel_for<Scalar, L, Simd>()>;
   typename R::Config cfg;
   rcac_test::BatchProblem pb;
   pb.filter = VecL::Zero(NF);
@@ -107,14 +113,14 @@ std::pair<Ld, Ld> batch_error(std::mt19937_64& rng, const Case& c, int K) {
   return {worst, worst_cond};
 }
 
-template <class Scalar, int L, int NF>
+template <class Scalar, int L, int NF, bool Simd>
 void check_all_cases(std::mt19937_64& rng) {
   const Case cases[] = {{1, 0, 0},    {1, 0, 4},    {1, 0.3L, 0},    {1, 0.3L, 4},
                         {0.98L, 0, 0}, {0.98L, 0, 4}, {0.98L, 0.3L, 0}, {0.98L, 0.3L, 4}};
   for (const Case& c : cases) {
     INFO("lθ=" << L << " nf=" << NF << " λ=" << static_cast<double>(c.lambda)
                << " Ru=" << static_cast<double>(c.ru) << " warmup=" << c.warmup);
-    const auto [err, cond] = batch_error<Scalar, L, NF>(rng, c, 120);
+    const auto [err, cond] = batch_error<Scalar, L, NF, Simd>(rng, c, 120);
     INFO("worst relative error " << static_cast<double>(err) << ", Hessian condition "
                                  << static_cast<double>(cond));
     if (std::is_same<Scalar, double>::value) {
@@ -130,21 +136,21 @@ void check_all_cases(std::mt19937_64& rng) {
   }
 }
 
-template <class Scalar>
+template <class Scalar, bool Simd = true>
 void check_all_sizes() {
   std::mt19937_64 rng(12345);
-  check_all_cases<Scalar, 1, 1>(rng);
-  check_all_cases<Scalar, 1, 2>(rng);
-  check_all_cases<Scalar, 1, 3>(rng);
-  check_all_cases<Scalar, 2, 1>(rng);
-  check_all_cases<Scalar, 2, 2>(rng);
-  check_all_cases<Scalar, 2, 3>(rng);
-  check_all_cases<Scalar, 3, 1>(rng);
-  check_all_cases<Scalar, 3, 2>(rng);
-  check_all_cases<Scalar, 3, 3>(rng);
-  check_all_cases<Scalar, 4, 1>(rng);
-  check_all_cases<Scalar, 4, 2>(rng);
-  check_all_cases<Scalar, 4, 3>(rng);
+  check_all_cases<Scalar, 1, 1, Simd>(rng);
+  check_all_cases<Scalar, 1, 2, Simd>(rng);
+  check_all_cases<Scalar, 1, 3, Simd>(rng);
+  check_all_cases<Scalar, 2, 1, Simd>(rng);
+  check_all_cases<Scalar, 2, 2, Simd>(rng);
+  check_all_cases<Scalar, 2, 3, Simd>(rng);
+  check_all_cases<Scalar, 3, 1, Simd>(rng);
+  check_all_cases<Scalar, 3, 2, Simd>(rng);
+  check_all_cases<Scalar, 3, 3, Simd>(rng);
+  check_all_cases<Scalar, 4, 1, Simd>(rng);
+  check_all_cases<Scalar, 4, 2, Simd>(rng);
+  check_all_cases<Scalar, 4, 3, Simd>(rng);
 }
 
 }  // namespace
@@ -154,5 +160,9 @@ TEST_CASE("RCAC recursion equals the batch minimiser of J_k, double", "[updater]
 }
 
 TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float", "[updater][batch]") {
-  check_all_sizes<float>();
+  check_all_sizes<float>();  // the default kernels: sse for 2 <= lθ <= 4 on x86-64
+}
+
+TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float, scalar kernel", "[updater][batch]") {
+  check_all_sizes<float, false>();
 }

@@ -66,7 +66,7 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
     sw += ew * ew;
     const double m = double(r.log.moment_nm.y());
     moment.push_back(m);
-    const auto& pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
+    const auto pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
     const double th = drift.add(k, double(pitch(0)), double(pitch(1)));
     if (!std::isfinite(er) || !std::isfinite(ew) || !std::isfinite(m) || !std::isfinite(th) ||
         !r.command.allFinite())
@@ -91,7 +91,7 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
       res.log.push_back(s);
     }
   }
-  const auto& pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
+  const auto pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
   res.pitch_theta_final = {double(pitch(0)), double(pitch(1))};
   res.pitch_gain_drift = drift.drift();
   res.pitch_gain_growth = drift.growth();

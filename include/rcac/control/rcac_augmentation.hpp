@@ -115,7 +115,7 @@ class RcacAugmentation {
     return output_;
   }
 
-  const Vector& theta() const noexcept { return updater_.theta(); }
+  Vector theta() const noexcept { return updater_.theta(); }
   /// u_k of the last step (0 while disabled or after reset).
   Scalar output() const noexcept { return output_; }
   /// z_k that entered the cost at the last step (after deadzone and normalisation).

@@ -316,7 +316,7 @@ class Protected {
   void reset() noexcept { updater_.reset(); }
   void freeze(bool frozen = true) noexcept { updater_.freeze(frozen); }
   bool frozen() const noexcept { return updater_.frozen(); }
-  const Vector& theta() const noexcept { return updater_.theta(); }
+  Vector theta() const noexcept { return updater_.theta(); }
   Matrix covariance() const noexcept { return updater_.covariance(); }
   const Config& config() const noexcept { return updater_.config(); }
   bool configured() const noexcept { return updater_.configured(); }

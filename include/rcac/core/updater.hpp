@@ -9,13 +9,21 @@
 // (sum over the steps that updated, m of them) by the recursion of docs/algorithm.md §3. Fixed sizes,
 // no heap, no exceptions, no general inverse: the only inverse is a closed-form 2×2 (R_u > 0, the
 // "two-row" form) or a scalar (R_u = 0, the "one-row" form).
+//
+// Two kernels compute the same recursion (docs/benchmarks.md): `Kernel::scalar`, element-by-element
+// loops for every target (a Cortex-M has no vector unit), and `Kernel::sse`, four-lane SSE for float
+// with 2 ≤ lθ ≤ 4 on x86-64 (the simulation host), where scalar SSE code spends more instructions on
+// register copies than on arithmetic. Each is the default where it applies; both are tested against
+// the batch least-squares minimiser and against each other.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <type_traits>
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
+#include "rcac/core/simd.hpp"
 
 // Small fixed-trip loops on the per-step path are unrolled and the update inlined into the step:
 // at lθ ≤ 12 loop control and call overhead are a large share of the work (docs/benchmarks.md).
@@ -29,11 +37,30 @@
 #endif
 #if defined(__GNUC__) || defined(__clang__)
 #define RCAC_ALWAYS_INLINE inline __attribute__((always_inline))
+#define RCAC_LIKELY(x) __builtin_expect(!!(x), 1)
+#define RCAC_COLD __attribute__((noinline, cold))
 #else
+#define RCAC_LIKELY(x) (x)
+#define RCAC_COLD
 #define RCAC_ALWAYS_INLINE inline
 #endif
 
 namespace rcac {
+
+/// The arithmetic of an updater's step: element-by-element loops (`scalar`, every target), or four
+/// SSE lanes (`sse`: float, 2 ≤ lθ ≤ 4, x86-64, P held as full 4 × 4 columns padded with zeros).
+/// The results agree to rounding (the lanes sum in a different order), not bit for bit.
+enum class Kernel : std::uint8_t { scalar, sse };
+
+/// `sse` where it applies (and RCAC_NO_SIMD is not defined), else `scalar`.
+template <class Scalar, int NTheta>
+constexpr Kernel default_kernel() noexcept {
+#if defined(RCAC_HAVE_SSE)
+  return std::is_same<Scalar, float>::value && NTheta >= 2 && NTheta <= 4 ? Kernel::sse : Kernel::scalar;
+#else
+  return Kernel::scalar;
+#endif
+}
 
 /// What one step did. Every status still returns a control u = φ_k θ (θ is always finite, so u is
 /// finite unless that product overflows; RcacAugmentation replaces a non-finite u by 0).
@@ -90,10 +117,17 @@ struct RcacConfig {
 
 /// RCAC updater for one channel. Scalar: float or double. NTheta = lθ (number of gains).
 /// NF = n_f (taps of the target filter). Sizes are compile-time; the object holds all its state.
-template <class Scalar, int NTheta, int NF = 2>
+/// K: the kernel (the default is the fastest that applies; Kernel::scalar is always available).
+template <class Scalar, int NTheta, int NF = 2, Kernel K = default_kernel<Scalar, NTheta>()>
 class Rcac {
   static_assert(NTheta >= 1, "RCAC needs at least one gain");
   static_assert(NF >= 1, "the target filter G_f must be strictly proper with at least one tap");
+#if defined(RCAC_HAVE_SSE)
+  static_assert(K == Kernel::scalar || (std::is_same<Scalar, float>::value && NTheta >= 2 && NTheta <= 4),
+                "Kernel::sse takes float with 2 <= NTheta <= 4");
+#else
+  static_assert(K == Kernel::scalar, "Kernel::sse needs an x86-64 (SSE2) build without RCAC_NO_SIMD");
+#endif
 
  public:
   using Config = RcacConfig<Scalar, NTheta, NF>;
@@ -104,6 +138,7 @@ class Rcac {
   using scalar_type = Scalar;
   static constexpr int n_theta = NTheta;
   static constexpr int n_filter = NF;
+  static constexpr Kernel kernel = K;
 
   Rcac() = default;
   /// Validates and applies a configuration; on error the updater keeps its previous configuration.
@@ -129,12 +164,14 @@ class Rcac {
   template <class F>
   bool adjust(F&& f) noexcept;
 
-  const Vector& theta() const noexcept { return theta_; }
+  /// θ_k (by value: the sse kernel stores it padded to four lanes).
+  Vector theta() const noexcept { return theta_.template head<NTheta>(); }
   /// P_k, exactly symmetric. The step keeps only the upper triangle of its stored P (one store per
   /// distinct entry); this returns the full matrix, mirrored from it.
   Matrix covariance() const noexcept {
-    Matrix P = P_;
-    P.template triangularView<Eigen::StrictlyLower>() = P_.transpose();
+    const Matrix upper = P_.template topLeftCorner<NTheta, NTheta>();
+    Matrix P = upper;
+    P.template triangularView<Eigen::StrictlyLower>() = upper.transpose();
     return P;
   }
   /// ẑ_k(θ_{k−1}): the retrospective performance of the last updating step, before its update.
@@ -146,11 +183,16 @@ class Rcac {
   int samples() const noexcept { return samples_; }
 
  private:
+  static constexpr bool packed = K == Kernel::sse;
+  // Rows of the stored P and filter state: the sse kernel pads lθ to its four lanes with zeros.
+  static constexpr int NS = packed ? 4 : NTheta;
+  using Stored = Eigen::Matrix<Scalar, NS, NS>;
+
   // The target filter runs in transposed direct form (docs/algorithm.md §3): instead of a history
   // of past φ and u to be shifted and filtered each step, partial sums of the filtered signals.
-  //   phi_acc_.row(j) = Σ_{i=j+1..nf} N_i φ_{k+j+1−i}   (row 0 is Φ_f of the next step)
+  //   phi_acc_.col(j) = Σ_{i=j+1..nf} N_i φ_{k+j+1−i}ᵀ  (column 0 is Φ_fᵀ of the next step)
   //   u_acc_(j)       = Σ_{i=j+2..nf} N_i u_{k+j+1−i}   (entry 0 completes u_f of the next step)
-  using PhiAcc = Eigen::Matrix<Scalar, NF, NTheta>;
+  using PhiAcc = Eigen::Matrix<Scalar, NS, NF>;
   using UAcc = Eigen::Matrix<Scalar, NF, 1>;  // the last entry stays 0
 
   // What the next finite step does, precomputed from configured_, samples_ < warmup, frozen_,
@@ -165,22 +207,42 @@ class Rcac {
     two_row_forgetting,
   };
 
+  template <class Update>
+  RCAC_ALWAYS_INLINE StepStatus dispatch(Mode mode, Update&& update) noexcept;
   template <bool TwoRow, bool Forgetting>
   RCAC_ALWAYS_INLINE bool update(Scalar z, Scalar uf, const Regressor& b) noexcept;
+#if defined(RCAC_HAVE_SSE)
+  template <bool TwoRow, bool Forgetting>
+  RCAC_ALWAYS_INLINE bool update_packed(float z, float uf, simd::f4 b) noexcept;
+#endif
+  RCAC_ALWAYS_INLINE void advance_u(Scalar u_prev) noexcept;
+  RCAC_COLD StepResult<Scalar> restart(Regressor phi) noexcept;
+  static Stored padded(const Matrix& m) noexcept {
+    Stored s = Stored::Zero();
+    s.template topLeftCorner<NTheta, NTheta>() = m;
+    return s;
+  }
+  // Column j of the stored P and of the filter state (contiguous: Eigen is column-major).
+  Scalar* P_col(int j) noexcept { return P_.data() + NS * j; }
+  Scalar* acc_col(int j) noexcept { return phi_acc_.data() + NS * j; }
   void set_mode() noexcept;
   void clear_history() noexcept;
   static bool healthy(const Vector& theta, const Matrix& P) noexcept;
   static bool positive_definite(const Matrix& A) noexcept;
 
   Config config_{};
-  Vector theta_ = Vector::Zero();
-  Matrix P_ = Matrix::Identity();  // upper triangle authoritative (the step writes only that)
-  PhiAcc phi_acc_ = PhiAcc::Zero();
+  alignas(16) Eigen::Matrix<Scalar, NS, 1> theta_ = Eigen::Matrix<Scalar, NS, 1>::Zero();
+  // scalar kernel: the upper triangle is authoritative (the step writes only that); sse kernel: the
+  // whole matrix, its lower triangle mirrored from the upper after every update.
+  alignas(16) Stored P_ = padded(Matrix::Identity());
+  alignas(16) PhiAcc phi_acc_ = PhiAcc::Zero();
   UAcc u_acc_ = UAcc::Zero();
   Scalar residual_ = Scalar(0);
   Scalar lambda_over_rz_ = Scalar(1);            // λ / R_z
   Scalar lambda_over_ru_ = Scalar(0);            // λ / R_u (two-row form only)
   Scalar lambda_inv_ = Scalar(1);                // 1 / λ
+  // (λ/R_z, 0, λ/R_u, 0), added to the lane sums of the sse kernel.
+  alignas(16) Scalar s_offset_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
   int samples_ = 0;
   bool frozen_ = false;
   bool configured_ = false;
@@ -190,8 +252,8 @@ class Rcac {
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
-template <class Scalar, int NTheta, int NF>
-ConfigError Rcac<Scalar, NTheta, NF>::configure(const Config& c) noexcept {
+template <class Scalar, int NTheta, int NF, Kernel K>
+ConfigError Rcac<Scalar, NTheta, NF, K>::configure(const Config& c) noexcept {
   if (!all_finite(c.p0)) return config_error(ErrorCode::non_finite, "p0", "P0 has a non-finite entry");
   if (!all_finite(c.theta0))
     return config_error(ErrorCode::non_finite, "theta0", "theta0 has a non-finite entry");
@@ -223,21 +285,23 @@ ConfigError Rcac<Scalar, NTheta, NF>::configure(const Config& c) noexcept {
   lambda_over_rz_ = l_rz;
   lambda_over_ru_ = l_ru;
   lambda_inv_ = Scalar(1) / c.lambda;
+  s_offset_[0] = l_rz;
+  s_offset_[2] = l_ru;
   configured_ = true;
   reset();
   return config_ok();
 }
 
-template <class Scalar, int NTheta, int NF>
-void Rcac<Scalar, NTheta, NF>::reset() noexcept {
-  theta_ = config_.theta0;
-  P_ = config_.p0;
+template <class Scalar, int NTheta, int NF, Kernel K>
+void Rcac<Scalar, NTheta, NF, K>::reset() noexcept {
+  theta_.template head<NTheta>() = config_.theta0;
+  P_ = padded(config_.p0);
   residual_ = Scalar(0);
   clear_history();
 }
 
-template <class Scalar, int NTheta, int NF>
-void Rcac<Scalar, NTheta, NF>::set_mode() noexcept {
+template <class Scalar, int NTheta, int NF, Kernel K>
+void Rcac<Scalar, NTheta, NF, K>::set_mode() noexcept {
   if (!configured_)
     mode_ = Mode::not_configured;
   else if (samples_ < config_.warmup)
@@ -250,17 +314,17 @@ void Rcac<Scalar, NTheta, NF>::set_mode() noexcept {
     mode_ = config_.lambda < Scalar(1) ? Mode::one_row_forgetting : Mode::one_row;
 }
 
-template <class Scalar, int NTheta, int NF>
-void Rcac<Scalar, NTheta, NF>::clear_history() noexcept {
+template <class Scalar, int NTheta, int NF, Kernel K>
+void Rcac<Scalar, NTheta, NF, K>::clear_history() noexcept {
   phi_acc_.setZero();
   u_acc_.setZero();
   samples_ = 0;
   set_mode();
 }
 
-template <class Scalar, int NTheta, int NF>
+template <class Scalar, int NTheta, int NF, Kernel K>
 template <class Derived>
-StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixBase<Derived>& phi_in,
+StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::step(Scalar z, const Eigen::MatrixBase<Derived>& phi_in,
                                                  Scalar u_prev) noexcept {
   EIGEN_STATIC_ASSERT_VECTOR_SPECIFIC_SIZE(Derived, NTheta);
   const Regressor phi = phi_in.transpose().template cast<Scalar>().transpose();
@@ -268,50 +332,96 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
   if (mode == Mode::not_configured) return {Scalar(0), StepStatus::not_configured};
 
   // One test for every input: x·0 is 0 for finite x and NaN otherwise.
-  Scalar probe = z * Scalar(0) + u_prev * Scalar(0);
-  RCAC_UNROLL
-  for (int i = 0; i < NTheta; ++i) probe += phi(i) * Scalar(0);
-  if (std::isnan(probe)) {
-    // Nothing non-finite may reach θ or P, and no later update may pair samples across the gap:
-    // restart the histories (the next update waits for a fresh warm-up). θ and P are untouched.
-    clear_history();
-    const Scalar u = phi.dot(theta_.transpose());
-    return {all_finite(u) ? u : Scalar(0), StepStatus::non_finite_input};
-  }
+  const Scalar probe_zu = z * Scalar(0) + u_prev * Scalar(0);
+#if defined(RCAC_HAVE_SSE)
+  if constexpr (packed) {
+    using namespace simd;
+    const f4 b = load<NTheta>(phi.data());
+    if (any_nan(mul_add(b, zero(), splat(probe_zu)))) return restart(phi);
+    const float uf = u_acc_(0) + config_.filter(0) * u_prev;
+    const StepStatus status = dispatch(mode, [&](auto two_row, auto forgetting) {
+      return this->template update_packed<decltype(two_row)::value, decltype(forgetting)::value>(z, uf,
+                                                                                                 b);
+    });
+    // The partial sums advanced with φ_k (as the scalar loops below, four lanes at a time).
+    for_each<0, NF - 1>([&](auto j) {
+      _mm_store_ps(acc_col(j), mul_add(splat(config_.filter(int{j})), b, _mm_load_ps(acc_col(j + 1))));
+    });
+    _mm_store_ps(acc_col(NF - 1), mul(splat(config_.filter(NF - 1)), b));
+    advance_u(u_prev);
+    return {sum<NTheta>(mul(b, _mm_load_ps(theta_.data()))), status};
+  } else
+#endif
+  {
+    Scalar probe = probe_zu;
+    RCAC_UNROLL
+    for (int i = 0; i < NTheta; ++i) probe += phi(i) * Scalar(0);
+    if (std::isnan(probe)) return restart(phi);
 
-  // The filtered regressor and control of this step, Φ_f = Σ N_i φ_{k−i} and u_f = Σ N_i u_{k−i},
-  // then the partial sums advanced with φ_k and u_{k−1}.
+    // The filtered regressor and control of this step, Φ_f = Σ N_i φ_{k−i} and u_f = Σ N_i u_{k−i},
+    // then the partial sums advanced with φ_k and u_{k−1}.
+    const Filter& N = config_.filter;
+    const Scalar uf = u_acc_(0) + N(0) * u_prev;
+    const StepStatus status = dispatch(mode, [&](auto two_row, auto forgetting) {
+      return this->template update<decltype(two_row)::value, decltype(forgetting)::value>(z, uf, phi);
+    });
+    RCAC_UNROLL
+    for (int j = 0; j + 1 < NF; ++j) {
+      RCAC_UNROLL
+      for (int i = 0; i < NTheta; ++i) phi_acc_(i, j) = phi_acc_(i, j + 1) + N(j) * phi(i);
+    }
+    RCAC_UNROLL
+    for (int i = 0; i < NTheta; ++i) phi_acc_(i, NF - 1) = N(NF - 1) * phi(i);
+    advance_u(u_prev);
+
+    Scalar u = phi(0) * theta_(0);
+    RCAC_UNROLL
+    for (int i = 1; i < NTheta; ++i) u += phi(i) * theta_(i);
+    return {u, status};
+  }
+}
+
+// A non-finite input: nothing non-finite may reach θ or P, and no later update may pair samples
+// across the gap, so the histories restart (the next update waits for a fresh warm-up); θ and P are
+// untouched.
+template <class Scalar, int NTheta, int NF, Kernel K>
+StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::restart(Regressor phi) noexcept {
+  clear_history();
+  const Scalar u = phi.dot(theta().transpose());
+  return {all_finite(u) ? u : Scalar(0), StepStatus::non_finite_input};
+}
+
+// u_acc_(NF − 1) is always 0: the last partial sums are the newest terms alone.
+template <class Scalar, int NTheta, int NF, Kernel K>
+void Rcac<Scalar, NTheta, NF, K>::advance_u(Scalar u_prev) noexcept {
   const Filter& N = config_.filter;
-  const Scalar uf = u_acc_(0) + N(0) * u_prev;
-  StepStatus status;
-  if (mode == Mode::two_row)  // the flown configuration first
-    status = update<true, false>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
-  else if (mode == Mode::warming_up) {
+  RCAC_UNROLL
+  for (int j = 0; j + 1 < NF; ++j) u_acc_(j) = j + 2 < NF ? u_acc_(j + 1) + N(j + 1) * u_prev : N(j + 1) * u_prev;
+}
+
+// What the mode says this step does; update(two_row, forgetting) performs an update of that form.
+template <class Scalar, int NTheta, int NF, Kernel K>
+template <class Update>
+StepStatus Rcac<Scalar, NTheta, NF, K>::dispatch(Mode mode, Update&& update) noexcept {
+  using yes = std::true_type;
+  using no = std::false_type;
+  bool ok;
+  if (RCAC_LIKELY(mode == Mode::two_row)) {  // the flown configuration first
+    ok = update(yes{}, no{});
+  } else if (mode == Mode::warming_up) {
     ++samples_;
     set_mode();
-    status = StepStatus::warming_up;
-  } else if (mode == Mode::frozen)
-    status = StepStatus::frozen;
-  else if (mode == Mode::two_row_forgetting)
-    status = update<true, true>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
-  else if (mode == Mode::one_row)
-    status = update<false, false>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
-  else
-    status = update<false, true>(z, uf, phi) ? StepStatus::updated : StepStatus::numerical_guard;
-  // u_acc_(NF − 1) is always 0: the last partial sums are the newest terms alone.
-  RCAC_UNROLL
-  for (int j = 0; j + 1 < NF; ++j) {
-    RCAC_UNROLL
-    for (int i = 0; i < NTheta; ++i) phi_acc_(j, i) = phi_acc_(j + 1, i) + N(j) * phi(i);
-    u_acc_(j) = j + 2 < NF ? u_acc_(j + 1) + N(j + 1) * u_prev : N(j + 1) * u_prev;
+    return StepStatus::warming_up;
+  } else if (mode == Mode::frozen) {
+    return StepStatus::frozen;
+  } else if (mode == Mode::two_row_forgetting) {
+    ok = update(yes{}, yes{});
+  } else if (mode == Mode::one_row) {
+    ok = update(no{}, no{});
+  } else {
+    ok = update(no{}, yes{});
   }
-  RCAC_UNROLL
-  for (int i = 0; i < NTheta; ++i) phi_acc_(NF - 1, i) = N(NF - 1) * phi(i);
-
-  Scalar u = phi(0) * theta_(0);
-  RCAC_UNROLL
-  for (int i = 1; i < NTheta; ++i) u += phi(i) * theta_(i);
-  return {u, status};
+  return ok ? StepStatus::updated : StepStatus::numerical_guard;
 }
 
 // The recursion (docs/algorithm.md §3). With a = Φ_f and b = φ_k, P a and P b are the only O(n²)
@@ -324,15 +434,15 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF>::step(Scalar z, const Eigen::MatrixB
 // (lθ ≤ 12) vectorised partial packets cost more in shuffles than they save, and plain loops let the
 // compiler keep everything in registers on a Cortex-M as on x86 (docs/benchmarks.md). P is symmetric,
 // so only its upper triangle is read, once, into locals; sums start from their first term.
-template <class Scalar, int NTheta, int NF>
+template <class Scalar, int NTheta, int NF, Kernel K>
 template <bool TwoRow, bool Forgetting>
-bool Rcac<Scalar, NTheta, NF>::update(Scalar z, Scalar uf, const Regressor& b) noexcept {
+bool Rcac<Scalar, NTheta, NF, K>::update(Scalar z, Scalar uf, const Regressor& b) noexcept {
   constexpr int n = NTheta;
   Matrix P;  // indexed element by element: no vector expressions
   Vector a, t, Pa, Pb, k1, k2, th;
   RCAC_UNROLL
   for (int i = 0; i < n; ++i) {
-    a(i) = phi_acc_(0, i);  // Φ_f = Σ N_i φ_{k−i}
+    a(i) = phi_acc_(i, 0);  // Φ_f = Σ N_i φ_{k−i}
     t(i) = theta_(i);
     RCAC_UNROLL
     for (int j = i; j < n; ++j) P(i, j) = P(j, i) = P_(i, j);
@@ -412,8 +522,77 @@ bool Rcac<Scalar, NTheta, NF>::update(Scalar z, Scalar uf, const Regressor& b) n
   return true;
 }
 
-template <class Scalar, int NTheta, int NF>
-bool Rcac<Scalar, NTheta, NF>::healthy(const Vector& theta, const Matrix& P) noexcept {
+#if defined(RCAC_HAVE_SSE)
+// The same recursion on four lanes (Kernel::sse): a vector of lθ ≤ 4 entries is one register (lanes
+// ≥ lθ are zero), P is held as lθ column registers, P a and P b are column sums, the dot products
+// are lane sums, and all of P's columns are updated at once. The update writes the whole P and
+// then copies its upper triangle onto the lower one, so the stored P is exactly symmetric (the two
+// triangles' packed results differ in rounding) and the next step's columns read the same entries
+// the scalar kernel would.
+template <class Scalar, int NTheta, int NF, Kernel K>
+template <bool TwoRow, bool Forgetting>
+bool Rcac<Scalar, NTheta, NF, K>::update_packed(float z, float uf, simd::f4 b) noexcept {
+  using namespace simd;
+  constexpr int n = NTheta;
+  f4 col[static_cast<std::size_t>(n)];
+  for_each<0, n>([&](auto j) { col[j.value] = _mm_load_ps(P_col(j)); });
+  const f4 a = _mm_load_ps(acc_col(0));  // Φ_f
+  const f4 t = _mm_load_ps(theta_.data());
+  f4 pa = mul(col[0], lane<0>(a));
+  for_each<1, n>([&](auto j) { pa = mul_add(col[j.value], lane<j>(a), pa); });
+
+  f4 k1, k2 = zero(), pb = zero(), th;
+  float zhat;  // ẑ_k(θ_{k−1}) = z + Φ_f θ − u_f
+  if constexpr (TwoRow) {
+    pb = mul(col[0], lane<0>(b));
+    for_each<1, n>([&](auto j) { pb = mul_add(col[j.value], lane<j>(b), pb); });
+    // (a·Pa + λ/R_z, b·Pa, b·Pb + λ/R_u, a·θ) in one register: S and the ẑ sum.
+    const f4 s = add(sums<n>(mul(a, pa), mul(b, pa), mul(b, pb), mul(a, t)), _mm_load_ps(s_offset_));
+    const float saa = _mm_cvtss_f32(s), sab = _mm_cvtss_f32(lane<1>(s));
+    const float sbb = _mm_cvtss_f32(_mm_movehl_ps(s, s));
+    zhat = (z - uf) + _mm_cvtss_f32(lane<3>(s));
+    const float eb = sum<n>(mul(b, t));
+    const float det = saa * sbb - sab * sab;
+    if (!(det > 0.0f)) return false;  // also rejects NaN
+    const f4 c = mul(s, splat(1.0f / det));  // (c_aa, c_ab, c_bb, ·) = (saa, sab, sbb, ·) / det
+    const f4 c_aa = lane<0>(c), c_ab = lane<1>(c), c_bb = lane<2>(c);
+    k1 = neg_mul_add(c_ab, pb, mul(c_bb, pa));
+    k2 = neg_mul_add(c_ab, pa, mul(c_aa, pb));
+    th = neg_mul_add(k2, splat(eb), neg_mul_add(k1, splat(zhat), t));
+  } else {
+    const float saa = lambda_over_rz_ + sum<n>(mul(a, pa));
+    zhat = (z - uf) + sum<n>(mul(a, t));
+    if (!(saa > 0.0f)) return false;
+    k1 = mul(pa, splat(1.0f / saa));
+    th = neg_mul_add(k1, splat(zhat), t);
+  }
+  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ, column j at once; kept only if its diagonal is positive and θ
+  // (and, with λ < 1, the diagonal) finite, as in the scalar kernel.
+  for_each<0, n>([&](auto j) {
+    f4 c = neg_mul_add(k1, lane<j>(pa), col[j.value]);
+    if constexpr (TwoRow) c = neg_mul_add(k2, lane<j>(pb), c);
+    if constexpr (Forgetting) c = mul(c, splat(lambda_inv_));
+    col[j.value] = c;
+  });
+  const f4 diag = diagonal<n>(col);
+  f4 probe = mul(th, zero());
+  if constexpr (Forgetting) probe = mul_add(diag, zero(), probe);
+  if (!all_positive<n>(diag) || any_nan(probe)) return false;
+
+  for_each<0, n>([&](auto j) { _mm_store_ps(P_col(j), col[j.value]); });
+  RCAC_UNROLL
+  for (int j = 0; j < n; ++j) {
+    RCAC_UNROLL
+    for (int i = j + 1; i < n; ++i) P_(i, j) = P_(j, i);
+  }
+  _mm_store_ps(theta_.data(), th);
+  residual_ = zhat;
+  return true;
+}
+#endif
+
+template <class Scalar, int NTheta, int NF, Kernel K>
+bool Rcac<Scalar, NTheta, NF, K>::healthy(const Vector& theta, const Matrix& P) noexcept {
   // The diagonal of a positive definite P is positive; a finite trace and θ rule out overflow.
   return all_finite(theta) && all_finite(P.diagonal()) && P.diagonal().minCoeff() > Scalar(0);
 }
@@ -421,8 +600,8 @@ bool Rcac<Scalar, NTheta, NF>::healthy(const Vector& theta, const Matrix& P) noe
 // Cholesky factorisation A = L Lᵀ by columns; it succeeds (every pivot > 0) iff the symmetric A is
 // positive definite. Written out rather than Eigen::LLT: configure() is not on the per-step path,
 // but this keeps the code (and compile time, per instantiation) small on a microcontroller.
-template <class Scalar, int NTheta, int NF>
-bool Rcac<Scalar, NTheta, NF>::positive_definite(const Matrix& A) noexcept {
+template <class Scalar, int NTheta, int NF, Kernel K>
+bool Rcac<Scalar, NTheta, NF, K>::positive_definite(const Matrix& A) noexcept {
   Matrix L = Matrix::Zero();
   for (int j = 0; j < NTheta; ++j) {
     Scalar d = A(j, j);
@@ -439,15 +618,15 @@ bool Rcac<Scalar, NTheta, NF>::positive_definite(const Matrix& A) noexcept {
   return true;
 }
 
-template <class Scalar, int NTheta, int NF>
+template <class Scalar, int NTheta, int NF, Kernel K>
 template <class F>
-bool Rcac<Scalar, NTheta, NF>::adjust(F&& f) noexcept {
-  Vector theta = theta_;
+bool Rcac<Scalar, NTheta, NF, K>::adjust(F&& f) noexcept {
+  Vector theta = this->theta();
   Matrix P = covariance();
   f(theta, P);
   if (!healthy(theta, P) || !all_finite(P)) return false;
-  theta_ = theta;
-  P_ = Scalar(0.5) * (P + P.transpose());
+  theta_.template head<NTheta>() = theta;
+  P_ = padded(Scalar(0.5) * (P + P.transpose()));
   return true;
 }
 
