@@ -38,10 +38,8 @@
 #if defined(__GNUC__) || defined(__clang__)
 #define RCAC_ALWAYS_INLINE inline __attribute__((always_inline))
 #define RCAC_LIKELY(x) __builtin_expect(!!(x), 1)
-#define RCAC_COLD __attribute__((noinline, cold))
 #else
 #define RCAC_LIKELY(x) (x)
-#define RCAC_COLD
 #define RCAC_ALWAYS_INLINE inline
 #endif
 
@@ -216,7 +214,7 @@ class Rcac {
   RCAC_ALWAYS_INLINE bool update_packed(float z, float uf, simd::f4 b) noexcept;
 #endif
   RCAC_ALWAYS_INLINE void advance_u(Scalar u_prev) noexcept;
-  RCAC_COLD StepResult<Scalar> restart(Regressor phi) noexcept;
+  RCAC_ALWAYS_INLINE StepResult<Scalar> restart(const Regressor& phi) noexcept;
   static Stored padded(const Matrix& m) noexcept {
     Stored s = Stored::Zero();
     s.template topLeftCorner<NTheta, NTheta>() = m;
@@ -241,12 +239,12 @@ class Rcac {
   Scalar lambda_over_rz_ = Scalar(1);            // λ / R_z
   Scalar lambda_over_ru_ = Scalar(0);            // λ / R_u (two-row form only)
   Scalar lambda_inv_ = Scalar(1);                // 1 / λ
-  // (λ/R_z, 0, λ/R_u, 0), added to the lane sums of the sse kernel.
-  alignas(16) Scalar s_offset_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
   int samples_ = 0;
   bool frozen_ = false;
   bool configured_ = false;
   Mode mode_ = Mode::not_configured;
+  // (λ/R_z, 0, λ/R_u, 0), added to the lane sums of the sse kernel.
+  alignas(16) Scalar s_offset_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -385,7 +383,7 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::step(Scalar z, const Eigen::Matr
 // across the gap, so the histories restart (the next update waits for a fresh warm-up); θ and P are
 // untouched.
 template <class Scalar, int NTheta, int NF, Kernel K>
-StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::restart(Regressor phi) noexcept {
+StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::restart(const Regressor& phi) noexcept {
   clear_history();
   const Scalar u = phi.dot(theta().transpose());
   return {all_finite(u) ? u : Scalar(0), StepStatus::non_finite_input};
