@@ -101,8 +101,8 @@ inline void rcac_step_body(void* s, const void* in, void* out) noexcept {
 }
 
 /// A measurable case: state, input table, output, and how to run one more step.
-/// K: the updater's kernel; a row whose kernel is not the target's default says `scalar-kernel` in
-/// its variant (on x86-64, the scalar kernel beside the default sse one for float, 2 <= lθ <= 4).
+/// K: the updater's kernel; a row whose kernel is not the target's default names it in its variant
+/// (`sse-kernel`, `scalar-kernel`: on x86-64, float, the other kernel beside the default for lθ 2-4).
 template <class Scalar, int N, rcac::Kernel K = rcac::default_kernel<Scalar, N>()>
 struct RcacCase {
   using State = rcac::Rcac<Scalar, N, 2, K>;
@@ -117,8 +117,11 @@ struct RcacCase {
 
   void init(KernelFn kernel, const char* symbol, bool two_row, bool third_zero) noexcept {
     fn = kernel;
-    const char* variant = third_zero ? (non_default ? "third-zero+scalar-kernel" : "third-zero")
-                                     : (non_default ? "scalar-kernel" : "");
+    const char* other = K == rcac::Kernel::scalar ? "scalar-kernel" : "sse-kernel";
+    const char* variant = !non_default ? (third_zero ? "third-zero" : "")
+                                       : (third_zero ? (K == rcac::Kernel::scalar ? "third-zero+scalar-kernel"
+                                                                                  : "third-zero+sse-kernel")
+                                                     : other);
     info = {"rcac_step", "rcac", scalar_name<Scalar>(), N, two_row ? "two-row" : "one-row", variant,
             rcac_bench::rcac_step_flops(N, 2, two_row, false), symbol};
     (void)state.configure(flown_config<Scalar, N>(two_row));
@@ -231,9 +234,9 @@ struct MapCase {
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::rcac_step_body<Scalar, N>(s, in, out);                               \
   }
-#define RCAC_BENCH_RCAC_SCALAR_KERNEL(name, Scalar, N)                               \
+#define RCAC_BENCH_RCAC_OTHER_KERNEL(name, Scalar, N, K)                             \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
-    rcac_bench::rcac_step_body<Scalar, N, rcac::Kernel::scalar>(s, in, out);         \
+    rcac_bench::rcac_step_body<Scalar, N, rcac::Kernel::K>(s, in, out);              \
   }
 #define RCAC_BENCH_PID_KERNEL(name, Scalar, Kind)                                    \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
@@ -249,12 +252,13 @@ struct MapCase {
   X(kernel_rcac_f1, float, 1)                                                        \
   X(kernel_rcac_f2, float, 2) X(kernel_rcac_f3, float, 3) X(kernel_rcac_f4, float, 4) \
   X(kernel_rcac_f6, float, 6) X(kernel_rcac_f12, float, 12)
-/// The scalar kernel where the default is another one (x86-64: sse for float, 2 <= lθ <= 4).
+/// X(name, Scalar, N, kernel): the non-default kernel where there are two (x86-64, float, lθ 2-4).
 #if defined(RCAC_HAVE_SSE)
-#define RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(X) \
-  X(kernel_rcac_f2_scalar, float, 2) X(kernel_rcac_f3_scalar, float, 3) X(kernel_rcac_f4_scalar, float, 4)
+#define RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(X)                                          \
+  X(kernel_rcac_f2_sse, float, 2, sse) X(kernel_rcac_f3_scalar, float, 3, scalar) \
+  X(kernel_rcac_f4_scalar, float, 4, scalar)
 #else
-#define RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(X)
+#define RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(X)
 #endif
 #define RCAC_BENCH_RCAC_DOUBLE_LIST(X)                                                   \
   X(kernel_rcac_d1, double, 1)                                                          \
@@ -286,7 +290,7 @@ struct MapCase {
 
 extern "C" void kernel_empty(void* s, const void* in, void* out);
 RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_DECLARE)
-RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_PID_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MAP_LIST(RCAC_BENCH_DECLARE)

@@ -72,9 +72,9 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
 #define RCAC_BENCH_VISIT_RCAC(name, Scalar, N) \
   visit_rcac<Scalar, N, rcac::default_kernel<Scalar, N>()>(v, &name, #name);
   RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_VISIT_RCAC)
-#define RCAC_BENCH_VISIT_RCAC_SCALAR(name, Scalar, N) visit_rcac<Scalar, N, rcac::Kernel::scalar>(v, &name, #name);
-  RCAC_BENCH_RCAC_SCALAR_KERNEL_LIST(RCAC_BENCH_VISIT_RCAC_SCALAR)
-#undef RCAC_BENCH_VISIT_RCAC_SCALAR
+#define RCAC_BENCH_VISIT_RCAC_OTHER(name, Scalar, N, K) visit_rcac<Scalar, N, rcac::Kernel::K>(v, &name, #name);
+  RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(RCAC_BENCH_VISIT_RCAC_OTHER)
+#undef RCAC_BENCH_VISIT_RCAC_OTHER
 #ifndef RCAC_BENCH_NO_DOUBLE
   if (opt.rcac_double) {
     RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_VISIT_RCAC)

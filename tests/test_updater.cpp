@@ -27,13 +27,18 @@ Ld round_to(Ld x) {
 
 // Runs the recursive updater over K random steps and returns the largest error against the batch
 // minimiser, relative to max(1, |θ*|), over all steps, together with the largest condition number.
-// The kernel under test: `sse` where the build and size allow it, else the scalar one.
-template <class Scalar, int L, bool Simd>
+// The kernel under test: Simd = kDefault: the default one; kScalar: the scalar one; kSse: the sse
+// one where the build has it (else the scalar one).
+enum SimdChoice { kDefault, kScalar, kSse };
+template <class Scalar, int L, int Simd>
 constexpr rcac::Kernel kernel_for() {
-  return Simd ? rcac::default_kernel<Scalar, L>() : rcac::Kernel::scalar;
+#if defined(RCAC_HAVE_SSE)
+  if (Simd == kSse) return rcac::Kernel::sse;
+#endif
+  return Simd == kDefault ? rcac::default_kernel<Scalar, L>() : rcac::Kernel::scalar;
 }
 
-template <class Scalar, int L, int NF, bool Simd>
+template <class Scalar, int L, int NF, int Simd>
 std::pair<Ld, Ld> batch_error(std::mt19937_64& rng, const Case& c, int K) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uni(-2.0, 2.0);
@@ -113,7 +118,7 @@ std::pair<Ld, Ld> batch_error(std::mt19937_64& rng, const Case& c, int K) {
   return {worst, worst_cond};
 }
 
-template <class Scalar, int L, int NF, bool Simd>
+template <class Scalar, int L, int NF, int Simd>
 void check_all_cases(std::mt19937_64& rng) {
   const Case cases[] = {{1, 0, 0},    {1, 0, 4},    {1, 0.3L, 0},    {1, 0.3L, 4},
                         {0.98L, 0, 0}, {0.98L, 0, 4}, {0.98L, 0.3L, 0}, {0.98L, 0.3L, 4}};
@@ -136,7 +141,7 @@ void check_all_cases(std::mt19937_64& rng) {
   }
 }
 
-template <class Scalar, bool Simd = true>
+template <class Scalar, int Simd = kDefault>
 void check_all_sizes() {
   std::mt19937_64 rng(12345);
   check_all_cases<Scalar, 1, 1, Simd>(rng);
@@ -160,9 +165,17 @@ TEST_CASE("RCAC recursion equals the batch minimiser of J_k, double", "[updater]
 }
 
 TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float", "[updater][batch]") {
-  check_all_sizes<float>();  // the default kernels: sse for 2 <= lθ <= 4 on x86-64
+  check_all_sizes<float>();  // the default kernels: sse for lθ = 3, 4 on x86-64
 }
 
 TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float, scalar kernel", "[updater][batch]") {
-  check_all_sizes<float, false>();
+  check_all_sizes<float, kScalar>();
+}
+
+TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float, sse kernel at lθ = 2", "[updater][batch]") {
+  // Not the default at lθ = 2 (slower there), but available: checked like the others.
+  std::mt19937_64 rng(777);
+  check_all_cases<float, 2, 1, kSse>(rng);
+  check_all_cases<float, 2, 2, kSse>(rng);
+  check_all_cases<float, 2, 3, kSse>(rng);
 }

@@ -136,6 +136,28 @@ inline f4 diagonal(const f4* c) noexcept {
   }
 }
 
+/// Makes the N column registers of a symmetric matrix exactly symmetric: every entry below the
+/// diagonal becomes a copy of its mirror above it (in registers: a store and partial reload through
+/// memory would stall store-to-load forwarding). Lanes ≥ N of the columns are zero on entry and
+/// stay zero.
+template <int N>
+inline void mirror_upper(f4* c) noexcept {
+  static_assert(N >= 2 && N <= 4, "two to four columns");
+  if constexpr (N == 2) {
+    c[0] = _mm_movelh_ps(_mm_unpacklo_ps(c[0], c[1]), _mm_setzero_ps());  // (c0[0], c1[0], 0, 0)
+  } else if constexpr (N == 3) {
+    const f4 t2 = _mm_unpacklo_ps(c[2], _mm_setzero_ps());                 // (c2[0], 0, c2[1], 0)
+    c[0] = _mm_movelh_ps(_mm_unpacklo_ps(c[0], c[1]), t2);                 // (c0[0], c1[0], c2[0], 0)
+    c[1] = _mm_shuffle_ps(c[1], t2, _MM_SHUFFLE(1, 2, 1, 0));              // (c1[0], c1[1], c2[1], 0)
+  } else {
+    const f4 t23 = _mm_unpacklo_ps(c[2], c[3]);                            // (c2[0], c3[0], c2[1], c3[1])
+    const f4 u23 = _mm_unpackhi_ps(c[2], c[3]);                            // (c2[2], c3[2], …)
+    c[0] = _mm_movelh_ps(_mm_unpacklo_ps(c[0], c[1]), t23);                // (c0[0], c1[0], c2[0], c3[0])
+    c[1] = _mm_shuffle_ps(c[1], t23, _MM_SHUFFLE(3, 2, 1, 0));             // (c1[0], c1[1], c2[1], c3[1])
+    c[2] = _mm_shuffle_ps(c[2], u23, _MM_SHUFFLE(1, 0, 1, 0));             // (c2[0], c2[1], c2[2], c3[2])
+  }
+}
+
 /// True when every one of the first N lanes is > 0 (false for NaN).
 template <int N>
 inline bool all_positive(f4 v) noexcept {

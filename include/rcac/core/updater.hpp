@@ -13,8 +13,8 @@
 // Two kernels compute the same recursion (docs/benchmarks.md): `Kernel::scalar`, element-by-element
 // loops for every target (a Cortex-M has no vector unit), and `Kernel::sse`, four-lane SSE for float
 // with 2 ≤ lθ ≤ 4 on x86-64 (the simulation host), where scalar SSE code spends more instructions on
-// register copies than on arithmetic. Each is the default where it applies; both are tested against
-// the batch least-squares minimiser and against each other.
+// register copies than on arithmetic. Each is the default where it is the faster (measured); both are
+// tested against the batch least-squares minimiser and against each other.
 #pragma once
 
 #include <Eigen/Core>
@@ -50,11 +50,14 @@ namespace rcac {
 /// The results agree to rounding (the lanes sum in a different order), not bit for bit.
 enum class Kernel : std::uint8_t { scalar, sse };
 
-/// `sse` where it applies (and RCAC_NO_SIMD is not defined), else `scalar`.
+/// `sse` for float with lθ = 3 or 4 on x86-64 (unless RCAC_NO_SIMD is defined), else `scalar`. At
+/// lθ = 2 the sse kernel takes fewer instructions but more time (its lane shuffles lengthen the
+/// step-to-step dependency chain through P), so it is available there but not the default
+/// (docs/benchmarks.md, "Kernels").
 template <class Scalar, int NTheta>
 constexpr Kernel default_kernel() noexcept {
 #if defined(RCAC_HAVE_SSE)
-  return std::is_same<Scalar, float>::value && NTheta >= 2 && NTheta <= 4 ? Kernel::sse : Kernel::scalar;
+  return std::is_same<Scalar, float>::value && NTheta >= 3 && NTheta <= 4 ? Kernel::sse : Kernel::scalar;
 #else
   return Kernel::scalar;
 #endif
@@ -523,9 +526,9 @@ bool Rcac<Scalar, NTheta, NF, K>::update(Scalar z, Scalar uf, const Regressor& b
 #if defined(RCAC_HAVE_SSE)
 // The same recursion on four lanes (Kernel::sse): a vector of lθ ≤ 4 entries is one register (lanes
 // ≥ lθ are zero), P is held as lθ column registers, P a and P b are column sums, the dot products
-// are lane sums, and all of P's columns are updated at once. The update writes the whole P and
-// then copies its upper triangle onto the lower one, so the stored P is exactly symmetric (the two
-// triangles' packed results differ in rounding) and the next step's columns read the same entries
+// are lane sums, and all of P's columns are updated at once. The updated columns' lower triangle is
+// then replaced by the mirror of the upper one (the two triangles' packed results differ in
+// rounding), so the stored P is exactly symmetric and the next step's columns read the same entries
 // the scalar kernel would.
 template <class Scalar, int NTheta, int NF, Kernel K>
 template <bool TwoRow, bool Forgetting>
@@ -577,12 +580,8 @@ bool Rcac<Scalar, NTheta, NF, K>::update_packed(float z, float uf, simd::f4 b) n
   if constexpr (Forgetting) probe = mul_add(diag, zero(), probe);
   if (!all_positive<n>(diag) || any_nan(probe)) return false;
 
+  mirror_upper<n>(col);
   for_each<0, n>([&](auto j) { _mm_store_ps(P_col(j), col[j.value]); });
-  RCAC_UNROLL
-  for (int j = 0; j < n; ++j) {
-    RCAC_UNROLL
-    for (int i = j + 1; i < n; ++i) P_(i, j) = P_(j, i);
-  }
   _mm_store_ps(theta_.data(), th);
   residual_ = zhat;
   return true;
