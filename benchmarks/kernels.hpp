@@ -255,7 +255,7 @@ struct MapCase {
 /// X(name, Scalar, N, kernel): the non-default kernel where there are two (x86-64, float, lθ 2-4).
 #if defined(RCAC_HAVE_SSE)
 #define RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(X)                                          \
-  X(kernel_rcac_f2_sse, float, 2, sse) X(kernel_rcac_f3_scalar, float, 3, scalar) \
+  X(kernel_rcac_f2_scalar, float, 2, scalar) X(kernel_rcac_f3_scalar, float, 3, scalar) \
   X(kernel_rcac_f4_scalar, float, 4, scalar)
 #else
 #define RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(X)

@@ -25,19 +25,16 @@ Ld round_to(Ld x) {
   return static_cast<Ld>(static_cast<Scalar>(x));
 }
 
-// Runs the recursive updater over K random steps and returns the largest error against the batch
-// minimiser, relative to max(1, |θ*|), over all steps, together with the largest condition number.
-// The kernel under test: Simd = kDefault: the default one; kScalar: the scalar one; kSse: the sse
-// one where the build has it (else the scalar one).
-enum SimdChoice { kDefault, kScalar, kSse };
+// The kernel under test: Simd = kDefault, the default one (sse for float, 2 <= lθ <= 4, on x86-64);
+// kScalar, the scalar one.
+enum SimdChoice { kDefault, kScalar };
 template <class Scalar, int L, int Simd>
 constexpr rcac::Kernel kernel_for() {
-#if defined(RCAC_HAVE_SSE)
-  if (Simd == kSse) return rcac::Kernel::sse;
-#endif
   return Simd == kDefault ? rcac::default_kernel<Scalar, L>() : rcac::Kernel::scalar;
 }
 
+// Runs the recursive updater over K random steps and returns the largest error against the batch
+// minimiser, relative to max(1, |θ*|), over all steps, together with the largest condition number.
 template <class Scalar, int L, int NF, int Simd>
 std::pair<Ld, Ld> batch_error(std::mt19937_64& rng, const Case& c, int K) {
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -165,17 +162,10 @@ TEST_CASE("RCAC recursion equals the batch minimiser of J_k, double", "[updater]
 }
 
 TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float", "[updater][batch]") {
-  check_all_sizes<float>();  // the default kernels: sse for lθ = 3, 4 on x86-64
+  check_all_sizes<float>();  // the default kernels: sse for 2 <= lθ <= 4 on x86-64
 }
 
 TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float, scalar kernel", "[updater][batch]") {
   check_all_sizes<float, kScalar>();
 }
 
-TEST_CASE("RCAC recursion equals the batch minimiser of J_k, float, sse kernel at lθ = 2", "[updater][batch]") {
-  // Not the default at lθ = 2 (slower there), but available: checked like the others.
-  std::mt19937_64 rng(777);
-  check_all_cases<float, 2, 1, kSse>(rng);
-  check_all_cases<float, 2, 2, kSse>(rng);
-  check_all_cases<float, 2, 3, kSse>(rng);
-}

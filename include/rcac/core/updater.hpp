@@ -50,14 +50,14 @@ namespace rcac {
 /// The results agree to rounding (the lanes sum in a different order), not bit for bit.
 enum class Kernel : std::uint8_t { scalar, sse };
 
-/// `sse` for float with lθ = 3 or 4 on x86-64 (unless RCAC_NO_SIMD is defined), else `scalar`. At
-/// lθ = 2 the sse kernel takes fewer instructions but more time (its lane shuffles lengthen the
-/// step-to-step dependency chain through P), so it is available there but not the default
-/// (docs/benchmarks.md, "Kernels").
+/// `sse` for float with 2 ≤ lθ ≤ 4 on x86-64 (unless RCAC_NO_SIMD is defined), else `scalar`. (At
+/// lθ = 2 a chain of steps of one updater alone runs faster in the scalar kernel, whose shorter
+/// dependency chain through P wins there; inside the autopilot, where other work hides that latency,
+/// the sse kernel's fewer instructions win: docs/benchmarks.md, "Kernels".)
 template <class Scalar, int NTheta>
 constexpr Kernel default_kernel() noexcept {
 #if defined(RCAC_HAVE_SSE)
-  return std::is_same<Scalar, float>::value && NTheta >= 3 && NTheta <= 4 ? Kernel::sse : Kernel::scalar;
+  return std::is_same<Scalar, float>::value && NTheta >= 2 && NTheta <= 4 ? Kernel::sse : Kernel::scalar;
 #else
   return Kernel::scalar;
 #endif
