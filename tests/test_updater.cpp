@@ -138,21 +138,20 @@ void check_all_cases(std::mt19937_64& rng) {
   }
 }
 
+template <class Scalar, int L, int Simd>
+void check_all_filters(std::mt19937_64& rng) {
+  check_all_cases<Scalar, L, 1, Simd>(rng);
+  check_all_cases<Scalar, L, 2, Simd>(rng);
+  check_all_cases<Scalar, L, 3, Simd>(rng);
+}
+
 template <class Scalar, int Simd = kDefault>
 void check_all_sizes() {
   std::mt19937_64 rng(12345);
-  check_all_cases<Scalar, 1, 1, Simd>(rng);
-  check_all_cases<Scalar, 1, 2, Simd>(rng);
-  check_all_cases<Scalar, 1, 3, Simd>(rng);
-  check_all_cases<Scalar, 2, 1, Simd>(rng);
-  check_all_cases<Scalar, 2, 2, Simd>(rng);
-  check_all_cases<Scalar, 2, 3, Simd>(rng);
-  check_all_cases<Scalar, 3, 1, Simd>(rng);
-  check_all_cases<Scalar, 3, 2, Simd>(rng);
-  check_all_cases<Scalar, 3, 3, Simd>(rng);
-  check_all_cases<Scalar, 4, 1, Simd>(rng);
-  check_all_cases<Scalar, 4, 2, Simd>(rng);
-  check_all_cases<Scalar, 4, 3, Simd>(rng);
+  check_all_filters<Scalar, 1, Simd>(rng);
+  check_all_filters<Scalar, 2, Simd>(rng);
+  check_all_filters<Scalar, 3, Simd>(rng);
+  check_all_filters<Scalar, 4, Simd>(rng);
 }
 
 }  // namespace

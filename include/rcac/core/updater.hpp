@@ -13,11 +13,12 @@
 // Two kernels compute the same recursion (docs/benchmarks.md): `Kernel::scalar`, element-by-element
 // loops for every target (a Cortex-M has no vector unit), and `Kernel::sse`, four-lane SSE for float
 // with 2 ≤ lθ ≤ 4 on x86-64 (the simulation host), where scalar SSE code spends more instructions on
-// register copies than on arithmetic. Each is the default where it is the faster (measured); both are
-// tested against the batch least-squares minimiser and against each other.
+// register copies than on arithmetic. Each is the default where it measured the faster in use; both
+// are tested against the batch least-squares minimiser and against each other.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 
@@ -118,7 +119,7 @@ struct RcacConfig {
 
 /// RCAC updater for one channel. Scalar: float or double. NTheta = lθ (number of gains).
 /// NF = n_f (taps of the target filter). Sizes are compile-time; the object holds all its state.
-/// K: the kernel (the default is the fastest that applies; Kernel::scalar is always available).
+/// K: the kernel (default_kernel(); Kernel::scalar is always available).
 template <class Scalar, int NTheta, int NF = 2, Kernel K = default_kernel<Scalar, NTheta>()>
 class Rcac {
   static_assert(NTheta >= 1, "RCAC needs at least one gain");
@@ -167,8 +168,8 @@ class Rcac {
 
   /// θ_k (by value: the sse kernel stores it padded to four lanes).
   Vector theta() const noexcept { return theta_.template head<NTheta>(); }
-  /// P_k, exactly symmetric. The step keeps only the upper triangle of its stored P (one store per
-  /// distinct entry); this returns the full matrix, mirrored from it.
+  /// P_k, exactly symmetric: the full matrix, mirrored from the upper triangle of the stored P (the
+  /// scalar kernel's step writes only that triangle, one store per distinct entry).
   Matrix covariance() const noexcept {
     const Matrix upper = P_.template topLeftCorner<NTheta, NTheta>();
     Matrix P = upper;
@@ -188,6 +189,8 @@ class Rcac {
   // Rows of the stored P and filter state: the sse kernel pads lθ to its four lanes with zeros.
   static constexpr int NS = packed ? 4 : NTheta;
   using Stored = Eigen::Matrix<Scalar, NS, NS>;
+  // The sse kernel's aligned loads need 16-byte alignment; the scalar kernel's members keep their own.
+  static constexpr std::size_t kAlign = packed ? 16 : alignof(Scalar);
 
   // The target filter runs in transposed direct form (docs/algorithm.md §3): instead of a history
   // of past φ and u to be shifted and filtered each step, partial sums of the filtered signals.
@@ -232,22 +235,21 @@ class Rcac {
   static bool positive_definite(const Matrix& A) noexcept;
 
   Config config_{};
-  alignas(16) Eigen::Matrix<Scalar, NS, 1> theta_ = Eigen::Matrix<Scalar, NS, 1>::Zero();
+  alignas(kAlign) Eigen::Matrix<Scalar, NS, 1> theta_ = Eigen::Matrix<Scalar, NS, 1>::Zero();
   // scalar kernel: the upper triangle is authoritative (the step writes only that); sse kernel: the
   // whole matrix, its lower triangle mirrored from the upper after every update.
-  alignas(16) Stored P_ = padded(Matrix::Identity());
-  alignas(16) PhiAcc phi_acc_ = PhiAcc::Zero();
+  alignas(kAlign) Stored P_ = padded(Matrix::Identity());
+  alignas(kAlign) PhiAcc phi_acc_ = PhiAcc::Zero();
   UAcc u_acc_ = UAcc::Zero();
   Scalar residual_ = Scalar(0);
-  Scalar lambda_over_rz_ = Scalar(1);            // λ / R_z
-  Scalar lambda_over_ru_ = Scalar(0);            // λ / R_u (two-row form only)
+  // (λ/R_z, 0, λ/R_u, 0): the diagonal of λR̄⁻¹ in S (λ/R_u only in the two-row form), laid out
+  // to be added to the sse kernel's lane sums in one instruction.
+  alignas(kAlign) Scalar lambda_over_r_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
   Scalar lambda_inv_ = Scalar(1);                // 1 / λ
   int samples_ = 0;
   bool frozen_ = false;
   bool configured_ = false;
   Mode mode_ = Mode::not_configured;
-  // (λ/R_z, 0, λ/R_u, 0), added to the lane sums of the sse kernel.
-  alignas(16) Scalar s_offset_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -283,11 +285,9 @@ ConfigError Rcac<Scalar, NTheta, NF, K>::configure(const Config& c) noexcept {
 
   config_ = c;
   config_.p0 = Scalar(0.5) * (c.p0 + c.p0.transpose());
-  lambda_over_rz_ = l_rz;
-  lambda_over_ru_ = l_ru;
+  lambda_over_r_[0] = l_rz;
+  lambda_over_r_[2] = l_ru;
   lambda_inv_ = Scalar(1) / c.lambda;
-  s_offset_[0] = l_rz;
-  s_offset_[2] = l_ru;
   configured_ = true;
   reset();
   return config_ok();
@@ -448,7 +448,7 @@ bool Rcac<Scalar, NTheta, NF, K>::update(Scalar z, Scalar uf, const Regressor& b
     RCAC_UNROLL
     for (int j = i; j < n; ++j) P(i, j) = P(j, i) = P_(i, j);
   }
-  Scalar zhat = z - uf, saa = lambda_over_rz_;
+  Scalar zhat = z - uf, saa = lambda_over_r_[0];
   RCAC_UNROLL
   for (int i = 0; i < n; ++i) {
     Scalar pa = P(i, 0) * a(0);
@@ -459,7 +459,7 @@ bool Rcac<Scalar, NTheta, NF, K>::update(Scalar z, Scalar uf, const Regressor& b
     zhat += a(i) * t(i);  // ẑ_k(θ_{k−1}) = z + Φ_f θ − u_f
   }
   if (TwoRow) {
-    Scalar sab = b(0) * Pa(0), sbb = lambda_over_ru_, eb = b(0) * t(0);
+    Scalar sab = b(0) * Pa(0), sbb = lambda_over_r_[2], eb = b(0) * t(0);
     RCAC_UNROLL
     for (int i = 0; i < n; ++i) {
       Scalar pb = P(i, 0) * b(0);
@@ -548,7 +548,7 @@ bool Rcac<Scalar, NTheta, NF, K>::update_packed(float z, float uf, simd::f4 b) n
     pb = mul(col[0], lane<0>(b));
     for_each<1, n>([&](auto j) { pb = mul_add(col[j.value], lane<j>(b), pb); });
     // (a·Pa + λ/R_z, b·Pa, b·Pb + λ/R_u, a·θ) in one register: S and the ẑ sum.
-    const f4 s = add(sums<n>(mul(a, pa), mul(b, pa), mul(b, pb), mul(a, t)), _mm_load_ps(s_offset_));
+    const f4 s = add(sums<n>(mul(a, pa), mul(b, pa), mul(b, pb), mul(a, t)), _mm_load_ps(lambda_over_r_));
     const float saa = _mm_cvtss_f32(s), sab = _mm_cvtss_f32(lane<1>(s));
     const float sbb = _mm_cvtss_f32(_mm_movehl_ps(s, s));
     zhat = (z - uf) + _mm_cvtss_f32(lane<3>(s));
@@ -561,7 +561,7 @@ bool Rcac<Scalar, NTheta, NF, K>::update_packed(float z, float uf, simd::f4 b) n
     k2 = neg_mul_add(c_ab, pa, mul(c_aa, pb));
     th = neg_mul_add(k2, splat(eb), neg_mul_add(k1, splat(zhat), t));
   } else {
-    const float saa = lambda_over_rz_ + sum<n>(mul(a, pa));
+    const float saa = lambda_over_r_[0] + sum<n>(mul(a, pa));
     zhat = (z - uf) + sum<n>(mul(a, t));
     if (!(saa > 0.0f)) return false;
     k1 = mul(pa, splat(1.0f / saa));
