@@ -9,8 +9,10 @@ first `--calls` timed calls of the kernel are averaged (the harness's first vari
 
 Output (Markdown on stdout): mean instructions per call; the instruction mix (executed divisions and
 square roots counted, not just reachable ones); the instructions by source file and by source line
-(the innermost frame of the inlining chain that lies in include/rcac, else the library function); and
-the functions called out of line.
+(the innermost frame of the inlining chain that lies in include/rcac, else the library function); the
+instructions by rcac function (the innermost inlined frame that is an rcac function: what it costs with the
+Eigen and std code inlined into it, without the rcac functions inlined into it); and the functions called
+out of line.
 """
 import argparse
 import collections
@@ -145,6 +147,7 @@ def main():
     mix = collections.Counter()
     files = collections.Counter()
     lines = collections.Counter()
+    functions = collections.Counter()
     called = collections.Counter()
     slow = collections.Counter()  # executed vdiv/vsqrt by source
     for pc, k in count.items():
@@ -162,6 +165,8 @@ def main():
                 break
         place = where or "(library) " + short_function(fr[0][0])
         lines[place] += k / n
+        owner = next((short_function(fn) for fn, loc in fr if "/include/rcac/" in loc and "rcac::" in fn), None)
+        functions[owner or "(library) " + short_function(fr[0][0])] += k / n
         if op.startswith(("vdiv", "vsqrt")):
             slow[(op.split(".")[0], place)] += k / n
 
@@ -177,6 +182,9 @@ def main():
     print("\n| source line (innermost rcac frame) | instructions per call |\n|---|---:|")
     for k, v in lines.most_common(a.top):
         print(f"| {k} | {v:.1f} |")
+    print("\n| rcac function (innermost rcac frame) | instructions per call | share |\n|---|---:|---:|")
+    for k, v in functions.most_common(a.top):
+        print(f"| `{k}` | {v:.1f} | {100 * v / total:.1f} % |")
     print("\n| divisions and square roots (source line) | executed per call |\n|---|---:|")
     for (op, where), v in slow.most_common():
         print(f"| {op} {where} | {v:.1f} |")
