@@ -72,7 +72,8 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
 #define RCAC_BENCH_VISIT_RCAC(name, Scalar, N) \
   visit_rcac<Scalar, N, rcac::default_kernel<Scalar, N>()>(v, &name, #name);
   RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_VISIT_RCAC)
-#define RCAC_BENCH_VISIT_RCAC_OTHER(name, Scalar, N, K) visit_rcac<Scalar, N, rcac::Kernel::K>(v, &name, #name);
+#define RCAC_BENCH_VISIT_RCAC_OTHER(name, Scalar, N, K) \
+  visit_rcac<Scalar, N, rcac::Kernel::K>(v, &name, #name);
   RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(RCAC_BENCH_VISIT_RCAC_OTHER)
 #undef RCAC_BENCH_VISIT_RCAC_OTHER
 #ifndef RCAC_BENCH_NO_DOUBLE
@@ -86,7 +87,8 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
   visit_plant(v);  // host only (the plant is double; not built for the Cortex-M images)
 #endif
   if (!opt.components) return;
-#define RCAC_BENCH_VISIT_PID(name, Scalar, Kind) visit_pid<Scalar, rcac::RegressorKind::Kind>(v, &name, #name);
+#define RCAC_BENCH_VISIT_PID(name, Scalar, Kind) \
+  visit_pid<Scalar, rcac::RegressorKind::Kind>(v, &name, #name);
   RCAC_BENCH_PID_LIST(RCAC_BENCH_VISIT_PID)
 #undef RCAC_BENCH_VISIT_PID
 #define RCAC_BENCH_VISIT_MAP(name, Map, kernel, variant, flops) \

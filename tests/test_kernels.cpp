@@ -20,11 +20,11 @@ struct Mode {
   float ru;
 };
 
+// The configuration type does not depend on the kernel: one configuration serves both updaters.
 template <int L, int NF>
-typename rcac::Rcac<float, L, NF, rcac::Kernel::scalar>::Config random_config(std::mt19937& rng,
-                                                                               const Mode& m) {
+rcac::RcacConfig<float, L, NF> random_config(std::mt19937& rng, const Mode& m) {
   std::uniform_real_distribution<float> uni(-2.0f, 2.0f);
-  typename rcac::Rcac<float, L, NF, rcac::Kernel::scalar>::Config c;
+  rcac::RcacConfig<float, L, NF> c;
   for (int i = 0; i < NF; ++i) c.filter(i) = uni(rng);
   c.filter(NF - 1) = -1.5f;
   Eigen::Matrix<float, L, L> A;
@@ -49,23 +49,11 @@ double rel_diff(const M& a, const M& b) {
 #if defined(RCAC_HAVE_SSE)
 template <int L, int NF>
 void compare_kernels(std::mt19937& rng, const Mode& m) {
-  using Scalar = rcac::Rcac<float, L, NF, rcac::Kernel::scalar>;
-  using Sse = rcac::Rcac<float, L, NF, rcac::Kernel::sse>;
   const auto cfg = random_config<L, NF>(rng, m);
-  Scalar a;
-  Sse b;
+  rcac::Rcac<float, L, NF, rcac::Kernel::scalar> a;
+  rcac::Rcac<float, L, NF, rcac::Kernel::sse> b;
   REQUIRE(a.configure(cfg).ok());
-  {
-    typename Sse::Config cb;
-    cb.p0 = cfg.p0;
-    cb.theta0 = cfg.theta0;
-    cb.rz = cfg.rz;
-    cb.ru = cfg.ru;
-    cb.lambda = cfg.lambda;
-    cb.filter = cfg.filter;
-    cb.warmup = cfg.warmup;
-    REQUIRE(b.configure(cb).ok());
-  }
+  REQUIRE(b.configure(cfg).ok());
   std::normal_distribution<float> normal(0.0f, 1.0f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   double worst_theta = 0, worst_p = 0, worst_u = 0;
@@ -89,7 +77,8 @@ void compare_kernels(std::mt19937& rng, const Mode& m) {
     const auto rb = b.step(z, phi, ub);
     REQUIRE(ra.status == rb.status);
     if (ra.updated()) ++updated;
-    worst_u = std::max(worst_u, std::fabs(double(ra.u) - double(rb.u)) / std::max(1.0, std::fabs(double(ra.u))));
+    const double u_scale = std::max(1.0, std::fabs(double(ra.u)));
+    worst_u = std::max(worst_u, std::fabs(double(ra.u) - double(rb.u)) / u_scale);
     worst_theta = std::max(worst_theta, rel_diff(b.theta(), a.theta()));
     worst_p = std::max(worst_p, rel_diff(b.covariance(), a.covariance()));
     REQUIRE(b.covariance() == b.covariance().transpose());

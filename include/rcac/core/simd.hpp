@@ -2,8 +2,8 @@
 //
 // x86-64 only (SSE2 is part of its baseline; FMA is used when the build enables it), detected by
 // GCC's and Clang's __SSE2__. On other targets or compilers, or with RCAC_NO_SIMD defined, nothing
-// here is compiled and every updater uses the scalar kernel. Lanes at and beyond a vector's length n are kept at zero by every helper that
-// loads, so a product over four lanes equals the product over n.
+// here is compiled and every updater uses the scalar kernel. Lanes at and beyond a vector's length n
+// are kept at zero by every helper that loads, so a product over four lanes equals the product over n.
 #pragma once
 
 #if defined(__SSE2__) && !defined(RCAC_NO_SIMD)
@@ -22,7 +22,6 @@ using f4 = __m128;
 inline f4 zero() noexcept { return _mm_setzero_ps(); }
 inline f4 splat(float x) noexcept { return _mm_set1_ps(x); }
 inline f4 add(f4 a, f4 b) noexcept { return _mm_add_ps(a, b); }
-inline f4 sub(f4 a, f4 b) noexcept { return _mm_sub_ps(a, b); }
 inline f4 mul(f4 a, f4 b) noexcept { return _mm_mul_ps(a, b); }
 
 /// a·b + c, fused when the build has FMA (as GCC contracts the scalar kernel's expressions then).
@@ -51,7 +50,7 @@ inline f4 lane(f4 v) noexcept {
 }
 
 /// The sums of the first N lanes of four vectors at once: (Σ x0, Σ x1, Σ x2, Σ x3), each summed
-/// as sum<N> does ((v0 + v2) + (v1 + v3); v0 + v1 for N = 2).
+/// as sum<N> does ((v0 + v2) + (v1 + v3), lane 3 zero for N = 3; v0 + v1 for N = 2).
 template <int N>
 inline f4 sums(f4 x0, f4 x1, f4 x2, f4 x3) noexcept {
   static_assert(N >= 2 && N <= 4, "two to four lanes");
@@ -64,13 +63,12 @@ inline f4 sums(f4 x0, f4 x1, f4 x2, f4 x3) noexcept {
   return _mm_add_ps(_mm_movelh_ps(s01, s23), _mm_movehl_ps(s23, s01));
 }
 
-/// Sum of the first N lanes (the others are zero or ignored).
+/// Sum of the first N lanes: with N = 3 lane 3 must be zero (it is added), with N = 2 lanes 2 and 3
+/// are ignored.
 template <int N>
 inline float sum(f4 v) noexcept {
-  static_assert(N >= 1 && N <= 4, "four lanes");
-  if constexpr (N == 1) {
-    return _mm_cvtss_f32(v);
-  } else if constexpr (N == 2) {
+  static_assert(N >= 2 && N <= 4, "two to four lanes");
+  if constexpr (N == 2) {
     return _mm_cvtss_f32(_mm_add_ss(v, lane<1>(v)));
   } else {
     // (v0 + v2) + (v1 + v3); with N = 3, v3 = 0.
@@ -85,39 +83,17 @@ inline f4 load2(const float* p) noexcept {
   std::memcpy(&d, p, sizeof d);
   return _mm_castpd_ps(_mm_set_sd(d));
 }
-inline void store2(float* p, f4 v) noexcept {
-  const double d = _mm_cvtsd_f64(_mm_castps_pd(v));
-  std::memcpy(p, &d, sizeof d);
-}
 
 /// The first N floats at p, zero above. p needs no alignment; only N floats are read.
 template <int N>
 inline f4 load(const float* p) noexcept {
-  static_assert(N >= 1 && N <= 4, "four lanes");
-  if constexpr (N == 1) {
-    return _mm_load_ss(p);
-  } else if constexpr (N == 2) {
+  static_assert(N >= 2 && N <= 4, "two to four lanes");
+  if constexpr (N == 2) {
     return load2(p);
   } else if constexpr (N == 3) {
     return _mm_movelh_ps(load2(p), _mm_load_ss(p + 2));
   } else {
     return _mm_loadu_ps(p);
-  }
-}
-
-/// Writes the first N lanes of v to p (only N floats are written).
-template <int N>
-inline void store(float* p, f4 v) noexcept {
-  static_assert(N >= 1 && N <= 4, "four lanes");
-  if constexpr (N == 1) {
-    _mm_store_ss(p, v);
-  } else if constexpr (N == 2) {
-    store2(p, v);
-  } else if constexpr (N == 3) {
-    store2(p, v);
-    _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
-  } else {
-    _mm_storeu_ps(p, v);
   }
 }
 

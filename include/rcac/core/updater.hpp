@@ -6,15 +6,15 @@
 //     J_k(θ) = Σ_j λ^{k−j} [ R_z ẑ_j(θ)² + R_u (φ_j θ)² ] + λ^m (θ − θ₀)ᵀ P₀⁻¹ (θ − θ₀),
 //     ẑ_j(θ) = z_j + Σ_i N_i (φ_{j−i} θ − u_{j−i}),
 //
-// (sum over the steps that updated, m of them) by the recursion of docs/algorithm.md §3. Fixed sizes,
+// (sum over the steps that updated, m of them) by the recursion of docs/algorithm.md §2. Fixed sizes,
 // no heap, no exceptions, no general inverse: the only inverse is a closed-form 2×2 (R_u > 0, the
 // "two-row" form) or a scalar (R_u = 0, the "one-row" form).
 //
 // Two kernels compute the same recursion (docs/benchmarks.md): `Kernel::scalar`, element-by-element
 // loops for every target (a Cortex-M has no vector unit), and `Kernel::sse`, four-lane SSE for float
 // with 2 ≤ lθ ≤ 4 on x86-64 (the simulation host), where scalar SSE code spends more instructions on
-// register copies than on arithmetic. Each is the default where it measured the faster in use; both
-// are tested against the batch least-squares minimiser and against each other.
+// register copies than on arithmetic (default_kernel() says which is used where); both are tested
+// against the batch least-squares minimiser and against each other.
 #pragma once
 
 #include <Eigen/Core>
@@ -51,10 +51,9 @@ namespace rcac {
 /// The results agree to rounding (the lanes sum in a different order), not bit for bit.
 enum class Kernel : std::uint8_t { scalar, sse };
 
-/// `sse` for float with 2 ≤ lθ ≤ 4 on x86-64 (unless RCAC_NO_SIMD is defined), else `scalar`. (At
-/// lθ = 2 a chain of steps of one updater alone runs faster in the scalar kernel, whose shorter
-/// dependency chain through P wins there; inside the autopilot, where other work hides that latency,
-/// the sse kernel's fewer instructions win: docs/benchmarks.md, "Kernels".)
+/// `sse` for float with 2 ≤ lθ ≤ 4 on x86-64 (unless RCAC_NO_SIMD is defined), else `scalar`. At
+/// lθ = 3, 4 the sse kernel is the faster; at lθ = 2 it takes fewer instructions (164 vs 224) in the
+/// same time, within measurement spread (docs/benchmarks.md, "The targets").
 template <class Scalar, int NTheta>
 constexpr Kernel default_kernel() noexcept {
 #if defined(RCAC_HAVE_SSE)
@@ -192,7 +191,7 @@ class Rcac {
   // The sse kernel's aligned loads need 16-byte alignment; the scalar kernel's members keep their own.
   static constexpr std::size_t kAlign = packed ? 16 : alignof(Scalar);
 
-  // The target filter runs in transposed direct form (docs/algorithm.md §3): instead of a history
+  // The target filter runs in transposed direct form (docs/algorithm.md §2): instead of a history
   // of past φ and u to be shifted and filtered each step, partial sums of the filtered signals.
   //   phi_acc_.col(j) = Σ_{i=j+1..nf} N_i φ_{k+j+1−i}ᵀ  (column 0 is Φ_fᵀ of the next step)
   //   u_acc_(j)       = Σ_{i=j+2..nf} N_i u_{k+j+1−i}   (entry 0 completes u_f of the next step)
@@ -346,7 +345,8 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::step(Scalar z, const Eigen::Matr
     });
     // The partial sums advanced with φ_k (as the scalar loops below, four lanes at a time).
     for_each<0, NF - 1>([&](auto j) {
-      _mm_store_ps(acc_col(j), mul_add(splat(config_.filter(int{j})), b, _mm_load_ps(acc_col(j + 1))));
+      _mm_store_ps(acc_col(j.value),
+                   mul_add(splat(config_.filter(j.value)), b, _mm_load_ps(acc_col(j.value + 1))));
     });
     _mm_store_ps(acc_col(NF - 1), mul(splat(config_.filter(NF - 1)), b));
     advance_u(u_prev);
@@ -397,7 +397,8 @@ template <class Scalar, int NTheta, int NF, Kernel K>
 void Rcac<Scalar, NTheta, NF, K>::advance_u(Scalar u_prev) noexcept {
   const Filter& N = config_.filter;
   RCAC_UNROLL
-  for (int j = 0; j + 1 < NF; ++j) u_acc_(j) = j + 2 < NF ? u_acc_(j + 1) + N(j + 1) * u_prev : N(j + 1) * u_prev;
+  for (int j = 0; j + 1 < NF; ++j)
+    u_acc_(j) = j + 2 < NF ? u_acc_(j + 1) + N(j + 1) * u_prev : N(j + 1) * u_prev;
 }
 
 // What the mode says this step does; update(two_row, forgetting) performs an update of that form.
@@ -425,16 +426,17 @@ StepStatus Rcac<Scalar, NTheta, NF, K>::dispatch(Mode mode, Update&& update) noe
   return ok ? StepStatus::updated : StepStatus::numerical_guard;
 }
 
-// The recursion (docs/algorithm.md §3). With a = Φ_f and b = φ_k, P a and P b are the only O(n²)
-// products; the 2×2 S = λR̄⁻¹ + Φ̃PΦ̃ᵀ is inverted in closed form, the gain K = PΦ̃ᵀS⁻¹ has two
-// columns k1, k2, and
+// The recursion, scalar kernel (docs/algorithm.md §2). With a = Φ_f and b = φ_k, P a and P b are the
+// only O(n²) products; the 2×2 S = λR̄⁻¹ + Φ̃PΦ̃ᵀ is inverted in closed form, the gain K = PΦ̃ᵀS⁻¹ has
+// two columns k1, k2, and
 //     θ_k = θ_{k−1} − k1 ẑ_k(θ_{k−1}) − k2 (b θ_{k−1}),      P_k = (P − k1 (Pa)ᵀ − k2 (Pb)ᵀ) / λ,
 // of which only the upper triangle is computed and stored (covariance() mirrors it), so P is exactly
 // symmetric.
 // Written as scalar loops over fixed trip counts rather than Eigen expressions: at these sizes
-// (lθ ≤ 12) vectorised partial packets cost more in shuffles than they save, and plain loops let the
-// compiler keep everything in registers on a Cortex-M as on x86 (docs/benchmarks.md). P is symmetric,
-// so only its upper triangle is read, once, into locals; sums start from their first term.
+// (lθ ≤ 12) Eigen's partial packets cost more in shuffles than they save, and plain loops let the
+// compiler keep everything in registers on a Cortex-M (update_packed below is the hand-packed form
+// for x86-64; docs/benchmarks.md). P is symmetric, so only its upper triangle is read, once, into
+// locals; sums start from their first term.
 template <class Scalar, int NTheta, int NF, Kernel K>
 template <bool TwoRow, bool Forgetting>
 bool Rcac<Scalar, NTheta, NF, K>::update(Scalar z, Scalar uf, const Regressor& b) noexcept {
