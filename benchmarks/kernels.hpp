@@ -278,7 +278,7 @@ struct MapCase {
   X(kernel_nm_f_atan, rcac::AtanNormalization<float>, "normalization", "arctangent+libm", 2)      \
   X(kernel_nm_f_algebraic, rcac::AlgebraicNormalization<float>, "normalization", "algebraic", 6)  \
   X(kernel_nm_f_tanh, rcac::TanhNormalization<float>, "normalization", "tanh+libm", 2)            \
-  X(kernel_nm_f_erf, rcac::ErfNormalization<float>, "normalization", "erf+libm", 2)               \
+  X(kernel_nm_f_erf, rcac::ErfNormalization<float>, "normalization", "erf", 19)                   \
   X(kernel_dz_d_hard, rcac::HardDeadzone<double>, "deadzone", "hard", 0)                          \
   X(kernel_dz_d_cubic, rcac::CubicDeadzone<double>, "deadzone", "cubic", 4)                       \
   X(kernel_dz_d_smooth, rcac::SmoothDeadzone<double>, "deadzone", "smooth", 4)                    \

@@ -189,7 +189,7 @@ class AxisLoop {
     // K_i >= 0 and alpha >= 0, so a positive e always raises the integral's contribution.
     const bool winds_up = (high && error > Scalar(0)) || (low && error < Scalar(0));
     if (!landed && !winds_up) {
-      s.integrator = clamp_abs(s.integrator + params_.ki * error * params_.dt,
+      s.integrator = clamp_abs_ordered(s.integrator + params_.ki * error * params_.dt,
                                params_.integrator_limit);
     }
     return s.output;

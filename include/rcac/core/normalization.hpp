@@ -26,6 +26,7 @@
 #include <utility>
 
 #include "rcac/core/deadzone.hpp"  // detail::ElementwiseMap
+#include "rcac/core/erf.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
 
@@ -223,7 +224,7 @@ class ErfNormalization : public detail::SaturatingMapBase<Scalar>,
 
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
-    return this->c_ * std::erf(this->k_ * z);
+    return this->c_ * rcac::erf(this->k_ * z);  // float: rcac's polynomial (erf.hpp)
   }
   Scalar derivative(Scalar z) const noexcept {
     const Scalar kz = this->k_ * z;

@@ -21,9 +21,30 @@ inline bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
   return !std::isnan((m.derived() * Scalar(0)).sum());
 }
 
+/// x limited to [-limit, limit]; a NaN x passes through as NaN.
 template <class Scalar>
 constexpr Scalar clamp_abs(Scalar x, Scalar limit) noexcept {
   return x > limit ? limit : (x < -limit ? -limit : x);
+}
+
+// Cores whose FPU has IEEE 754-2008 minNum/maxNum as instructions in single and double precision,
+// which GCC emits for std::fmin/std::fmax: the Cortex-M7's FPv5-D16 (an M7 built for fpv5-sp-d16
+// looks like an M4F here and keeps the compares), 32-bit Armv8 with a double-precision FPU, AArch64.
+#if !defined(RCAC_HAVE_MINMAXNM) && defined(__ARM_FP) && (__ARM_FP & 8) &&                   \
+    (defined(__ARM_ARCH_7EM__) || (defined(__ARM_ARCH) && __ARM_ARCH >= 8))
+#define RCAC_HAVE_MINMAXNM 1
+#endif
+
+/// clamp_abs for an x that cannot be NaN (±inf is fine), where the caller has excluded it: on
+/// cores with minNum/maxNum instructions two of them and no compare, flag transfer or branch (a
+/// NaN x would come out as −limit there); elsewhere clamp_abs itself.
+template <class Scalar>
+inline Scalar clamp_abs_ordered(Scalar x, Scalar limit) noexcept {
+#if defined(RCAC_HAVE_MINMAXNM)
+  return std::fmin(std::fmax(x, -limit), limit);
+#else
+  return clamp_abs(x, limit);
+#endif
 }
 
 template <class Scalar>

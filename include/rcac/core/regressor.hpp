@@ -101,7 +101,7 @@ class PidRegressor {
     // Only the committed state enters γ_k; a non-finite e_k enters φ through its own entry.
     Scalar gamma = integral_;
     if constexpr (has_integral) {
-      gamma = clamp_abs(integral_ + previous_error_ * params_.dt, params_.integrator_limit);
+      gamma = clamp_abs_ordered(integral_ + previous_error_ * params_.dt, params_.integrator_limit);
     }
 
     Row phi;
