@@ -281,10 +281,11 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
   NormalizationKind kind() const noexcept { return kind_; }
 
   // The identity inline (no call on a loop without normalisation); the maps out of line, erf (the
-  // flown map, a libm call either way) tested first. On 32-bit Arm erf is inlined into the caller
-  // instead: that saves a call and apply()'s prologue (−84 instructions per autopilot tick on the
-  // Cortex-M7, where s16–s31 survive calls), while on x86-64, where every vector register is
-  // caller-saved, it made the axis loop spill around the call (+85 instructions per host tick).
+  // flown map) tested first. On 32-bit Arm erf is inlined into the caller instead: that saves a call
+  // and apply()'s prologue (−84 instructions per autopilot tick on the Cortex-M7 with libm's erff,
+  // where s16–s31 survive calls), while on x86-64, where every vector register is caller-saved, it
+  // makes the axis loop spill around the call (+85 instructions per host tick with libm's erff, +61
+  // with rcac's polynomial erf, whose std::erf beyond |x| = 1 is still a call).
 #if defined(__arm__)
   Scalar operator()(Scalar z) const noexcept {
     if (kind_ == NormalizationKind::none) return z;
