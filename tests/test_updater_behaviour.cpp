@@ -236,6 +236,62 @@ TEMPLATE_TEST_CASE("non-finite z, φ or u_prev leave θ and P bit-identical", "[
   }
 }
 
+// The flown mode (two-row, λ = 1) tests its inputs only after the update refuses them (updater.hpp):
+// this checks, over random states and inputs, that every non-finite entry of (z, φ_k, u_{k−1}) is
+// refused by the update and reported, never adapted on, in both kernels.
+template <class Scalar, int L, rcac::Kernel K>
+void check_non_finite_never_accepted() {
+  using R = rcac::Rcac<Scalar, L, 2, K>;
+  using Row = typename R::Regressor;
+  auto cfg = flown_rate_config<Scalar, L>();
+  const Scalar bad[] = {std::numeric_limits<Scalar>::quiet_NaN(), std::numeric_limits<Scalar>::infinity(),
+                        -std::numeric_limits<Scalar>::infinity()};
+  std::mt19937 rng(11 + L);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  int refused = 0, cases = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    R r;
+    REQUIRE_FALSE(r.configure(cfg));
+    // A random history (some of it with a zero regressor, where the gain can vanish).
+    Scalar u = 0;
+    const int steps = 5 + trial % 30;
+    for (int k = 0; k < steps; ++k) {
+      Row phi;
+      for (int i = 0; i < L; ++i) phi(i) = trial % 4 == 0 ? Scalar(0) : static_cast<Scalar>(n01(rng));
+      u = r.step(static_cast<Scalar>(n01(rng)), phi, u).u;
+    }
+    for (int where = 0; where < L + 2; ++where) {
+      for (Scalar b : bad) {
+        R copy = r;
+        const auto theta = copy.theta();
+        const auto P = copy.covariance();
+        Scalar z = static_cast<Scalar>(n01(rng)), u_prev = static_cast<Scalar>(n01(rng));
+        Row phi;
+        for (int i = 0; i < L; ++i) phi(i) = trial % 4 == 0 ? Scalar(0) : static_cast<Scalar>(n01(rng));
+        if (where == 0) z = b;
+        else if (where == 1) u_prev = b;
+        else phi(where - 2) = b;
+        const auto res = copy.step(z, phi, u_prev);
+        ++cases;
+        refused += res.status == rcac::StepStatus::non_finite_input && bit_identical(copy.theta(), theta) &&
+                   bit_identical(copy.covariance(), P) && std::isfinite(res.u);
+      }
+    }
+  }
+  CHECK(refused == cases);
+}
+
+TEMPLATE_TEST_CASE("the flown mode never adapts on a non-finite input, over random states", "[updater][nonfinite]",
+                   float, double) {
+  using S = TestType;
+  check_non_finite_never_accepted<S, 1, rcac::Kernel::scalar>();
+  check_non_finite_never_accepted<S, 2, rcac::Kernel::scalar>();
+  check_non_finite_never_accepted<S, 3, rcac::Kernel::scalar>();
+  check_non_finite_never_accepted<S, 6, rcac::Kernel::scalar>();
+  check_non_finite_never_accepted<S, 2, rcac::default_kernel<S, 2>()>();
+  check_non_finite_never_accepted<S, 3, rcac::default_kernel<S, 3>()>();
+}
+
 TEST_CASE("reset restores θ0 and P0; freeze keeps u = φθ without adapting", "[updater]") {
   using R = Upd<double, 2>;
   auto cfg = flown_rate_config<double, 2>();

@@ -210,8 +210,8 @@ class Rcac {
     two_row_forgetting,
   };
 
-  template <class Update>
-  RCAC_ALWAYS_INLINE StepStatus dispatch(Mode mode, Update&& update) noexcept;
+  template <class Update, class NonFinite>
+  RCAC_ALWAYS_INLINE StepStatus dispatch(Mode mode, Update&& update, NonFinite&& non_finite) noexcept;
   template <bool TwoRow, bool Forgetting>
   RCAC_ALWAYS_INLINE bool update(Scalar z, Scalar uf, const Regressor& b) noexcept;
 #if defined(RCAC_HAVE_SSE)
@@ -331,18 +331,22 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::step(Scalar z, const Eigen::Matr
   const Mode mode = mode_;
   if (mode == Mode::not_configured) return {Scalar(0), StepStatus::not_configured};
 
-  // One test for every input: x·0 is 0 for finite x and NaN otherwise.
-  const Scalar probe_zu = z * Scalar(0) + u_prev * Scalar(0);
+  // One test for every input: x·0 is 0 for finite x and NaN otherwise. dispatch() makes it only
+  // where it is needed (in the flown mode, when the update has refused the step).
+  const auto probe_zu = [&] { return z * Scalar(0) + u_prev * Scalar(0); };
 #if defined(RCAC_HAVE_SSE)
   if constexpr (packed) {
     using namespace simd;
     const f4 b = load<NTheta>(phi.data());
-    if (any_nan(mul_add(b, zero(), splat(probe_zu)))) return restart(phi);
     const float uf = u_acc_(0) + config_.filter(0) * u_prev;
-    const StepStatus status = dispatch(mode, [&](auto two_row, auto forgetting) {
-      return this->template update_packed<decltype(two_row)::value, decltype(forgetting)::value>(z, uf,
-                                                                                                 b);
-    });
+    const StepStatus status = dispatch(
+        mode,
+        [&](auto two_row, auto forgetting) {
+          return this->template update_packed<decltype(two_row)::value, decltype(forgetting)::value>(z, uf,
+                                                                                                     b);
+        },
+        [&] { return any_nan(mul_add(b, zero(), splat(probe_zu()))); });
+    if (status == StepStatus::non_finite_input) return restart(phi);
     // The partial sums advanced with φ_k (as the scalar loops below, four lanes at a time).
     for_each<0, NF - 1>([&](auto j) {
       _mm_store_ps(acc_col(j.value),
@@ -354,18 +358,22 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::step(Scalar z, const Eigen::Matr
   } else
 #endif
   {
-    Scalar probe = probe_zu;
-    RCAC_UNROLL
-    for (int i = 0; i < NTheta; ++i) probe += phi(i) * Scalar(0);
-    if (std::isnan(probe)) return restart(phi);
-
     // The filtered regressor and control of this step, Φ_f = Σ N_i φ_{k−i} and u_f = Σ N_i u_{k−i},
     // then the partial sums advanced with φ_k and u_{k−1}.
     const Filter& N = config_.filter;
     const Scalar uf = u_acc_(0) + N(0) * u_prev;
-    const StepStatus status = dispatch(mode, [&](auto two_row, auto forgetting) {
-      return this->template update<decltype(two_row)::value, decltype(forgetting)::value>(z, uf, phi);
-    });
+    const StepStatus status = dispatch(
+        mode,
+        [&](auto two_row, auto forgetting) {
+          return this->template update<decltype(two_row)::value, decltype(forgetting)::value>(z, uf, phi);
+        },
+        [&] {
+          Scalar probe = probe_zu();
+          RCAC_UNROLL
+          for (int i = 0; i < NTheta; ++i) probe += phi(i) * Scalar(0);
+          return std::isnan(probe);
+        });
+    if (status == StepStatus::non_finite_input) return restart(phi);
     RCAC_UNROLL
     for (int j = 0; j + 1 < NF; ++j) {
       RCAC_UNROLL
@@ -401,16 +409,29 @@ void Rcac<Scalar, NTheta, NF, K>::advance_u(Scalar u_prev) noexcept {
     u_acc_(j) = j + 2 < NF ? u_acc_(j + 1) + N(j + 1) * u_prev : N(j + 1) * u_prev;
 }
 
-// What the mode says this step does; update(two_row, forgetting) performs an update of that form.
+// What the mode says this step does; update(two_row, forgetting) performs an update of that form,
+// non_finite() tests the step's inputs. non_finite_input tells step() to restart the histories.
+//
+// The flown mode tests its inputs only when the update has refused the step: a non-finite z, φ_k or
+// u_{k−1} always makes θ_k non-finite (through ẑ, e_b or the gain; 0·inf is NaN too), which the
+// update's own final test rejects before anything is written (tests/test_updater_behaviour.cpp
+// checks it over random states, every input entry and both kernels). So no accepted step waits for
+// the input test (on an in-order core its compare and branch stall the update: −118 Cortex-M7 model
+// cycles per autopilot tick). Every other mode tests first: a warm-up step must not count a failed
+// sample nor a frozen one hide it, and the update forms that are not flown keep the plain order.
 template <class Scalar, int NTheta, int NF, Kernel K>
-template <class Update>
-StepStatus Rcac<Scalar, NTheta, NF, K>::dispatch(Mode mode, Update&& update) noexcept {
+template <class Update, class NonFinite>
+StepStatus Rcac<Scalar, NTheta, NF, K>::dispatch(Mode mode, Update&& update,
+                                                 NonFinite&& non_finite) noexcept {
   using yes = std::true_type;
   using no = std::false_type;
-  bool ok;
   if (RCAC_LIKELY(mode == Mode::two_row)) {  // the flown configuration first
-    ok = update(yes{}, no{});
-  } else if (mode == Mode::warming_up) {
+    if (RCAC_LIKELY(update(yes{}, no{}))) return StepStatus::updated;
+    return non_finite() ? StepStatus::non_finite_input : StepStatus::numerical_guard;
+  }
+  if (non_finite()) return StepStatus::non_finite_input;
+  bool ok;
+  if (mode == Mode::warming_up) {
     ++samples_;
     set_mode();
     return StepStatus::warming_up;
