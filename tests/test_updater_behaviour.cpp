@@ -236,9 +236,10 @@ TEMPLATE_TEST_CASE("non-finite z, φ or u_prev leave θ and P bit-identical", "[
   }
 }
 
-// The flown mode (two-row, λ = 1) tests its inputs only after the update refuses them (updater.hpp):
-// this checks, over random states and inputs, that every non-finite entry of (z, φ_k, u_{k−1}) is
-// refused by the update and reported, never adapted on, in both kernels.
+// The scalar kernel's flown mode (two-row, λ = 1) tests its inputs only after the update refuses
+// them (updater.hpp): this checks, over random states and inputs, that every non-finite entry of
+// (z, φ_k, u_{k−1}) is refused and reported, never adapted on, in both kernels (the sse kernel
+// tests first).
 template <class Scalar, int L, rcac::Kernel K>
 void check_non_finite_never_accepted() {
   using R = rcac::Rcac<Scalar, L, 2, K>;

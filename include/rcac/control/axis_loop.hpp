@@ -190,7 +190,7 @@ class AxisLoop {
     const bool winds_up = (high && error > Scalar(0)) || (low && error < Scalar(0));
     if (!landed && !winds_up) {
       s.integrator = clamp_abs_ordered(s.integrator + params_.ki * error * params_.dt,
-                               params_.integrator_limit);
+                                       params_.integrator_limit);
     }
     return s.output;
   }
