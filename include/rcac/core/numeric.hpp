@@ -35,13 +35,22 @@ constexpr Scalar clamp_abs(Scalar x, Scalar limit) noexcept {
 #define RCAC_HAVE_MINMAXNM 1
 #endif
 
+namespace detail {
+/// clamp_abs from minNum/maxNum (a NaN x gives −limit). Defined on every target so that the host
+/// tests check it against clamp_abs.
+template <class Scalar>
+inline Scalar clamp_abs_minmax(Scalar x, Scalar limit) noexcept {
+  return std::fmin(std::fmax(x, -limit), limit);
+}
+}  // namespace detail
+
 /// clamp_abs for an x that cannot be NaN (±inf is fine), where the caller has excluded it: on
 /// cores with minNum/maxNum instructions two of them and no compare, flag transfer or branch (a
 /// NaN x would come out as −limit there); elsewhere clamp_abs itself.
 template <class Scalar>
 inline Scalar clamp_abs_ordered(Scalar x, Scalar limit) noexcept {
 #if defined(RCAC_HAVE_MINMAXNM)
-  return std::fmin(std::fmax(x, -limit), limit);
+  return detail::clamp_abs_minmax(x, limit);
 #else
   return clamp_abs(x, limit);
 #endif

@@ -339,9 +339,9 @@ StepResult<Scalar> Rcac<Scalar, NTheta, NF, K>::step(Scalar z, const Eigen::Matr
     using namespace simd;
     const f4 b = load<NTheta>(phi.data());
     // Here the input test stays first (dispatch() is told the inputs are finite): deferred, it
-    // saved 9 and 14 x86-64 instructions per flown update (lθ = 2, 3), but GCC 12 then copies φ with the VEX
-    // register form of vmovq, which valgrind 3.19 cannot run, and the instruction counts are
-    // callgrind's.
+    // saved 9 and 14 x86-64 instructions per flown update (lθ = 2, 3), but GCC 12 then copies φ
+    // with the VEX register form of vmovq, which valgrind 3.19 cannot run, and the instruction
+    // counts are callgrind's.
     if (any_nan(mul_add(b, zero(), splat(probe_zu())))) return restart(phi);
     const float uf = u_acc_(0) + config_.filter(0) * u_prev;
     const StepStatus status = dispatch(
