@@ -19,36 +19,17 @@
 #include <string>
 #include <vector>
 
+#include "program_scratch.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-// A scratch directory per test process (CTest runs test cases as parallel processes), removed
-// when the process ends.
-struct Scratch {
-  fs::path dir = fs::temp_directory_path() / ("rcac_qc_test_" + std::to_string(::getpid()));
-  Scratch() { fs::create_directories(dir); }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
-};
-
-const fs::path& scratch() {
-  static const Scratch s;
-  return s.dir;
-}
+const fs::path& scratch() { return rcac_test::scratch_dir("rcac_qc_test_"); }
 
 std::string path(const std::string& name) { return (scratch() / name).string(); }
 
-std::string slurp(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const std::string& file) { return rcac_test::slurp(file); }
 
 struct Result {
   int status = -1;

@@ -3,9 +3,12 @@
 // Also holds fly(), the one translation unit that instantiates the adaptive simulation.
 #include "experiment.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -18,6 +21,8 @@
 #include <sstream>
 #include <sys/stat.h>
 #include <thread>
+
+#include "../common/output_file.hpp"
 
 namespace rcac::experiment {
 
@@ -148,8 +153,14 @@ std::string num(double x) {
   return os.str();
 }
 
+// Each output is written whole to a temporary file and renamed onto its path
+// (../common/output_file.hpp): an interrupted experiment never leaves a half-written file.
+void write_text(const std::string& path, const std::string& text) {
+  rcac_examples::write_file(path, text);
+}
+
 void write_log(const std::string& path, const FlightResult& r) {
-  std::ofstream f(path);
+  std::ostringstream f;
   f << "t,x,y,z,x_sp,y_sp,z_sp,p,q,r,p_sp,q_sp,r_sp,L,M,N";
   const char* loops[4] = {"pos", "vel", "att", "rate"};
   const char* ax[3] = {"x", "y", "z"};
@@ -169,14 +180,51 @@ void write_log(const std::string& path, const FlightResult& r) {
     for (auto v : s.theta) f << ',' << v;
     f << '\n';
   }
+  write_text(path, f.str());
 }
 
 void write_spectrum(const std::string& path, const FlightResult& r) {
-  std::ofstream f(path);
+  std::ostringstream f;
   f << "f_hz,amplitude_nm\n" << std::setprecision(7);
   for (std::size_t i = 0; i < r.spectrum_f.size(); ++i)
     f << r.spectrum_f[i] << ',' << r.spectrum_mag[i] << '\n';
+  write_text(path, f.str());
 }
+
+// Progress of the runs on stderr: on a terminal one line rewritten in place (done/total, elapsed,
+// ETA); otherwise (a log file, CI) one line per finished run.
+class Progress {
+ public:
+  explicit Progress(std::size_t total)
+      : total_(total), tty_(::isatty(STDERR_FILENO) != 0), t0_(Clock::now()) {}
+  void run_done(const std::string& name, const FlightResult& r) {
+    ++done_;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const double eta = elapsed / double(done_) * double(total_ - done_);
+    if (tty_) {
+      std::fprintf(stderr, "\rexperiment: %zu/%zu runs, %s elapsed, ETA %s   ", done_, total_,
+                   clock_text(elapsed).c_str(), clock_text(eta).c_str());
+      if (done_ == total_) std::fputc('\n', stderr);
+    } else {
+      std::fprintf(stderr, "experiment: run %zu/%zu %s: J_r %.4g m, J_omega %.4g rad/s%s (%s elapsed, ETA %s)\n",
+                   done_, total_, name.c_str(), r.J_r, r.J_omega, r.finite ? "" : ", NOT FINITE",
+                   clock_text(elapsed).c_str(), clock_text(eta).c_str());
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static std::string clock_text(double seconds) {
+    const long t = long(seconds + 0.5);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+    return buf;
+  }
+  std::size_t total_, done_ = 0;
+  bool tty_;
+  Clock::time_point t0_;
+};
 
 bool make_dir(const std::string& d) {
   std::string acc;
@@ -226,6 +274,8 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::string first_error;
+  std::unique_ptr<Progress> progress;
+  if (o.progress) progress = std::make_unique<Progress>(runs.size());
   const auto worker = [&] {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
@@ -239,10 +289,19 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
       }
       if (!o.out.empty()) {
         const std::string base = o.out + "/" + run_name(rr.config, rr.alpha, rr.seed);
-        write_log(base + ".csv", fr);
-        write_spectrum(base + ".spectrum.csv", fr);
+        try {
+          write_log(base + ".csv", fr);
+          write_spectrum(base + ".spectrum.csv", fr);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (first_error.empty()) first_error = std::string("--out: ") + e.what();
+        }
         fr.log.clear();
         fr.log.shrink_to_fit();
+      }
+      if (progress) {
+        std::lock_guard<std::mutex> lock(mu);
+        progress->run_done(run_name(rr.config, rr.alpha, rr.seed), fr);
       }
       rr.result = std::move(fr);
     }
@@ -341,33 +400,73 @@ bool parse_double(const char* s, double& out) {
   return end != s && *end == '\0' && errno == 0 && std::isfinite(out);
 }
 
+std::string num_text(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+/// Every option with its meaning, unit and default (the defaults are ExperimentOptions').
 void usage(std::ostream& os) {
-  os << "usage: quadcopter experiment --out DIR [--alpha A,B,...] [--seeds K] [--duration T]\n"
-        "                             [--gyro-noise S] [--hf-cutoff HZ] [--threads N]\n"
-        "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
-        "                             [--log-every N] [--rate-p0 P]\n";
+  const ExperimentOptions d;
+  std::string alphas;
+  for (double a : d.alphas) alphas += (alphas.empty() ? "" : ",") + num_text(a);
+  const auto& dz = d.deadzone.dz;
+  os << "Flies the paper's five configurations (fixed, adaptive, adaptive-n1, adaptive-n2,\n"
+        "adaptive-n3) on the same order-2 Hilbert mission, noise and seeds, for each alpha and seed,\n"
+        "and prints the table of J_r, J_omega, hf_moment_ratio and pitch_gain_drift (docs/results.md).\n"
+        "\n"
+        "usage: quadcopter experiment --out DIR [options]\n"
+        "\n"
+        "Options (default in brackets):\n"
+        "  --out DIR          results folder, created if missing (must not be a file): one CSV log\n"
+        "                     and one spectrum per run, summary.json, summary.md. Required.\n"
+        "  --alpha A,B,...    alphas, scale of every loop's fixed-gain output, >= 0 [" << alphas << "]\n"
+        "  --seeds K          seeds 1..K of the sensor noise and gust, 1 to 1000 [" << d.seeds << "]\n"
+        "  --duration T       seconds per flight, > 0 and at most " << quadcopter::kMaxDurationS
+     << " [mission + 5 s]\n"
+        "  --gyro-noise S     gyro white-noise sigma, rad/s, >= 0 [" << d.gyro_noise << "]\n"
+        "  --hf-cutoff HZ     cutoff of hf_moment_ratio, Hz, >= 0 [" << d.hf_cutoff_hz << "]\n"
+        "  --threads N        flights in parallel, 1 to 256 [" << d.threads << "]\n"
+        "  --log-every N      keep every N-th 400 Hz step in the CSV logs, 1 to 1000000 [" << d.log_every << "]\n"
+        "  --rate-p0 P        P0 of G_omega's augmentation, >= 0 (0: the library default) [" << d.rate_p0 << "]\n"
+        "  --n1-s S           N1 (hard deadzone) half-width s, rad/s [" << dz.hard.s << "]\n"
+        "  --n2-s1 S          N2 (cubic deadzone) half-width s1, rad/s [" << dz.cubic.s1 << "]\n"
+        "  --n2-a A           N2 curvature a, 1/(rad/s)^2 [" << dz.cubic.a << "]\n"
+        "  --n3-s1 S          N3 (smooth deadzone) half-width s1, rad/s [" << dz.smooth.s1 << "]\n"
+        "  --n3-s2 S          N3 end of the transition s2 (> s1), rad/s [" << dz.smooth.s2 << "]\n"
+        "  -h, --help         this help\n"
+        "\n"
+        "Progress goes to stderr (a live line on a terminal, one line per run otherwise). Exit status:\n"
+        "0 done, 1 a run could not be configured or an output not written, 2 a usage error,\n"
+        "3 a run produced a non-finite value.\n";
+}
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::cerr << "quadcopter experiment: " << msg << " (quadcopter experiment --help)\n";
+  std::exit(2);
 }
 
 }  // namespace
 
 int experiment_main(int argc, char** argv) {
   ExperimentOptions o;
+  o.progress = true;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        std::cerr << "experiment: " << a << " needs a value\n";
-        std::exit(2);
-      }
+      if (i + 1 >= argc) usage_error(a + ": needs a value");
       return argv[++i];
     };
-    const auto dbl = [&](double lo) {
+    // A number in [lo, hi]; `integer`: a whole number.
+    const auto dbl = [&](double lo, double hi = std::numeric_limits<double>::max(),
+                         bool integer = false) {
       const char* v = value();
       double x = 0;
-      if (!parse_double(v, x) || x < lo) {
-        std::cerr << "experiment: bad value for " << a << ": " << v << "\n";
-        std::exit(2);
-      }
+      if (!parse_double(v, x)) usage_error(a + ": '" + v + "' is not a finite number");
+      if (x < lo || x > hi || (integer && std::floor(x) < x))
+        usage_error(a + ": must be " + (integer ? "a whole number " : "") + "in [" +
+                    num_text(lo) + ", " + num_text(hi) + "], got " + v);
       return x;
     };
     if (a == "--out") {
@@ -378,25 +477,23 @@ int experiment_main(int argc, char** argv) {
       std::string part;
       while (std::getline(ss, part, ',')) {
         double x = 0;
-        if (!parse_double(part.c_str(), x) || x < 0) {
-          std::cerr << "experiment: bad alpha '" << part << "'\n";
-          return 2;
-        }
+        if (!parse_double(part.c_str(), x) || x < 0) usage_error("--alpha: bad alpha '" + part + "' (>= 0)");
         o.alphas.push_back(x);
       }
-      if (o.alphas.empty()) return 2;
+      if (o.alphas.empty()) usage_error("--alpha: no value");
     } else if (a == "--seeds") {
-      o.seeds = int(dbl(1));
+      o.seeds = int(dbl(1, 1000, true));
     } else if (a == "--duration") {
-      o.duration = dbl(0);
+      o.duration = dbl(0, quadcopter::kMaxDurationS);
+      if (!(o.duration > 0)) usage_error("--duration: must be > 0");
     } else if (a == "--gyro-noise") {
       o.gyro_noise = dbl(0);
     } else if (a == "--hf-cutoff") {
       o.hf_cutoff_hz = dbl(0);
     } else if (a == "--threads") {
-      o.threads = int(dbl(1));
+      o.threads = int(dbl(1, 256, true));
     } else if (a == "--log-every") {
-      o.log_every = int(dbl(1));
+      o.log_every = int(dbl(1, 1e6, true));
     } else if (a == "--rate-p0") {
       o.rate_p0 = dbl(0);
     } else if (a == "--n1-s") {
@@ -413,27 +510,32 @@ int experiment_main(int argc, char** argv) {
       usage(std::cout);
       return 0;
     } else {
-      std::cerr << "experiment: unknown option " << a << "\n";
-      usage(std::cerr);
-      return 2;
+      usage_error("unknown option " + a);
     }
   }
-  if (o.out.empty()) {
-    usage(std::cerr);
-    return 2;
-  }
+  if (o.out.empty()) usage_error("--out DIR is required");
   // Validate the deadzone parameters once, before flying anything.
   for (DeadzoneKind k : {DeadzoneKind::hard, DeadzoneKind::cubic, DeadzoneKind::smooth}) {
     Deadzone<Scalar>::Params p = o.deadzone.dz;
     p.kind = k;
     Deadzone<Scalar> d;
-    if (auto e = d.configure(p)) {
-      std::cerr << "experiment: deadzone " << to_string(k) << ": " << e.parameter << " " << e.message << "\n";
-      return 2;
-    }
+    if (auto e = d.configure(p)) usage_error(std::string("deadzone ") + to_string(k) + ": " + e.parameter + " " + e.message);
   }
+  struct stat st {};
+  if (::stat(o.out.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+    usage_error("--out: " + o.out + " exists and is not a folder");
   if (!make_dir(o.out)) {
-    std::cerr << "experiment: cannot create " << o.out << ": " << std::strerror(errno) << "\n";
+    std::cerr << "quadcopter experiment: --out: cannot create " << o.out << ": " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  // The summaries' files are created now (as temporary files), so that an unwritable folder
+  // fails before the flights, not after them.
+  std::unique_ptr<rcac_examples::OutputFile> json_file, md_file;
+  try {
+    json_file = std::make_unique<rcac_examples::OutputFile>(o.out + "/summary.json");
+    md_file = std::make_unique<rcac_examples::OutputFile>(o.out + "/summary.md");
+  } catch (const std::exception& e) {
+    std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
     return 1;
   }
   std::cerr << "experiment: " << o.alphas.size() * std::size_t(o.seeds) * 5 << " runs on " << o.threads
@@ -441,12 +543,22 @@ int experiment_main(int argc, char** argv) {
   std::string err;
   const auto runs = run_experiment(o, &err);
   if (!err.empty()) {
-    std::cerr << "experiment: " << err << "\n";
+    std::cerr << "quadcopter experiment: " << err << "\n";
     return 1;
   }
-  std::ofstream(o.out + "/summary.json") << summary_json(runs, o);
-  std::ofstream(o.out + "/summary.md") << summary_md(runs, o);
-  std::cout << summary_md(runs, o);
+  const std::string md = summary_md(runs, o), json = summary_json(runs, o);
+  try {
+    for (auto* f : {json_file.get(), md_file.get()}) {
+      const std::string& text = f == json_file.get() ? json : md;
+      if (std::fwrite(text.data(), 1, text.size(), f->get()) != text.size())
+        throw std::runtime_error("write error on " + f->path());
+      f->commit();
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << md;
   bool finite = true;
   for (const auto& r : runs) finite = finite && r.result.finite;
   if (!finite) std::cerr << "experiment: a run produced a non-finite value (see summary.json)\n";

@@ -111,6 +111,7 @@ struct ExperimentOptions {
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
   DeadzoneParams deadzone{};
+  bool progress = false;            ///< report each finished run on stderr (the program: on)
 };
 
 struct RunRecord {

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <system_error>
 
+#include "../common/output_file.hpp"
 #include "flight_impl.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 
@@ -71,14 +72,12 @@ std::vector<std::string> log_columns() {
   return names;
 }
 
-CsvWriter::CsvWriter(const std::string& path) : f_(std::fopen(path.c_str(), "wb")) {
-  if (f_ == nullptr) throw std::runtime_error("cannot write " + path);
+CsvWriter::CsvWriter(const std::string& path)
+    : file_(std::make_unique<rcac_examples::OutputFile>(path)), f_(file_->get()) {
   buffer_.reserve(1 << 16);
 }
 
-CsvWriter::~CsvWriter() {
-  if (f_ != nullptr) std::fclose(f_);
-}
+CsvWriter::~CsvWriter() = default;  // not closed: the temporary file is removed
 
 void CsvWriter::begin(const std::vector<std::string>& columns) {
   for (std::size_t i = 0; i < columns.size(); ++i) {
@@ -108,9 +107,13 @@ void CsvWriter::close() {
   if (f_ == nullptr) return;
   const bool ok = std::fwrite(buffer_.data(), 1, buffer_.size(), f_) == buffer_.size();
   buffer_.clear();
-  const bool closed = std::fclose(f_) == 0;
   f_ = nullptr;
-  if (!ok || !closed) throw std::runtime_error("write error");
+  if (!ok) {
+    file_.reset();
+    throw std::runtime_error("write error");
+  }
+  file_->commit();
+  file_.reset();
 }
 
 }  // namespace quadcopter

@@ -16,13 +16,19 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "metrics.hpp"
 
+namespace rcac_examples {
+class OutputFile;  // ../common/output_file.hpp
+}
+
 namespace quadcopter {
+
 
 /// A step-response flight instead of the mission (`--step AXIS:SIZE`).
 struct StepOptions {
@@ -125,20 +131,23 @@ class RowSink {
 };
 
 /// CSV with a header line; numbers in the shortest form that reads back to the same double, so
-/// that equal flights give equal files and quantities recomputed from the file are exact.
+/// that equal flights give equal files and quantities recomputed from the file are exact. Written
+/// to a temporary file next to the path and renamed onto it by close(): a flight that fails or is
+/// interrupted leaves an existing file as it was (../common/output_file.hpp).
 class CsvWriter final : public RowSink {
  public:
-  /// Throws std::runtime_error when the file cannot be opened.
+  /// Throws std::runtime_error when the file cannot be created.
   explicit CsvWriter(const std::string& path);
   ~CsvWriter() override;
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
   void begin(const std::vector<std::string>& columns) override;
   void row(const std::vector<double>& values) override;
-  /// Flushes and closes; throws std::runtime_error on a write error.
+  /// Flushes, closes and renames onto the path; throws std::runtime_error on a write error.
   void close();
 
  private:
+  std::unique_ptr<rcac_examples::OutputFile> file_;
   std::FILE* f_ = nullptr;
   std::string buffer_;
 };
@@ -157,10 +166,20 @@ FlightSummary fly(const FlightOptions& options, RowSink* sink);
 std::vector<std::string> log_columns();
 
 // summary.cpp
-/// The JSON summary (options and results); path "-" writes to stdout.
-void write_summary_json(const FlightOptions& options, const FlightSummary& summary,
-                        const std::string& path);
-/// The short human summary.
-void print_summary(const FlightOptions& options, const FlightSummary& summary, std::FILE* out);
+/// What a flight came to: "completed" (FlightSummary::completed), "truncated" (--duration ended
+/// it before the mission's end: not a failure) or "failed" (the whole mission was flown and the
+/// vehicle did not end within 0.2 m of its end, or a rotor command was not finite).
+struct FlightOutcome {
+  std::string status;
+  bool failed = false;
+  std::string reason;  ///< why it failed ("" otherwise)
+};
+FlightOutcome flight_outcome(const FlightSummary& summary);
+/// The JSON summary (options, results and outcome).
+std::string summary_json(const FlightOptions& options, const FlightSummary& summary,
+                         const FlightOutcome& outcome);
+/// The short human summary (says so when the mission failed).
+void print_summary(const FlightOptions& options, const FlightSummary& summary,
+                   const FlightOutcome& outcome, std::FILE* out);
 
 }  // namespace quadcopter

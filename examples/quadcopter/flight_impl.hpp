@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -240,8 +241,13 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   if (!(std::isfinite(duration) && duration > 0.0))
     throw FlightError("duration", "must be finite and > 0");
   const double period = sim->period();
+  if (duration > kMaxDurationS) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "the flight would last %g s, more than the maximum of %g s",
+                  duration, kMaxDurationS);
+    throw FlightError("duration", msg);
+  }
   const double steps_real = std::ceil(duration / period - 1e-9);
-  if (steps_real > 1e9) throw FlightError("duration", "too long (more than 1e9 steps)");
   const long steps = long(steps_real);
   const double max_thrust = sim->plant().geometry().max_thrust;
   const double gravity = sim->plant().params().gravity;

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/output_file.hpp"
 #include "flight.hpp"
 
 using namespace quadcopter;
@@ -38,7 +39,7 @@ namespace {
 struct Cli {
   FlightOptions o;
   std::string log_path, summary_path;
-  bool quiet = false, no_noise = false;
+  bool quiet = false, no_noise = false, allow_incomplete = false;
   double alpha = 1.0;
   std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout;
   std::string step;
@@ -71,8 +72,15 @@ void add_flight_options(CLI::App& app, Cli& c) {
       ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
       ->capture_default_str();
   add("--duration", o.duration,
-      "seconds to fly (default: the whole mission; shorter truncates it, longer hovers at the end)");
-  add("--seed", o.seed, "seed of the sensor noise (and, derived from it, of the gust)")
+      "seconds to fly, at most " + std::to_string(static_cast<int>(kMaxDurationS)) +
+          " (default: the whole mission; shorter truncates it, longer hovers at the end)");
+  add("--seed", o.seed, "seed of the sensor noise (and, derived from it, of the gust), >= 0")
+      ->check(CLI::Validator(
+          [](const std::string& v) {
+            return v.find('-') == std::string::npos ? std::string()
+                                                    : std::string("must be >= 0, got " + v);
+          },
+          "UINT", "non-negative"))
       ->capture_default_str();
   c.opt["--float"] = app.add_flag("--float", o.single_precision,
                                   "run the autopilot in single precision (default double)");
@@ -130,6 +138,10 @@ void add_flight_options(CLI::App& app, Cli& c) {
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")
       ->type_name("FILE");
   c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
+  c.opt["--allow-incomplete"] = app.add_flag(
+      "--allow-incomplete", c.allow_incomplete,
+      "exit 0 when the flight does not complete the mission (default: exit 3, after writing the "
+      "log and the summary)");
 }
 
 /// The flag for a library parameter name (FlightError / ConfigError::parameter).
@@ -191,8 +203,9 @@ std::array<double, 3> three(const std::vector<double>& v, const char* flag, bool
 /// Turns the parsed flags into FlightOptions (checks what CLI11 cannot: value counts, formats).
 void finish(Cli& c) {
   FlightOptions& o = c.o;
-  if (c.given("--duration") && !(o.duration > 0.0 && std::isfinite(o.duration)))
-    fail("--duration: must be finite and > 0");
+  if (c.given("--duration") && !(o.duration > 0.0 && o.duration <= kMaxDurationS))
+    fail("--duration: must be > 0 and at most " +
+         std::to_string(static_cast<int>(kMaxDurationS)) + " s");
   if (!(o.hf_cutoff_hz >= 0.0 && std::isfinite(o.hf_cutoff_hz)))
     fail("--hf-cutoff: must be finite and >= 0");
   if (!c.given("--alpha-r")) o.alpha_r = c.alpha;
@@ -255,6 +268,13 @@ int main(int argc, char** argv) {
   add_flight_options(app, c);
   CLI::App* fly_cmd = app.add_subcommand("fly", "fly one flight (the default when no subcommand)");
   fly_cmd->fallthrough();
+  // Listed for --help only: main() hands `quadcopter experiment ...` to experiment_main() before
+  // parsing, so reaching it here means it was not the first argument.
+  CLI::App* experiment_cmd = app.add_subcommand(
+      "experiment",
+      "the paper's five configurations over alphas and seeds (must come first; "
+      "`quadcopter experiment --help` for its options)");
+  experiment_cmd->allow_extras();
   app.require_subcommand(0, 1);
   try {
     app.parse(argc, argv);
@@ -264,20 +284,24 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     fail(e.what());
   }
+  if (experiment_cmd->parsed()) fail("experiment: must be the first argument (quadcopter experiment ...)");
   finish(c);
 
+  // Outputs go to temporary files renamed onto their paths once written (output_file.hpp): a
+  // flight that is refused, fails or is interrupted leaves the user's files as they were.
+  // Created here, before flying, so that an unwritable path fails at once.
   std::unique_ptr<CsvWriter> log;
-  if (!c.log_path.empty()) {
-    try {
-      log = std::make_unique<CsvWriter>(c.log_path);
-    } catch (const std::exception& e) {
-      fail(std::string("--log: ") + e.what());
-    }
+  std::unique_ptr<rcac_examples::OutputFile> summary_file;
+  try {
+    if (!c.log_path.empty()) log = std::make_unique<CsvWriter>(c.log_path);
+  } catch (const std::exception& e) {
+    fail(std::string("--log: ") + e.what());
   }
-  if (!c.summary_path.empty() && c.summary_path != "-") {
-    std::FILE* f = std::fopen(c.summary_path.c_str(), "ab");  // fail before flying, keep content
-    if (f == nullptr) fail("--summary: cannot write " + c.summary_path);
-    std::fclose(f);
+  try {
+    if (!c.summary_path.empty() && c.summary_path != "-")
+      summary_file = std::make_unique<rcac_examples::OutputFile>(c.summary_path);
+  } catch (const std::exception& e) {
+    fail(std::string("--summary: ") + e.what());
   }
   FlightSummary s;
   try {
@@ -297,13 +321,27 @@ int main(int argc, char** argv) {
       fail("--log: " + c.log_path + ": " + e.what());
     }
   }
+  const FlightOutcome outcome = flight_outcome(s);
   if (!c.summary_path.empty()) {
+    const std::string text = summary_json(c.o, s, outcome);
     try {
-      write_summary_json(c.o, s, c.summary_path);
+      if (summary_file) {
+        if (std::fputs(text.c_str(), summary_file->get()) < 0)
+          throw std::runtime_error("write error on " + c.summary_path);
+        summary_file->commit();
+      } else if (std::fputs(text.c_str(), stdout) < 0 || std::fflush(stdout) != 0) {
+        throw std::runtime_error("write error on stdout");
+      }
     } catch (const std::exception& e) {
       fail(std::string("--summary: ") + e.what());
     }
   }
-  if (!c.quiet) print_summary(c.o, s, c.summary_path == "-" ? stderr : stdout);
+  if (!c.quiet) print_summary(c.o, s, outcome, c.summary_path == "-" ? stderr : stdout);
+  if (outcome.failed && !c.allow_incomplete) {
+    std::fprintf(stderr,
+                 "quadcopter: the mission failed: %s (exit status 3; --allow-incomplete exits 0)\n",
+                 outcome.reason.c_str());
+    return 3;
+  }
   return 0;
 }

@@ -29,6 +29,11 @@ namespace quadcopter {
 /// Default cutoff of hf_moment_ratio, Hz (see above).
 inline constexpr double kHfCutoffHz = 10.0;
 
+/// Longest flight the program flies (fly and experiment), s: three hours of simulated time (the
+/// order-6 Hilbert mission fits) keep the per-step buffers (the pitching-moment spectrum, the
+/// experiment's decimated log) below a few hundred MB. Longer values are a usage error.
+inline constexpr double kMaxDurationS = 10800.0;
+
 /// The adapted gains theta as log columns, in rcac::vehicle::adapted_gains() order: G_r x y z (1
 /// each), G_v x y z (P, I each), G_q roll pitch yaw (1 each), G_omega roll pitch yaw (P, I each).
 inline constexpr std::array<const char*, 18> kThetaColumns = {

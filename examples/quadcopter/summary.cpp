@@ -1,6 +1,5 @@
 // quadcopter program: the JSON summary and the short human summary.
-#include <fstream>
-#include <iostream>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "flight.hpp"
@@ -11,7 +10,28 @@ namespace {
 nlohmann::json vec3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 }  // namespace
 
-void write_summary_json(const FlightOptions& o, const FlightSummary& s, const std::string& path) {
+FlightOutcome flight_outcome(const FlightSummary& s) {
+  FlightOutcome r;
+  char why[160];
+  if (s.non_finite_commands > 0) {
+    std::snprintf(why, sizeof why, "%ld steps with a non-finite rotor command",
+                  s.non_finite_commands);
+    r = {"failed", true, why};
+  } else if (s.completed) {
+    r.status = "completed";
+  } else if (s.duration_s < s.mission_duration_s - 0.5 * s.period_s) {
+    r.status = "truncated";  // the user's --duration
+  } else {
+    std::snprintf(why, sizeof why,
+                  "the vehicle ended %.3g m from the mission's end point (more than 0.2 m)",
+                  s.final_position_error_m);
+    r = {"failed", true, why};
+  }
+  return r;
+}
+
+std::string summary_json(const FlightOptions& o, const FlightSummary& s,
+                         const FlightOutcome& outcome) {
   nlohmann::json j;
   j["program"] = "quadcopter";
   j["J_r"] = s.J_r;
@@ -25,6 +45,8 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["steps"] = s.steps;
   j["period_s"] = s.period_s;
   j["completed"] = s.completed;
+  j["status"] = outcome.status;
+  if (outcome.failed) j["failure"] = outcome.reason;
   j["max_position_error_m"] = s.max_position_error_m;
   j["final_position_error_m"] = s.final_position_error_m;
   j["non_finite_commands"] = s.non_finite_commands;
@@ -53,20 +75,11 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
     j["mission"] = {{"type", "step"},         {"axis", o.step.axis}, {"size", o.step.size},
                     {"time", o.step.time},    {"altitude", o.altitude}};
   }
-  const std::string text = j.dump(2) + "\n";
-  if (path == "-") {
-    std::cout << text << std::flush;
-    if (!std::cout) throw std::runtime_error("write error on stdout");
-    return;
-  }
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
-  f << text;
-  f.close();
-  if (!f) throw std::runtime_error("write error on " + path);
+  return j.dump(2) + "\n";
 }
 
-void print_summary(const FlightOptions& o, const FlightSummary& s, std::FILE* out) {
+void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightOutcome& outcome,
+                   std::FILE* out) {
   char size[32];
   std::snprintf(size, sizeof size, "%g", o.step.size);
   const std::string what = o.step.axis.empty() ? "Hilbert order " + std::to_string(o.order)
@@ -81,8 +94,10 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, std::FILE* ou
   std::fprintf(out, "  J_r     = %.4f m      (RMS position error)\n", s.J_r);
   std::fprintf(out, "  J_omega = %.4f rad/s  (RMS pitch-rate error)\n", s.J_omega);
   std::fprintf(out, "  flew %.2f s of %.2f s (%s), max position error %.3f m\n", s.duration_s,
-               s.mission_duration_s, s.completed ? "completed" : "not completed",
+               s.mission_duration_s,
+               outcome.status == "truncated" ? "truncated by --duration" : outcome.status.c_str(),
                s.max_position_error_m);
+  if (outcome.failed) std::fprintf(out, "  MISSION FAILED: %s\n", outcome.reason.c_str());
   std::fprintf(out, "  wall time %.3f s, %.0fx real time\n", s.wall_time_s, s.realtime_factor);
 }
 

@@ -7,10 +7,21 @@ using namespace rcac_replay;
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"Replays the RCAC updater over a CSV log of steps (z, phi_0..phi_{n-1}, u_prev) and prints u "
-               "and theta after every step."};
-  app.add_option("input", o.input, "CSV log: header, then z, phi_0 .. phi_{n-1}, u_prev per row")->required();
-  app.add_option("-o,--output", o.output, "write the output CSV here instead of stdout");
+  CLI::App app{"Replays the RCAC updater over a CSV log of steps (z, phi_0..phi_{n-1}, u_prev) and prints u, "
+               "theta and the step's status after every step. The log is streamed (constant memory)."};
+  app.name("rcac-replay");
+  app.footer(
+      "INPUT columns: a header line (names are not read), then per row z (the performance "
+      "variable), phi_0 .. phi_{n-1} (the regressor, n = 1 to 12: columns - 2), u_prev (the "
+      "control applied at the previous step). nan/inf are a sensor dropout (the gains are held).\n"
+      "OUTPUT columns: u (the control phi_k theta), theta_0 .. theta_{n-1} (the gains after the "
+      "step), status (updated, warming_up, frozen, non_finite_input, numerical_guard).\n"
+      "stderr: one line with the number of rows and of rejected rows (non_finite_input, "
+      "numerical_guard) and the rows per status. Exit status 2 on bad input or options.");
+  app.add_option("input", o.input, "CSV log (- for stdin): header, then z, phi_0 .. phi_{n-1}, u_prev per row")
+      ->required();
+  app.add_option("-o,--output", o.output,
+                 "write the output CSV here instead of stdout (replaced only when the replay succeeds)");
   app.add_option("--p0", o.p0, "P0: one value (p0*I), n values (diagonal) or n*n (row-major), comma-separated")
       ->delimiter(',')
       ->capture_default_str();
@@ -21,10 +32,13 @@ int main(int argc, char** argv) {
   app.add_option("--filter", o.filter, "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10")
       ->delimiter(',')
       ->required();
-  app.add_option("--warmup", o.warmup, "steps without update after start (default: n_f)");
+  app.add_option("--warmup", o.warmup, "steps without update after start, >= 0 (default: n_f)")
+      ->check(CLI::Range(0, 1000000000));
   app.add_flag("--float", o.single, "run in single precision (as on a flight controller)");
-  app.add_option("--deadzone", o.deadzone, "deadzone on z: none, hard (N1), cubic (N2), smooth (N3)")
-      ->check(CLI::IsMember({"none", "hard", "cubic", "smooth"}))
+  app.add_option("--deadzone", o.deadzone,
+                 "deadzone on z: none, hard or n1 (N1), cubic or n2 (N2), smooth or n3 (N3); n1..n3 are "
+                 "the quadcopter program's names")
+      ->check(CLI::IsMember({"none", "hard", "cubic", "smooth", "n1", "n2", "n3"}))
       ->capture_default_str();
   app.add_option("--dz-s", o.dz_s, "hard deadzone half-width s")->capture_default_str();
   app.add_option("--dz-s1", o.dz_s1, "cubic/smooth deadzone s1")->capture_default_str();
@@ -50,20 +64,11 @@ int main(int argc, char** argv) {
   if (o.filter.empty() || static_cast<int>(o.filter.size()) > kMaxFilter)
     fail("--filter: expected 1 to 4 taps, got " + std::to_string(o.filter.size()));
 
-  const Log log = read_log(o.input);
-  std::ofstream file;
-  std::ostream* out = &std::cout;
-  if (!o.output.empty()) {
-    file.open(o.output);
-    if (!file) fail("--output: cannot write " + o.output);
-    out = &file;
-  }
-  if (o.single) {
-    replay_float(o, log, *out);
-  } else {
-    replay_double(o, log, *out);
-  }
-  out->flush();
-  if (!*out) fail("write error");
+  LineReader in(o.input);
+  const SisoFormat format = SisoFormat::from_header(in);
+  RowWriter out(o.output);
+  const Counts counts = o.single ? replay_float(o, format, in, out) : replay_double(o, format, in, out);
+  out.finish();
+  std::cerr << "rcac-replay: " << counts.text() << "\n";
   return 0;
 }

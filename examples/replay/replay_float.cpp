@@ -2,7 +2,7 @@
 #include "replay_core.hpp"
 
 namespace rcac_replay {
-void replay_float(const Options& o, const Log& log, std::ostream& out) {
-  dispatch<float>(o, log, out, std::make_integer_sequence<int, kMaxTheta>{});
+Counts replay_float(const Options& o, const SisoFormat& f, LineReader& in, RowWriter& out) {
+  return dispatch<float>(o, f, in, out, std::make_integer_sequence<int, kMaxTheta>{});
 }
 }  // namespace rcac_replay

@@ -4,22 +4,34 @@
 //
 // Prints the RMS tracking error of the detuned fixed-gain PI, of the same PI augmented by RCAC,
 // and of the well-tuned PI for reference.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "siso.hpp"
 
 int main(int argc, char** argv) {
   rcac_example::SisoOptions o;
+  if (argc == 2 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0)) {
+    std::printf(
+        "usage: siso [ALPHA]\n"
+        "Runs a PI loop detuned by ALPHA (a finite number >= 0, default %g) on a lagged, delayed\n"
+        "first-order plant, with and without RCAC augmentation, and prints the RMS tracking\n"
+        "error of each and of the tuned PI (alpha = 1) for reference.\n",
+        o.alpha);
+    return 0;
+  }
   if (argc > 2) {
-    std::fprintf(stderr, "siso: expected at most one argument, alpha\n");
+    std::fprintf(stderr, "siso: expected at most one argument, alpha (siso --help)\n");
     return 2;
   }
   if (argc == 2) {
     char* end = nullptr;
     o.alpha = std::strtod(argv[1], &end);
-    if (end == argv[1] || *end != '\0' || !(o.alpha >= 0.0)) {
-      std::fprintf(stderr, "siso: alpha must be a number >= 0, got '%s'\n", argv[1]);
+    if (end == argv[1] || *end != '\0' || !std::isfinite(o.alpha) || !(o.alpha >= 0.0)) {
+      std::fprintf(stderr, "siso: alpha must be a finite number >= 0, got '%s' (siso --help)\n",
+                   argv[1]);
       return 2;
     }
   }

@@ -53,7 +53,9 @@ std::vector<std::vector<double>> parse_csv(const std::string& text, std::string&
     std::vector<double> row;
     std::istringstream ls(line);
     std::string f;
-    while (std::getline(ls, f, ',')) row.push_back(std::stod(f));
+    // Every column but the last, the step's status (a word).
+    while (std::getline(ls, f, ',')) row.push_back(ls.eof() ? 0.0 : std::stod(f));
+    row.pop_back();
     rows.push_back(row);
   }
   return rows;
@@ -102,7 +104,7 @@ TEST_CASE("rcac-replay reproduces the batch minimiser on an unseen log", "[repla
   REQUIRE(r.status == 0);
   std::string header;
   const auto rows = parse_csv(r.out, header);
-  CHECK(header == "u,theta_0,theta_1,theta_2");
+  CHECK(header == "u,theta_0,theta_1,theta_2,status");
   REQUIRE(rows.size() == static_cast<size_t>(K));
   for (int k = 0; k < K; ++k) {
     const auto& row = rows[static_cast<size_t>(k)];
