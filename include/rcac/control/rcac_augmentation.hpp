@@ -24,14 +24,26 @@
 //
 // With `enabled == false` step() returns exactly 0 and touches nothing, so the loop is the
 // fixed-gain loop bit for bit (the same arithmetic as NoAugmentation).
+//
+// Drift protections (core/protection.hpp), each switched on at run time in Params::protection and
+// all off by default: sigma-modification (Leakage), e-modification (EModification, driven by z_k
+// as it entered the cost, so after the deadzone and the normalisation), box projection of theta
+// (BoxProjection) and a covariance bound (CovarianceBound). After every step that updated, the
+// ones switched on are applied in that order (the projection after the two leaks, so the gains
+// flown satisfy the box; the covariance bound acts on P only), each through Rcac::adjust() (one
+// that would leave a non-finite theta or an indefinite P is dropped and counted), and u_k is
+// recomputed as phi_k theta_k with the protected theta. They compose with any deadzone. With all
+// off the step is the unprotected one bit for bit, and costs one test of a flag set at configure.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstring>
 
 #include "rcac/core/deadzone.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/numeric.hpp"
+#include "rcac/core/protection.hpp"
 #include "rcac/core/regressor.hpp"
 #include "rcac/core/updater.hpp"
 
@@ -47,6 +59,20 @@ class RcacAugmentation {
   using Vector = typename Updater::Vector;
   using scalar_type = Scalar;
 
+  /// The drift protections, each off unless its switch is set (then its Params are validated).
+  struct ProtectionParams {
+    bool sigma_mod = false;                                   ///< Leakage toward theta0
+    typename Leakage<Scalar>::Params leakage{};                ///< its sigma
+    bool e_mod = false;                                       ///< EModification, leak ~ |z_k|
+    typename EModification<Scalar>::Params e_modification{};  ///< its sigma
+    bool projection = false;                                  ///< BoxProjection of theta
+    typename BoxProjection<Scalar, n_theta>::Params box{};    ///< lower, upper
+    bool covariance_bound = false;                            ///< CovarianceBound on P
+    typename CovarianceBound<Scalar>::Params covariance{};    ///< max, min, measure, action
+
+    bool any() const noexcept { return sigma_mod || e_mod || projection || covariance_bound; }
+  };
+
   struct Params {
     bool enabled = true;                              ///< false: u = 0, the fixed-gain loop
     typename Updater::Config updater{};               ///< P0, theta0, R_z, R_u, lambda, N_i
@@ -55,24 +81,32 @@ class RcacAugmentation {
     bool deadzone_in_cost = true;                     ///< z_k = g(N(e_k)) (rcac.md section 5)
     bool deadzone_in_regressor = true;                ///< phi_k from N(e_k) (Hammerstein)
     typename Normalization<Scalar>::Params normalization{};  ///< g, in the cost only
+    ProtectionParams protection{};                    ///< drift protections (all off)
   };
 
   /// Validates every part; the error names the rejected parameter as the part calls it (e.g.
-  /// "filter", "p0", "dt", "s1", "mu"). On error nothing changes. Resets the state.
+  /// "filter", "p0", "dt", "s1", "mu"), a protection's as "protection.<switch>.<parameter>" (e.g.
+  /// "protection.sigma_mod.sigma", "protection.projection.upper"). Only the protections switched
+  /// on are validated. On error nothing changes. Resets the state.
   ConfigError configure(const Params& p) noexcept {
     Updater updater;
     Regressor regressor;
     Deadzone<Scalar> deadzone;
     Normalization<Scalar> normalization;
+    Guards guards;
     if (auto e = updater.configure(p.updater)) return e;
     if (auto e = regressor.configure(p.regressor)) return e;
     if (auto e = deadzone.configure(p.deadzone)) return e;
     if (auto e = normalization.configure(p.normalization)) return e;
+    if (auto e = guards.configure(p.protection)) return e;
     params_ = p;
     updater_ = updater;
     regressor_ = regressor;
     deadzone_ = deadzone;
     normalization_ = normalization;
+    guards_ = guards;
+    protect_ = p.protection.any();
+    rejected_ = 0;
     reset();
     return config_ok();
   }
@@ -111,7 +145,8 @@ class RcacAugmentation {
     }
     const StepResult<Scalar> r = updater_.step(z_, phi, adaptive_applied_prev);
     status_ = r.status;
-    output_ = all_finite(r.u) ? r.u : Scalar(0);
+    const Scalar u = RCAC_LIKELY(!protect_) ? r.u : protect(r, phi);
+    output_ = all_finite(u) ? u : Scalar(0);
     return output_;
   }
 
@@ -126,13 +161,79 @@ class RcacAugmentation {
   const Updater& updater() const noexcept { return updater_; }
   Updater& updater() noexcept { return updater_; }
   const Regressor& regressor() const noexcept { return regressor_; }
+  /// Protection applications Rcac::adjust() refused since configure() (each left theta, P as
+  /// they were).
+  long protections_rejected() const noexcept { return rejected_; }
 
  private:
+  // The configured protections; only those switched on in `on` act.
+  struct Guards {
+    ProtectionParams on{};
+    Leakage<Scalar> leakage{};
+    EModification<Scalar> e_modification{};
+    BoxProjection<Scalar, n_theta> box{};
+    CovarianceBound<Scalar> covariance{};
+
+    ConfigError configure(const ProtectionParams& p) noexcept {
+      if (p.sigma_mod)
+        if (auto e = leakage.configure(p.leakage)) return named(e, "protection.sigma_mod.sigma");
+      if (p.e_mod)
+        if (auto e = e_modification.configure(p.e_modification))
+          return named(e, "protection.e_mod.sigma");
+      if (p.projection)
+        if (auto e = box.configure(p.box))
+          return named(e, std::strcmp(e.parameter, "lower") == 0 ? "protection.projection.lower"
+                                                                 : "protection.projection.upper");
+      if (p.covariance_bound)
+        if (auto e = covariance.configure(p.covariance)) {
+          static constexpr const char* names[4][2] = {{"max", "protection.covariance_bound.max"},
+                                                      {"min", "protection.covariance_bound.min"},
+                                                      {"measure", "protection.covariance_bound.measure"},
+                                                      {"action", "protection.covariance_bound.action"}};
+          for (const auto& n : names)
+            if (std::strcmp(e.parameter, n[0]) == 0) return named(e, n[1]);
+          return e;
+        }
+      on = p;
+      return config_ok();
+    }
+    static ConfigError named(const ConfigError& e, const char* name) noexcept {
+      return config_error(e.code, name, e.message);
+    }
+  };
+
+  // Off the flown path (all protections off): the protections after an updating step, and u_k
+  // recomputed with the protected theta.
+#if defined(__GNUC__) || defined(__clang__)
+  __attribute__((noinline, cold))
+#endif
+  Scalar protect(const StepResult<Scalar>& r, const typename Regressor::Row& phi) noexcept {
+    if (r.status != StepStatus::updated) return r.u;
+    const auto& c = updater_.config();
+    const auto apply = [&](const auto& protection) {
+      const bool ok = updater_.adjust([&](Vector& theta, typename Updater::Matrix& P) {
+        protection(theta, P, c.theta0, c.p0, z_);
+      });
+      if (!ok) ++rejected_;
+    };
+    if (guards_.on.sigma_mod) apply(guards_.leakage);
+    if (guards_.on.e_mod) apply(guards_.e_modification);
+    if (guards_.on.projection) apply(guards_.box);
+    if (guards_.on.covariance_bound) apply(guards_.covariance);
+    const Vector theta = updater_.theta();
+    Scalar u = Scalar(0);
+    for (int i = 0; i < n_theta; ++i) u += Scalar(phi(i)) * theta(i);
+    return u;
+  }
+
   Params params_{};
   Updater updater_{};
   Regressor regressor_{};
   Deadzone<Scalar> deadzone_{};
   Normalization<Scalar> normalization_{};
+  Guards guards_{};
+  bool protect_ = false;  // any protection switched on
+  long rejected_ = 0;
   Scalar output_ = Scalar(0);
   Scalar z_ = Scalar(0);
   StepStatus status_ = StepStatus::not_configured;
