@@ -3,6 +3,8 @@
 // Also holds fly(), the one translation unit that instantiates the adaptive simulation.
 #include "experiment.hpp"
 
+#include "rcac_config_impl.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -37,7 +39,9 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   auto sim = std::make_unique<Sim>();
   if (auto e = sim->configure(sp, ap)) return fail(e);
   vehicle::AdaptiveParams<Scalar> params =
-      spec.override_params ? spec.params : vehicle::default_adaptive_params(ap);
+      spec.override_params ? spec.params
+      : spec.rcac          ? quadcopter::resolve(*spec.rcac, ap)
+                           : vehicle::default_adaptive_params(ap);
   if (spec.rate_p0 > 0)
     for (auto& a : params.rate) a.updater.set_p0(Scalar(spec.rate_p0));
   if (!spec.adaptive) params.enable(false, false, false, false);
@@ -130,6 +134,7 @@ FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const Experime
   s.hf_cutoff_hz = o.hf_cutoff_hz;
   s.log_every = o.log_every;
   s.rate_p0 = o.rate_p0;
+  s.rcac = o.rcac;
   return s;
 }
 
@@ -146,6 +151,22 @@ std::string num(double x) {
   std::ostringstream os;
   os << std::setprecision(9) << x;
   return os.str();
+}
+
+/// A JSON string literal.
+std::string quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(static_cast<unsigned char>(c)));
+      q += buf;
+    } else {
+      q += c;
+    }
+  }
+  return q + "\"";
 }
 
 void write_log(const std::string& path, const FlightResult& r) {
@@ -264,7 +285,9 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
     << ", \"deadzone\": {\"n1_s\": " << num(double(o.deadzone.dz.hard.s))
     << ", \"n2_s1\": " << num(double(o.deadzone.dz.cubic.s1)) << ", \"n2_a\": " << num(double(o.deadzone.dz.cubic.a))
     << ", \"n3_s1\": " << num(double(o.deadzone.dz.smooth.s1)) << ", \"n3_s2\": " << num(double(o.deadzone.dz.smooth.s2))
-    << "}},\n  \"runs\": [\n";
+    << "}";
+  if (!o.rcac_config.empty()) j << ", \"rcac_config\": " << quoted(o.rcac_config);
+  j << "},\n  \"runs\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto& r = runs[i];
     const auto& f = r.result;
@@ -345,7 +368,10 @@ void usage(std::ostream& os) {
   os << "usage: quadcopter experiment --out DIR [--alpha A,B,...] [--seeds K] [--duration T]\n"
         "                             [--gyro-noise S] [--hf-cutoff HZ] [--threads N]\n"
         "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
-        "                             [--log-every N] [--rate-p0 P]\n";
+        "                             [--log-every N] [--rate-p0 P] [--rcac-config FILE]\n"
+        "  --rcac-config FILE: every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
+        "                      configuration still sets the pitch-rate deadzone kind, whose\n"
+        "                      widths then come from the file (not with --n1-s ... --n3-s2)\n";
 }
 
 }  // namespace
@@ -409,6 +435,8 @@ int experiment_main(int argc, char** argv) {
       o.deadzone.dz.smooth.s1 = Scalar(dbl(0));
     } else if (a == "--n3-s2") {
       o.deadzone.dz.smooth.s2 = Scalar(dbl(0));
+    } else if (a == "--rcac-config") {
+      o.rcac_config = value();
     } else if (a == "-h" || a == "--help") {
       usage(std::cout);
       return 0;
@@ -421,6 +449,25 @@ int experiment_main(int argc, char** argv) {
   if (o.out.empty()) {
     usage(std::cerr);
     return 2;
+  }
+  if (!o.rcac_config.empty()) {
+    for (int i = 0; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--n1-s" || a == "--n2-s1" || a == "--n2-a" || a == "--n3-s1" || a == "--n3-s2") {
+        std::cerr << "experiment: " << a << ": not with --rcac-config (the file gives the widths)\n";
+        return 2;
+      }
+    }
+    try {
+      o.rcac = quadcopter::read_rcac_config(o.rcac_config);
+    } catch (const quadcopter::RcacConfigError& e) {
+      std::cerr << "experiment: --rcac-config: " << o.rcac_config << ": " << e.what() << "\n";
+      return 2;
+    }
+    // The widths of the three deadzones from the file's pitch rate axis, as a double -> float
+    // conversion identical to resolve()'s.
+    const auto pitch = quadcopter::resolve(*o.rcac, vehicle::AutopilotParams<Scalar>{}).rate[1];
+    o.deadzone.dz = pitch.deadzone;
   }
   // Validate the deadzone parameters once, before flying anything.
   for (DeadzoneKind k : {DeadzoneKind::hard, DeadzoneKind::cubic, DeadzoneKind::smooth}) {

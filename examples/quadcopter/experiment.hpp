@@ -18,10 +18,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "metrics.hpp"
+#include "rcac_config.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
 
@@ -41,6 +43,9 @@ struct FlightSpec {
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int log_every = 4;                    ///< keep every n-th period in the log (1: 400 Hz)
   double rate_p0 = 0.0;                 ///< P0 of G_omega's augmentation; <= 0: the default
+  /// The hyperparameter file (`--rcac-config`), if given: the augmentation parameters instead of
+  /// default_adaptive_params (rate_p0 and the pitch deadzone kind still apply on top).
+  std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;
   /// Optional overrides of the augmentation parameters (applied to default_adaptive_params).
   bool override_params = false;
   vehicle::AdaptiveParams<Scalar> params{};
@@ -111,6 +116,8 @@ struct ExperimentOptions {
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
   DeadzoneParams deadzone{};
+  std::string rcac_config;          ///< --rcac-config FILE ("" : the library's defaults)
+  std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;  ///< its contents
 };
 
 struct RunRecord {

@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "flight_impl.hpp"
+#include "rcac_config_impl.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 
 namespace quadcopter {
@@ -22,10 +23,15 @@ using AdaptiveDouble = rcac::vehicle::AdaptiveAutopilot<double>;
 using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
 
 namespace {
-// The adaptive autopilot's augmentations: rcac.md section 8 defaults, pitch deadzone as asked.
+// The adaptive autopilot's augmentations: the hyperparameter file if given, else rcac.md
+// section 8 defaults with the pitch deadzone as asked.
 template <class AP>
 void setup_adaptive(AP& ap, const FlightOptions& o) {
   using S = typename AP::scalar_type;
+  if (o.rcac) {
+    detail::check(rcac::vehicle::configure_adaptive(ap, resolve(*o.rcac, ap.params())));
+    return;
+  }
   auto p = rcac::vehicle::default_adaptive_params(ap.params());
   typename rcac::Deadzone<S>::Params dz;
   if (o.deadzone == "none") dz.kind = rcac::DeadzoneKind::none;

@@ -16,11 +16,13 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "metrics.hpp"
+#include "rcac_config.hpp"
 
 namespace quadcopter {
 
@@ -43,6 +45,10 @@ struct FlightOptions {
   /// Deadzone on G_omega's pitch adaptive part (adaptive only): none | n1 | n2 | n3, and its
   /// parameters (rad/s; docs/rcac.md section 5).
   std::string deadzone = "none";
+  /// The adaptive autopilot's hyperparameters from a file (`--rcac-config`; rcac_config.hpp);
+  /// null: the library's defaults with `deadzone` on the pitch rate axis. When set, it gives every
+  /// augmentation parameter and `deadzone`/dz_* are not used.
+  std::shared_ptr<const RcacHyperparameters> rcac;
   double dz_s = 0.02;    ///< n1: s
   double dz_s1 = 0.02;   ///< n2, n3: s1
   double dz_a = 1000.0;  ///< n2: a

@@ -38,6 +38,7 @@ namespace {
 struct Cli {
   FlightOptions o;
   std::string log_path, summary_path;
+  std::string rcac_config, write_rcac_config, write_px4_params;
   bool quiet = false, no_noise = false;
   double alpha = 1.0;
   std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout;
@@ -130,6 +131,58 @@ void add_flight_options(CLI::App& app, Cli& c) {
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")
       ->type_name("FILE");
   c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
+  // RCAC hyperparameters (rcac_config.hpp, docs/tuning.md).
+  add("--rcac-config", c.rcac_config,
+      "every RCAC hyperparameter from this JSON file (implies --controller adaptive; the "
+      "--deadzone/--dz-* flags then come from the file)")
+      ->type_name("FILE");
+  add("--write-rcac-config", c.write_rcac_config,
+      "write the hyperparameters (the defaults, or --rcac-config's) as a JSON file and exit")
+      ->type_name("FILE");
+  add("--write-px4-params", c.write_px4_params,
+      "write the hyperparameters as a PX4 parameter file (MPC_RCAC_*) and exit")
+      ->type_name("FILE");
+}
+
+/// --rcac-config, --write-rcac-config, --write-px4-params. Returns true when the program is done
+/// (a file was written) and should exit without flying.
+bool rcac_config_flags(Cli& c) {
+  if (c.given("--rcac-config")) {
+    for (const char* flag : {"--deadzone", "--dz-s", "--dz-s1", "--dz-a", "--dz-s2"})
+      if (c.given(flag))
+        fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzone)");
+    if (c.given("--controller") && c.o.controller != "adaptive")
+      fail("--rcac-config: needs --controller adaptive");
+    c.o.controller = "adaptive";
+    try {
+      c.o.rcac = read_rcac_config(c.rcac_config);
+    } catch (const RcacConfigError& e) {
+      fail("--rcac-config: " + c.rcac_config + ": " + e.what());
+    }
+  }
+  if (c.write_rcac_config.empty() && c.write_px4_params.empty()) return false;
+  const auto h = c.o.rcac ? c.o.rcac : default_rcac_config();
+  if (!c.write_rcac_config.empty()) {
+    try {
+      write_text_file(c.write_rcac_config, rcac_config_text(*h));
+    } catch (const std::exception& e) {
+      fail(std::string("--write-rcac-config: ") + e.what());
+    }
+  }
+  if (!c.write_px4_params.empty()) {
+    std::string text;
+    try {
+      text = px4_params_text(*h);
+    } catch (const RcacConfigError& e) {
+      fail(std::string("--write-px4-params: ") + e.what());
+    }
+    try {
+      write_text_file(c.write_px4_params, text);
+    } catch (const std::exception& e) {
+      fail(std::string("--write-px4-params: ") + e.what());
+    }
+  }
+  return true;
 }
 
 /// The flag for a library parameter name (FlightError / ConfigError::parameter).
@@ -265,6 +318,7 @@ int main(int argc, char** argv) {
     fail(e.what());
   }
   finish(c);
+  if (rcac_config_flags(c)) return 0;
 
   std::unique_ptr<CsvWriter> log;
   if (!c.log_path.empty()) {

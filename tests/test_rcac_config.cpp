@@ -1,0 +1,334 @@
+// The RCAC hyperparameter file of the quadcopter program (examples/quadcopter/rcac_config.hpp):
+// the defaults and a document with every value changed round-trip byte for byte and land in the
+// library's parameters; every field of every loop and axis, when missing, of the wrong type, out
+// of range or of the wrong length, is rejected with its own path; extra keys are rejected by
+// name. Wiring: tests/rcac_config.cmake.
+#include <catch2/catch.hpp>
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "rcac_config.hpp"
+#include "rcac_config_impl.hpp"
+
+using quadcopter::RcacConfigError;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+Json default_doc() { return Json::parse(quadcopter::rcac_config_text(*quadcopter::default_rcac_config())); }
+
+/// The path parse_rcac_config rejects `doc` with ("" when it accepts it).
+std::string rejected_at(const Json& doc) {
+  try {
+    (void)quadcopter::parse_rcac_config(doc.dump());
+  } catch (const RcacConfigError& e) {
+    return e.path;
+  }
+  return "";
+}
+
+std::string dotted(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+/// Every leaf (non-object value) of the document with its dotted path; array entries are leaves
+/// of their own only through the array.
+void leaves(const Json& j, const std::string& path, std::vector<std::string>& out) {
+  if (!j.is_object()) {
+    out.push_back(path);
+    return;
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) leaves(it.value(), dotted(path, it.key()), out);
+}
+
+void objects(const Json& j, const std::string& path, std::vector<std::string>& out) {
+  if (!j.is_object()) return;
+  out.push_back(path);
+  for (auto it = j.begin(); it != j.end(); ++it) objects(it.value(), dotted(path, it.key()), out);
+}
+
+Json::json_pointer pointer(const std::string& dotted_path) {
+  std::string p = "/" + dotted_path;
+  for (char& c : p)
+    if (c == '.') c = '/';
+  return Json::json_pointer(dotted_path.empty() ? "" : p);
+}
+
+const std::vector<std::string> kAxes[4] = {
+    {"position.x", "position.y", "position.z"},
+    {"velocity.x", "velocity.y", "velocity.z"},
+    {"attitude.roll", "attitude.pitch", "attitude.yaw"},
+    {"rate.roll", "rate.pitch", "rate.yaw"}};
+
+}  // namespace
+
+TEST_CASE("the default hyperparameter file round-trips byte for byte and is the library's defaults") {
+  const std::string first = quadcopter::rcac_config_text(*quadcopter::default_rcac_config());
+  const auto back = quadcopter::parse_rcac_config(first);
+  CHECK(quadcopter::rcac_config_text(*back) == first);
+  // Resolved at the loop rates of the default autopilot, it is default_adaptive_params exactly.
+  const rcac::vehicle::AutopilotParams<double> ap;
+  const auto want = rcac::vehicle::default_adaptive_params(ap);
+  const auto got = quadcopter::resolve(*back, ap);
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(got.rate[i].updater.p0 == want.rate[i].updater.p0);
+    CHECK(got.rate[i].updater.filter == want.rate[i].updater.filter);
+    CHECK(got.rate[i].updater.ru == Approx(want.rate[i].updater.ru).epsilon(0));
+    CHECK(got.velocity[i].normalization.kind == want.velocity[i].normalization.kind);
+    CHECK(got.position[i].regressor.dt == Approx(want.position[i].regressor.dt).epsilon(0));
+    CHECK(got.rate[i].regressor.dt == Approx(want.rate[i].regressor.dt).epsilon(0));
+    CHECK(got.attitude[i].updater.lambda == Approx(1.0).epsilon(0));
+  }
+  // "loop" follows the flown rates: at 200 Hz the rate loop's dt is 5 ms.
+  rcac::vehicle::AutopilotParams<float> slow;
+  slow.step_rate_hz = 200.0f;
+  slow.rate_rate_hz = 200.0f;
+  slow.attitude_rate_hz = 200.0f;
+  CHECK(quadcopter::resolve(*back, slow).rate[1].regressor.dt == Approx(0.005f));
+}
+
+TEST_CASE("a document with every value changed round-trips and each value reaches its axis") {
+  Json doc = default_doc();
+  int k = 0;
+  // A distinct valid value per axis and field, so that a value landing on the wrong one shows.
+  for (const auto& loop : kAxes)
+    for (const auto& axis : loop) {
+      Json& a = doc.at(pointer(axis));
+      const double x = 0.5 + 0.01 * double(++k);
+      a["updater"]["p0"] = x;
+      a["updater"]["rz"] = 1.0 + x;
+      a["updater"]["ru"] = x / 10;
+      a["updater"]["lambda"] = 0.999;
+      a["updater"]["filter"][0] = 0.25 * x;
+      a["updater"]["filter"][1] = -x;
+      a["updater"]["theta0"][0] = x / 3;
+      a["updater"]["warmup"] = 3;
+      a["regressor"]["dt"] = 0.001 * x;
+      a["regressor"]["integrator_limit"] = 0.2 + x;
+      a["deadzone"]["kind"] = "n3";
+      a["deadzone"]["in_cost"] = false;
+      a["deadzone"]["n3"]["s1"] = 0.01 * x;
+      a["deadzone"]["n3"]["s2"] = 0.03 * x;
+      a["normalization"]["kind"] = "tanh";
+      a["normalization"]["mu"] = 2 * x;
+    }
+  // A full (symmetric, positive definite) P0 on one PI axis.
+  doc["rate"]["pitch"]["updater"]["p0"] = Json::array({Json::array({2.0, 0.5}), Json::array({0.5, 1.0})});
+  const std::string text = doc.dump(2) + "\n";
+  const auto h = quadcopter::parse_rcac_config(text);
+  CHECK(quadcopter::rcac_config_text(*h) == text);
+  const auto& p = h->params;
+  CHECK(p.position[0].updater.p0(0, 0) == Approx(0.5 + 0.01 * 1.0).epsilon(0));
+  CHECK(p.rate[2].updater.p0(1, 1) == Approx(0.5 + 0.01 * 12.0).epsilon(0));
+  CHECK(p.rate[1].updater.p0(0, 1) == Approx(0.5).epsilon(0));
+  CHECK(p.rate[1].updater.p0(0, 0) == Approx(2.0).epsilon(0));
+  CHECK(p.velocity[1].updater.filter(1) == Approx(-(0.5 + 0.01 * 5.0)).epsilon(0));
+  CHECK(p.attitude[2].regressor.integrator_limit == Approx(0.2 + (0.5 + 0.01 * 9.0)).epsilon(0));
+  CHECK(p.velocity[0].deadzone.kind == rcac::DeadzoneKind::smooth);
+  CHECK_FALSE(p.velocity[0].deadzone_in_cost);
+  CHECK(p.velocity[0].deadzone_in_regressor);
+  CHECK(p.attitude[0].normalization.kind == rcac::NormalizationKind::tanh);
+  CHECK(p.rate[0].updater.warmup == 3);
+  CHECK_FALSE(h->dt_from_loop[3][0]);
+  CHECK(quadcopter::resolve(*h, rcac::vehicle::AutopilotParams<double>{}).rate[0].regressor.dt ==
+        Approx(0.001 * (0.5 + 0.01 * 10.0)).epsilon(0));
+}
+
+TEST_CASE("every missing field is rejected with its path") {
+  const Json doc = default_doc();
+  std::vector<std::string> all;
+  leaves(doc, "", all);
+  objects(doc, "", all);
+  REQUIRE(all.size() > 12 * 20);
+  for (const auto& path : all) {
+    if (path.empty()) continue;
+    Json d = doc;
+    const auto ptr = pointer(path);
+    d.at(ptr.parent_pointer()).erase(ptr.back());
+    INFO(path);
+    CHECK(rejected_at(d) == path);
+  }
+}
+
+TEST_CASE("an extra key in any object is rejected with its path") {
+  const Json doc = default_doc();
+  std::vector<std::string> objs;
+  objects(doc, "", objs);
+  for (const auto& path : objs) {
+    Json d = doc;
+    d.at(pointer(path))["bogus"] = 1;
+    INFO(path);
+    CHECK(rejected_at(d) == dotted(path, "bogus"));
+  }
+}
+
+TEST_CASE("a field of the wrong type is rejected with its path") {
+  const Json doc = default_doc();
+  std::vector<std::string> all;
+  leaves(doc, "", all);
+  objects(doc, "", all);
+  for (const auto& path : all) {
+    const Json& v = doc.at(pointer(path));
+    // A value of another JSON type than the field's (and for dt, neither "loop" nor a number).
+    std::vector<Json> wrong;
+    if (v.is_number()) wrong = {Json("1"), Json(true), Json::array({1.0}), Json(nullptr)};
+    else if (v.is_boolean()) wrong = {Json(1), Json("true"), Json(nullptr)};
+    else if (v.is_string()) wrong = {Json(true), Json::object(), Json("bogus")};
+    else if (v.is_array()) wrong = {Json(1.0), Json("x"), Json::object()};
+    else wrong = {Json(1.0), Json::array()};
+    if (path == "warmup" || path.size() > 6 && path.compare(path.size() - 6, 6, "warmup") == 0)
+      wrong.push_back(Json(2.5));  // an integer field
+    if (path.size() > 6 && path.compare(path.size() - 6, 6, "theta0") == 0)
+      wrong.push_back(Json::array({Json("0")}));
+    for (const auto& w : wrong) {
+      if (path.empty()) continue;
+      Json d = doc;
+      d.at(pointer(path)) = w;
+      INFO(path << " = " << w.dump());
+      const std::string at = rejected_at(d);
+      // An entry of an array is named with its index.
+      CHECK((at == path || at.rfind(path + "[", 0) == 0));
+    }
+  }
+}
+
+TEST_CASE("arrays of the wrong length are rejected with their path") {
+  const Json doc = default_doc();
+  for (const auto& loop : kAxes)
+    for (const auto& axis : loop) {
+      for (const char* field : {"theta0", "filter"}) {
+        const std::string path = axis + ".updater." + field;
+        const std::size_t n = doc.at(pointer(path)).size();
+        for (std::size_t len : {std::size_t(0), n - 1, n + 1}) {
+          if (len == n) continue;
+          Json d = doc;
+          Json a = Json::array();
+          for (std::size_t i = 0; i < len; ++i) a.push_back(-1.0);
+          d.at(pointer(path)) = a;
+          INFO(path << " length " << len);
+          CHECK(rejected_at(d) == path);
+        }
+      }
+      // P0 as rows: wrong number of rows, wrong row length.
+      const std::string p0 = axis + ".updater.p0";
+      const std::size_t n = doc.at(pointer(axis + ".updater.theta0")).size();
+      Json d = doc;
+      Json rows = Json::array();
+      for (std::size_t r = 0; r < n + 1; ++r) rows.push_back(Json::array());
+      d.at(pointer(p0)) = rows;
+      CHECK(rejected_at(d) == p0);
+      Json rows2 = Json::array();
+      for (std::size_t r = 0; r < n; ++r) rows2.push_back(Json::array({1.0, 0.0, 0.0}));
+      d.at(pointer(p0)) = rows2;
+      CHECK(rejected_at(d) == p0 + "[0]");
+    }
+}
+
+TEST_CASE("out-of-range values are rejected with the loop, axis and field") {
+  const Json doc = default_doc();
+  struct Bad {
+    const char* field;
+    Json value;
+  };
+  const std::vector<Bad> bad = {
+      {"updater.p0", 0.0},
+      {"updater.p0", -1.0},
+      {"updater.p0", 1e-60},  // > 0 in double, 0 in float
+      {"updater.rz", 0.0},
+      {"updater.ru", -0.1},
+      {"updater.lambda", 0.0},
+      {"updater.lambda", 1.5},
+      {"updater.filter", Json::array({0.0, 0.0})},
+      {"updater.warmup", -1},
+      {"regressor.dt", 0.0},
+      {"regressor.dt", -0.01},
+      {"regressor.dt", "auto"},
+      {"regressor.integrator_limit", 0.0},
+      {"deadzone.kind", "n4"},
+      {"deadzone.n1.s", 0.0},
+      {"deadzone.n2.s1", -0.02},
+      {"deadzone.n2.a", 0.0},
+      {"deadzone.n3.s1", 0.0},
+      {"deadzone.n3.s2", 0.02},  // = s1
+      {"normalization.kind", "sigmoid"},
+      {"normalization.mu", 0.0},
+      {"normalization.nu", -1.0},
+  };
+  for (const auto& loop : kAxes)
+    for (const auto& axis : loop)
+      for (const auto& b : bad) {
+        Json d = doc;
+        const std::string path = axis + "." + b.field;
+        d.at(pointer(path)) = b.value;
+        INFO(path << " = " << b.value.dump());
+        CHECK(rejected_at(d) == path);
+      }
+  // A P0 matrix that is not positive definite, and one that is not symmetric.
+  Json d = doc;
+  d["rate"]["pitch"]["updater"]["p0"] = Json::array({Json::array({1.0, 2.0}), Json::array({2.0, 1.0})});
+  CHECK(rejected_at(d) == "rate.pitch.updater.p0");
+  d["rate"]["pitch"]["updater"]["p0"] = Json::array({Json::array({1.0, 0.5}), Json::array({0.0, 1.0})});
+  CHECK(rejected_at(d) == "rate.pitch.updater.p0");
+  // The message of the brief's example.
+  d = doc;
+  d["rate"]["pitch"]["updater"]["p0"] = -1.0;
+  try {
+    (void)quadcopter::parse_rcac_config(d.dump());
+    FAIL("accepted");
+  } catch (const RcacConfigError& e) {
+    CHECK(std::string(e.what()) == "rate.pitch.updater.p0: must be > 0");
+  }
+}
+
+TEST_CASE("the document's header and syntax are checked") {
+  Json d = default_doc();
+  d["format"] = "something-else";
+  CHECK(rejected_at(d) == "format");
+  d = default_doc();
+  d["version"] = 2;
+  CHECK(rejected_at(d) == "version");
+  CHECK_THROWS_AS(quadcopter::parse_rcac_config("{\"format\": "), RcacConfigError);
+  CHECK_THROWS_AS(quadcopter::parse_rcac_config("[]"), RcacConfigError);
+  CHECK_THROWS_AS(quadcopter::read_rcac_config("/nonexistent/rcac.json"), RcacConfigError);
+}
+
+TEST_CASE("the PX4 parameter file has one line per MPC_RCAC_* parameter and refuses what it cannot say") {
+  const auto h = quadcopter::default_rcac_config();
+  const std::string px4 = quadcopter::px4_params_text(*h);
+  // Lines of the QGroundControl format: 1 <tab> 1 <tab> NAME <tab> VALUE <tab> TYPE.
+  std::vector<std::string> names;
+  std::size_t pos = 0;
+  while (pos < px4.size()) {
+    const std::size_t end = px4.find('\n', pos);
+    const std::string line = px4.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.empty() || line[0] == '#') continue;
+    REQUIRE(line.rfind("1\t1\tMPC_RCAC_", 0) == 0);
+    const std::size_t a = 4, b = line.find('\t', a);
+    names.push_back(line.substr(a, b - a));
+    CHECK(names.back().size() <= 16);  // PX4's parameter name limit
+  }
+  CHECK(std::find(names.begin(), names.end(), "MPC_RCAC_RAT_P0") != names.end());
+  CHECK(std::find(names.begin(), names.end(), "MPC_RCAC_DZ_K") != names.end());
+  CHECK(px4.find("MPC_RCAC_RAT_P0\t0.0011\t9") != std::string::npos);
+  CHECK(px4.find("MPC_RCAC_RAT_N2\t-10\t9") != std::string::npos);
+  // A per-axis value, a deadzone off the pitch rate axis, a fixed dt: refused with the field.
+  Json d = default_doc();
+  d["rate"]["yaw"]["updater"]["ru"] = 0.2;
+  try {
+    (void)quadcopter::px4_params_text(*quadcopter::parse_rcac_config(d.dump()));
+    FAIL("exported");
+  } catch (const RcacConfigError& e) {
+    CHECK(e.path == "rate.yaw.updater.ru");
+  }
+  d = default_doc();
+  d["attitude"]["roll"]["deadzone"]["kind"] = "n1";
+  CHECK_THROWS_AS(quadcopter::px4_params_text(*quadcopter::parse_rcac_config(d.dump())), RcacConfigError);
+  d = default_doc();
+  d["rate"]["pitch"]["deadzone"]["kind"] = "n2";
+  CHECK(quadcopter::px4_params_text(*quadcopter::parse_rcac_config(d.dump())).find("MPC_RCAC_DZ_K\t2\t6") !=
+        std::string::npos);
+}
