@@ -2,16 +2,25 @@ cmake_minimum_required(VERSION 3.16)
 project(rcac VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Header-only retrospective cost adaptive control (RCAC) for flight stacks")
 
-# Tests, examples and benchmarks are built only when rcac is the top-level project, so that
-# add_subdirectory()/FetchContent users inherit neither targets nor flags.
+# The library alone needs Eigen only: a plain `cmake -S . -B build && cmake --install build`
+# configures and installs the headers, the CMake package and rcac.pc. The tests (Catch2), the
+# programs quadcopter, rcac-replay and siso (CLI11, nlohmann/json) and the host benchmarks (Google
+# Benchmark) are off unless switched on; scripts/test.sh, scripts/run.sh and benchmarks/run_host.sh
+# pass the switches they need. As a subproject (add_subdirectory/FetchContent) rcac adds neither
+# targets nor flags either way.
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
   set(RCAC_TOP_LEVEL ON)
 else()
   set(RCAC_TOP_LEVEL OFF)
 endif()
-option(RCAC_BUILD_TESTS "Build the rcac test suite" ${RCAC_TOP_LEVEL})
-option(RCAC_BUILD_EXAMPLES "Build the rcac examples and tools" ${RCAC_TOP_LEVEL})
-option(RCAC_BUILD_BENCHMARKS "Build the rcac host benchmarks" ${RCAC_TOP_LEVEL})
+option(RCAC_BUILD_TESTS "Build the rcac test suite (needs Catch2 2, CLI11, nlohmann_json)" OFF)
+option(RCAC_BUILD_EXAMPLES "Build (and install) the programs quadcopter, rcac-replay, siso (needs CLI11, nlohmann_json)" OFF)
+option(RCAC_BUILD_BENCHMARKS "Build the rcac host benchmarks (needs Google Benchmark)" OFF)
+if(NOT RCAC_TOP_LEVEL)
+  set(RCAC_BUILD_TESTS OFF)
+  set(RCAC_BUILD_EXAMPLES OFF)
+  set(RCAC_BUILD_BENCHMARKS OFF)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 include(GNUInstallDirs)
@@ -45,6 +54,9 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/rcacConfigVersion.cmake
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${PROJECT_BINARY_DIR}/rcacConfig.cmake ${PROJECT_BINARY_DIR}/rcacConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/rcac)
+# pkg-config: `pkg-config --cflags rcac` gives rcac's and Eigen's include folders (eigen3.pc).
+configure_file(cmake/rcac.pc.in ${PROJECT_BINARY_DIR}/rcac.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/rcac.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
 
 if(RCAC_BUILD_TESTS)
   enable_testing()
