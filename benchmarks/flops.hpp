@@ -70,4 +70,24 @@ constexpr long pid_regressor_flops(bool integral, bool derivative) noexcept {
   return (integral ? 2 : 0) + (derivative ? 1 : 0);
 }
 
+/// Flops of one *updating* MimoRcac<Scalar, p, q, n, nf>::step() (docs/algorithm.md §8; r = p + q
+/// rows with R_u ≠ 0, r = p with R_u = 0), the parts in the order of the step.
+constexpr long mimo_step_flops(int p_, int q_, int n_, int nf, bool control_rows, bool forgetting) noexcept {
+  const long p = p_, q = q_, n = n_, f = nf;
+  const long r = control_rows ? p + q : p;
+  long c = 0;
+  c += p * p + 2 * p * q + 2 * p * n;                       // e_z = W_z z + Ψ_z θ − W_z u_f
+  if (control_rows) c += q * n * (2 * q - 1) + q * (2 * n - 1);  // Ψ_u = W_u Φ_k, e_u = Ψ_u θ
+  c += r * n * (2 * n - 1);                                  // M = P Ψᵀ
+  c += r * (r + 1) / 2 * (2 * n - 1) + r;                    // S = λI + Ψ M, one triangle
+  for (long j = 0; j < r; ++j) c += 3 * j + 1 + (r - 1 - j) * (3 * j + 1);  // LDLᵀ
+  c += r * (r - 1) * (n + 1) + r;                            // y = D⁻¹ L⁻¹ e, G = M L⁻ᵀ
+  c += 3 * n * r;                                            // H = G D⁻¹, θ_k = θ − G y
+  c += n * (n + 1) * r + n * r;                              // P_k = P − H Gᵀ, one triangle (diag: 2r)
+  if (forgetting) c += n * (n + 1) / 2;                      // P_k / λ
+  c += p * n * (2 * q * f - 1) + (f - 1) * p * 2 * q;        // filter advance
+  c += q * (2 * n - 1);                                      // u = Φ θ
+  return c;
+}
+
 }  // namespace rcac_bench

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
 
 namespace rcac {
@@ -36,6 +37,9 @@ constexpr Scalar clamp_abs(Scalar x, Scalar limit) noexcept {
 #endif
 
 namespace detail {
+/// An array bound from a positive int size parameter (a plain int bound is a sign conversion).
+constexpr std::size_t dim(int n) noexcept { return static_cast<std::size_t>(n); }
+
 /// clamp_abs from minNum/maxNum (a NaN x gives −limit). Defined on every target so that the host
 /// tests check it against clamp_abs.
 template <class Scalar>
