@@ -1,23 +1,17 @@
 // The MIMO regressors against independent per-channel PidRegressors.
 #include <catch2/catch.hpp>
 
-#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
 
+#include "bit_identical.hpp"
 #include "rcac/core/mimo_regressor.hpp"
 
 using rcac::RegressorKind;
 
-namespace {
-// Exact equality without -Wfloat-equal: the same bits (the regressors compute the same expressions).
-template <class A, class B>
-bool same(const A& a, const B& b) {
-  static_assert(sizeof(a) == sizeof(b), "same type expected");
-  return std::memcmp(&a, &b, sizeof(a)) == 0;
-}
-}  // namespace
+// The regressors compute the same expressions: equal bit for bit.
+using rcac_test::bit_identical;
 
 TEST_CASE("block_regressor places each row on its own block", "[mimo][regressor]") {
   const Eigen::RowVector2d a(1, 2);
@@ -30,7 +24,7 @@ TEST_CASE("block_regressor places each row on its own block", "[mimo][regressor]
   expect << 1, 2, 0, 0, 0, 0,  //
       0, 0, 3, 4, 5, 0,        //
       0, 0, 0, 0, 0, 6;
-  CHECK(same(phi, expect));
+  CHECK(bit_identical(phi, expect));
 }
 
 TEST_CASE("BlockPidRegressor is blkdiag of per-channel PID regressors", "[mimo][regressor]") {
@@ -55,16 +49,16 @@ TEST_CASE("BlockPidRegressor is blkdiag of per-channel PID regressors", "[mimo][
       for (int j = 0; j < 9; ++j) {
         INFO("k=" << k << " (" << i << "," << j << ")");
         if (std::isnan(expect(i, j))) CHECK(std::isnan(phi(i, j)));
-        else CHECK(same(phi(i, j), expect(i, j)));
+        else CHECK(bit_identical(phi(i, j), expect(i, j)));
       }
   }
-  for (int i = 0; i < 3; ++i) CHECK(same(block.channel(i).integral(), single[i].integral()));
+  for (int i = 0; i < 3; ++i) CHECK(bit_identical(block.channel(i).integral(), single[i].integral()));
   Block::Params bad = p;
   bad.dt = -1;
   const auto err = block.configure(bad);
   CHECK(std::string(err.parameter) == "dt");
   block.reset();
-  CHECK(same(block.channel(0).integral(), 0.0));
+  CHECK(bit_identical(block.channel(0).integral(), 0.0));
 }
 
 TEST_CASE("SharedPidRegressor gives every control every channel's regressor", "[mimo][regressor]") {
@@ -84,7 +78,7 @@ TEST_CASE("SharedPidRegressor gives every control every channel's regressor", "[
     bar.segment<2>(2) = single[1].step(e(1));
     Shared::Phi expect = Shared::Phi::Zero();  // I_3 ⊗ φ̄
     for (int i = 0; i < 3; ++i) expect.block<1, 4>(i, 4 * i) = bar;
-    CHECK(same(phi, expect));
+    CHECK(bit_identical(phi, expect));
   }
   Shared::Params bad;
   bad.integrator_limit = 0;

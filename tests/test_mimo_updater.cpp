@@ -7,9 +7,12 @@
 #include <random>
 #include <string>
 
+#include "bit_identical.hpp"
 #include "batch_reference_mimo.hpp"
 #include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/updater.hpp"
+
+using rcac_test::bit_identical;
 
 namespace {
 
@@ -24,12 +27,6 @@ struct Case {
   RuKind ru;
   int warmup;
 };
-
-template <class A, class B>
-bool bit_identical(const A& a, const B& b) {
-  static_assert(sizeof(a) == sizeof(b), "same type expected");
-  return std::memcmp(&a, &b, sizeof(a)) == 0;
-}
 
 // A random symmetric matrix B Bᵀ (+ shift·I), B n × rank, rounded to Scalar.
 template <class Scalar>

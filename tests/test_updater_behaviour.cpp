@@ -10,7 +10,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "bit_identical.hpp"
 #include "rcac/core/updater.hpp"
+
+using rcac_test::bit_identical;
 
 namespace {
 
@@ -26,12 +29,6 @@ typename Upd<Scalar, L>::Config flown_rate_config() {
   c.filter << Scalar(0), Scalar(-10);
   c.warmup = 4;
   return c;
-}
-
-template <class A, class B>
-bool bit_identical(const A& a, const B& b) {
-  static_assert(sizeof(a) == sizeof(b), "same type expected");
-  return std::memcmp(&a, &b, sizeof(a)) == 0;
 }
 
 template <class Matrix>

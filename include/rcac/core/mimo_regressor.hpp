@@ -39,17 +39,14 @@ auto block_regressor(const Eigen::MatrixBase<First>& first, const Eigen::MatrixB
   return phi;
 }
 
-/// l_u PID regressors of the same kind, one per error channel, stacked as Φ = blkdiag(φ¹, …, φ^{l_u}).
-template <class Scalar, RegressorKind Kind, int LU>
-class BlockPidRegressor {
+namespace detail {
+/// N PID regressors of one kind and one parameter set: what the block and shared regressors share.
+template <class Scalar, RegressorKind Kind, int N>
+class PidChannels {
  public:
   using Channel = PidRegressor<Scalar, Kind>;
   using Params = typename Channel::Params;
   static constexpr int per_channel = Channel::size;
-  /// lθ of the MIMO updater: l_u · n.
-  static constexpr int size = LU * per_channel;
-  using Error = Eigen::Matrix<Scalar, LU, 1>;
-  using Phi = Eigen::Matrix<Scalar, LU, size>;
 
   /// The same parameters for every channel; on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
@@ -58,41 +55,52 @@ class BlockPidRegressor {
     for (Channel& c : channels_) c.configure(p);
     return config_ok();
   }
+  void reset() noexcept {
+    for (Channel& c : channels_) c.reset();
+  }
+  const Channel& channel(int i) const noexcept { return channels_[i]; }
+
+ protected:
+  Channel channels_[dim(N)];
+};
+}  // namespace detail
+
+/// l_u PID regressors of the same kind, one per error channel, stacked as Φ = blkdiag(φ¹, …, φ^{l_u}).
+template <class Scalar, RegressorKind Kind, int LU>
+class BlockPidRegressor : public detail::PidChannels<Scalar, Kind, LU> {
+  using Base = detail::PidChannels<Scalar, Kind, LU>;
+  using Base::channels_;
+
+ public:
+  using Base::per_channel;
+  /// lθ of the MIMO updater: l_u · n.
+  static constexpr int size = LU * per_channel;
+  using Error = Eigen::Matrix<Scalar, LU, 1>;
+  using Phi = Eigen::Matrix<Scalar, LU, size>;
+
   /// Φ_k from e_k, and advance every channel.
   Phi step(const Error& e) noexcept {
     Phi phi = Phi::Zero();
     for (int i = 0; i < LU; ++i) phi.template block<1, per_channel>(i, i * per_channel) = channels_[i].step(e(i));
     return phi;
   }
-  void reset() noexcept {
-    for (Channel& c : channels_) c.reset();
-  }
-  const Channel& channel(int i) const noexcept { return channels_[i]; }
-
- private:
-  Channel channels_[detail::dim(LU)];
 };
 
 /// l_e PID regressors (one per error channel) whose rows, side by side, form φ̄ = [φ¹ … φ^{l_e}];
 /// every one of the l_u controls sees φ̄: Φ = I_{l_u} ⊗ φ̄ (control i has its own gains on every error).
 template <class Scalar, RegressorKind Kind, int LE, int LU>
-class SharedPidRegressor {
+class SharedPidRegressor : public detail::PidChannels<Scalar, Kind, LE> {
+  using Base = detail::PidChannels<Scalar, Kind, LE>;
+  using Base::channels_;
+
  public:
-  using Channel = PidRegressor<Scalar, Kind>;
-  using Params = typename Channel::Params;
-  static constexpr int per_channel = Channel::size;
+  using Base::per_channel;
   static constexpr int shared = LE * per_channel;  ///< entries of φ̄
   /// lθ of the MIMO updater: l_u · l_e · n.
   static constexpr int size = LU * shared;
   using Error = Eigen::Matrix<Scalar, LE, 1>;
   using Phi = Eigen::Matrix<Scalar, LU, size>;
 
-  ConfigError configure(const Params& p) noexcept {
-    Channel probe;
-    if (auto e = probe.configure(p)) return e;
-    for (Channel& c : channels_) c.configure(p);
-    return config_ok();
-  }
   /// Φ_k from e_k (all l_e errors), and advance every channel.
   Phi step(const Error& e) noexcept {
     Eigen::Matrix<Scalar, 1, shared> bar;
@@ -101,13 +109,6 @@ class SharedPidRegressor {
     for (int i = 0; i < LU; ++i) phi.template block<1, shared>(i, i * shared) = bar;
     return phi;
   }
-  void reset() noexcept {
-    for (Channel& c : channels_) c.reset();
-  }
-  const Channel& channel(int i) const noexcept { return channels_[i]; }
-
- private:
-  Channel channels_[detail::dim(LE)];
 };
 
 }  // namespace rcac
