@@ -16,6 +16,7 @@
 
 #include "flops.hpp"
 #include "rcac/core/deadzone.hpp"
+#include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/regressor.hpp"
 #include "rcac/core/updater.hpp"
@@ -146,6 +147,81 @@ struct RcacCase {
   static constexpr int warmup_steps = 8;  // the histories fill after n_f = 2; then a few updates
 };
 
+// ---- the MIMO RCAC step -------------------------------------------------------------------------
+
+template <class Scalar, int LZ, int LU, int LT>
+struct MimoStepIn {
+  Scalar z[static_cast<unsigned>(LZ)];
+  Scalar phi[static_cast<unsigned>(LU * LT)];  // Φ_k, column-major (Eigen's layout)
+  Scalar u_prev[static_cast<unsigned>(LU)];
+};
+
+template <class Scalar, int LU>
+struct MimoStepOut {
+  Scalar u[static_cast<unsigned>(LU)] = {};
+  int status = -1;
+};
+
+/// MimoRcac<Scalar, LZ, LU, LT, 2>: the flown rate loop's hyperparameters per channel (N_1 = 0,
+/// N_2 = −10·I plus cross terms of 1, P₀ = 1.1e−3·I, R_z = I, R_u = 0.1·I, λ = 1), so the step has the
+/// full l_z + l_u rows, as the SISO two-row rows it is compared with (docs/benchmarks.md).
+template <class Scalar, int LZ, int LU, int LT>
+using MimoState = rcac::MimoRcac<Scalar, LZ, LU, LT, 2>;
+
+template <class Scalar, int LZ, int LU, int LT>
+inline void mimo_step_body(void* s, const void* in, void* out) noexcept {
+  using R = MimoState<Scalar, LZ, LU, LT>;
+  auto& r = *static_cast<R*>(s);
+  const auto& x = *static_cast<const MimoStepIn<Scalar, LZ, LU, LT>*>(in);
+  const auto res = r.step(Eigen::Map<const typename R::ZVector>(x.z), Eigen::Map<const typename R::Regressor>(x.phi),
+                          Eigen::Map<const typename R::UVector>(x.u_prev));
+  auto& o = *static_cast<MimoStepOut<Scalar, LU>*>(out);
+  for (int i = 0; i < LU; ++i) o.u[i] = res.u(i);
+  o.status = static_cast<int>(res.status);
+}
+
+template <class Scalar, int LZ, int LU, int LT>
+struct MimoCase {
+  using State = MimoState<Scalar, LZ, LU, LT>;
+  using In = MimoStepIn<Scalar, LZ, LU, LT>;
+  State state;
+  In table[RCAC_BENCH_TABLE];
+  MimoStepOut<Scalar, LU> out;
+  int idx = 0;
+  CaseInfo info;
+  KernelFn fn;
+
+  void init(KernelFn kernel, const char* symbol, const char* variant) noexcept {
+    fn = kernel;
+    info = {"mimo_step", "rcac", scalar_name<Scalar>(), LT, "two-row", variant,
+            rcac_bench::mimo_step_flops(LZ, LU, LT, 2, true, false), symbol};
+    typename State::Config c;
+    c.tap(1).setZero();
+    c.tap(2).setConstant(Scalar(1));
+    for (int i = 0; i < LZ && i < LU; ++i) c.tap(2)(i, i) = Scalar(-10);
+    c.set_p0(Scalar(1.1e-3));
+    for (int i = 0; i < LU; ++i)
+      for (int j = 0; j < LU; ++j) c.ru(i, j) = i == j ? Scalar(0.1) : Scalar(0);
+    (void)state.configure(c);
+    Lcg g;
+    for (auto& e : table) {
+      for (auto& v : e.z) v = Scalar(0.5) * g.next<Scalar>();
+      for (auto& v : e.phi) v = g.next<Scalar>();
+      for (auto& v : e.u_prev) v = Scalar(0);
+    }
+    out = {};
+    idx = 0;
+  }
+  const void* next() noexcept {
+    In& e = table[idx];
+    for (int i = 0; i < LU; ++i) e.u_prev[i] = out.u[i];
+    idx = next_index(idx);
+    return &e;
+  }
+  bool ok() const noexcept { return out.status == static_cast<int>(rcac::StepStatus::updated); }
+  static constexpr int warmup_steps = 8;
+};
+
 // ---- PID regressors -----------------------------------------------------------------------------
 
 template <class Scalar>
@@ -238,6 +314,17 @@ struct MapCase {
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::rcac_step_body<Scalar, N, rcac::Kernel::K>(s, in, out);              \
   }
+#define RCAC_BENCH_MIMO_KERNEL(name, Scalar, LZ, LU, LT, variant)                    \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::mimo_step_body<Scalar, LZ, LU, LT>(s, in, out);                      \
+  }
+/// X(name, Scalar, l_z, l_u, lθ, variant): the MIMO updater at the sizes of docs/benchmarks.md.
+#define RCAC_BENCH_MIMO_FLOAT_LIST(X)                                                      \
+  X(kernel_mimo_f224, float, 2, 2, 4, "lz2-lu2") X(kernel_mimo_f336, float, 3, 3, 6, "lz3-lu3") \
+  X(kernel_mimo_f339, float, 3, 3, 9, "lz3-lu3")
+#define RCAC_BENCH_MIMO_DOUBLE_LIST(X)                                                       \
+  X(kernel_mimo_d224, double, 2, 2, 4, "lz2-lu2") X(kernel_mimo_d336, double, 3, 3, 6, "lz3-lu3") \
+  X(kernel_mimo_d339, double, 3, 3, 9, "lz3-lu3")
 #define RCAC_BENCH_PID_KERNEL(name, Scalar, Kind)                                    \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::pid_body<Scalar, rcac::RegressorKind::Kind>(s, in, out);             \
@@ -292,5 +379,7 @@ extern "C" void kernel_empty(void* s, const void* in, void* out);
 RCAC_BENCH_RCAC_FLOAT_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_RCAC_OTHER_KERNEL_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_RCAC_DOUBLE_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_MIMO_FLOAT_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_MIMO_DOUBLE_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_PID_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MAP_LIST(RCAC_BENCH_DECLARE)

@@ -24,6 +24,13 @@ RCAC_BENCH_NOINLINE void visit_rcac(Visitor& v, KernelFn fn, const char* symbol)
   }
 }
 
+template <class Scalar, int LZ, int LU, int LT, class Visitor>
+RCAC_BENCH_NOINLINE void visit_mimo(Visitor& v, KernelFn fn, const char* symbol, const char* variant) {
+  MimoCase<Scalar, LZ, LU, LT> c;
+  c.init(fn, symbol, variant);
+  v(c);
+}
+
 template <class Scalar, rcac::RegressorKind Kind, class Visitor>
 RCAC_BENCH_NOINLINE void visit_pid(Visitor& v, KernelFn fn, const char* symbol) {
   PidCase<Scalar, Kind> c;
@@ -82,6 +89,15 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
   }
 #endif
 #undef RCAC_BENCH_VISIT_RCAC
+#define RCAC_BENCH_VISIT_MIMO(name, Scalar, LZ, LU, LT, variant) \
+  visit_mimo<Scalar, LZ, LU, LT>(v, &name, #name, variant);
+  RCAC_BENCH_MIMO_FLOAT_LIST(RCAC_BENCH_VISIT_MIMO)
+#ifndef RCAC_BENCH_NO_DOUBLE
+  if (opt.rcac_double) {
+    RCAC_BENCH_MIMO_DOUBLE_LIST(RCAC_BENCH_VISIT_MIMO)
+  }
+#endif
+#undef RCAC_BENCH_VISIT_MIMO
   if (opt.autopilot) visit_autopilot(v);
 #ifndef RCAC_BENCH_NO_PLANT
   visit_plant(v);  // host only (the plant is double; not built for the Cortex-M images)
