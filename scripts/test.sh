@@ -2,7 +2,7 @@
 # Builds the library's tests and runs them through CTest (the README's test command).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/deps.sh test
+scripts/deps.sh test tune  # tune: tests/tune (scripts/tune.py on Optuna)
 BUILD=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 # Explicit switches: scripts/run.sh shares build/ and configures it without tests.

@@ -1,0 +1,521 @@
+#!/usr/bin/python3
+"""Searches RCAC hyperparameters of the adaptive autopilot on the reference plant with Optuna.
+
+Each trial writes one hyperparameter file (the program's --rcac-config JSON, docs/tuning.md) and
+flies the `quadcopter` program with it over every (alpha, seed) of the search set, reading each
+flight's --summary. Objective (minimised): the mean over those flights of
+
+    J_r + w * J_omega  (+ penalties: oscillation, hover drift growth, a failed flight)
+
+with an intermediate report after every flight, so that Optuna's pruner stops clearly bad trials
+early. The study lives in one storage (default a SQLite file in --out): running the same command
+again continues it up to --trials finished trials; trials left RUNNING by a killed worker are
+found by their stale heartbeat, marked FAIL and their parameters re-enqueued once, so no finished
+trial is lost and none is flown twice. --storage postgresql://... lets workers on many machines
+share one study; --workers N starts N local worker processes.
+
+Subcommands:
+  run     (default) run or continue the study, then write best.json, best.px4.params, report.md
+  export  write best.json / best.px4.params / report.md / figures of the study as it stands
+  score   fly one hyperparameter file over the search set and print its objective (the score a
+          trial with that file recorded)
+
+Uses Debian's python3 (python3-optuna, python3-cmaes, python3-matplotlib; scripts/deps.sh tune).
+"""
+
+import argparse
+import copy
+import json
+import math
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+STUDY = "rcac"              # fixed study name: the same command resumes the same study
+HEARTBEAT_S = 2             # a RUNNING trial whose worker stopped beating for GRACE_S is stale
+GRACE_S = 6
+FAILED_PENALTY = 10.0       # objective of a flight that diverged or stayed far off its path
+
+
+# --------------------------------------------------------------------------------------------
+# The search space and the hyperparameter file of a trial
+
+def suggest(trial, space):
+    """Parameters of one trial: the rate loop (every axis alike, as the PX4 set keeps them) and
+    the pitch-rate deadzone; with space 'all' also P0 and R_u of the three outer loops."""
+    p = {
+        "rate.p0": trial.suggest_float("rate.p0", 1e-5, 1e-1, log=True),
+        "rate.ru": trial.suggest_float("rate.ru", 1e-3, 10.0, log=True),
+        "rate.n": trial.suggest_float("rate.n", -100.0, -0.5, log=False),
+        "pitch.deadzone": trial.suggest_categorical("pitch.deadzone", ["none", "n1", "n2", "n3"]),
+        "pitch.dz_s1": trial.suggest_float("pitch.dz_s1", 0.002, 0.1, log=True),
+    }
+    if space == "all":
+        for loop in ("position", "velocity", "attitude"):
+            p[loop + ".p0"] = trial.suggest_float(loop + ".p0", 1e-4, 10.0, log=True)
+            p[loop + ".ru"] = trial.suggest_float(loop + ".ru", 1e-4, 1.0, log=True)
+    return p
+
+
+AXES = {"position": ("x", "y", "z"), "velocity": ("x", "y", "z"),
+        "attitude": ("roll", "pitch", "yaw"), "rate": ("roll", "pitch", "yaw")}
+
+
+def config_for(base, p):
+    """The hyperparameter document of parameters p, on top of the program's defaults `base`."""
+    doc = copy.deepcopy(base)
+    for loop, axes in AXES.items():
+        for axis in axes:
+            u = doc[loop][axis]["updater"]
+            if loop + ".p0" in p:
+                u["p0"] = p[loop + ".p0"]
+            if loop + ".ru" in p:
+                u["ru"] = p[loop + ".ru"]
+            if loop == "rate" and "rate.n" in p:
+                u["filter"][-1] = p["rate.n"]
+    dz = doc["rate"]["pitch"]["deadzone"]
+    dz["kind"] = p["pitch.deadzone"]
+    s1 = p["pitch.dz_s1"]
+    # One width for every kind (s of N1, s1 of N2 and N3); N3's end s2 = 2.5 s1 and N2's a as in
+    # the paper's figures (s1 = 0.02 -> s2 = 0.05), so the kinds are compared at equal widths.
+    dz["n1"]["s"] = s1
+    dz["n2"]["s1"] = s1
+    dz["n3"]["s1"] = s1
+    dz["n3"]["s2"] = 2.5 * s1
+    return doc
+
+
+def config_text(doc):
+    """The document as the program writes it (json.dumps with 2 spaces keeps the key order)."""
+    return json.dumps(doc, indent=2) + "\n"
+
+
+# --------------------------------------------------------------------------------------------
+# Flights
+
+def program_path(args):
+    q = args.program or os.path.join(ROOT, "build", "examples", "quadcopter", "quadcopter")
+    if not os.path.exists(q):
+        sys.exit("tune.py: the quadcopter program is not at %s (build it: scripts/run.sh, or "
+                 "give --program)" % q)
+    return q
+
+
+def flight_set(args):
+    """The (alpha, seed) pairs of the search, in the fixed order of the intermediate reports."""
+    return [(a, s) for s in args.seeds for a in args.alphas]
+
+
+def flight_command(args, config_file, alpha, seed):
+    cmd = [program_path(args), "--rcac-config", config_file, "--summary", "-", "-q",
+           "--seed", str(seed), "--alpha", repr(alpha)]
+    if args.duration > 0:
+        cmd += ["--duration", repr(args.duration)]
+    if args.float:
+        cmd.append("--float")
+    return cmd + list(args.flight_args)
+
+
+def fly(args, config_file, alpha, seed):
+    cmd = flight_command(args, config_file, alpha, seed)
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        raise RuntimeError("%s: %s" % (" ".join(cmd), r.stderr.strip()))
+    return json.loads(r.stdout)
+
+
+def oscillation_penalty(summary, args):
+    """Penalty for a sustained oscillation: the `oscillation` object of the summary when the
+    program writes one (its `detected` flag or `amplitude`), else none."""
+    osc = summary.get("oscillation")
+    if not isinstance(osc, dict):
+        return 0.0
+    if osc.get("detected") is True:
+        return args.oscillation_penalty
+    return 0.0
+
+
+def flight_score(summary, args):
+    """(score, failed): J_r + w J_omega plus the penalties of one flight."""
+    jr, jw = summary.get("J_r"), summary.get("J_omega")
+    if jr is None or jw is None or not (math.isfinite(jr) and math.isfinite(jw)):
+        return FAILED_PENALTY, True
+    failed = (summary.get("non_finite_commands", 0) > 0
+              or summary.get("max_position_error_m", 0.0) > args.max_position_error)
+    # A flight of the whole mission must complete it; a truncated one (--duration) cannot.
+    whole = not (summary.get("duration_s", 0.0) < summary.get("mission_duration_s", 0.0))
+    if whole and not summary.get("completed", False):
+        failed = True
+    if failed:
+        return FAILED_PENALTY, True
+    s = jr + args.w_omega * jw
+    s += args.drift_weight * max(0.0, abs(summary.get("pitch_gain_growth", 0.0)) - args.drift_allowance)
+    s += oscillation_penalty(summary, args)
+    return s, False
+
+
+def evaluate(args, doc, report=None):
+    """Flies doc over the search set. report(step, running mean) may raise to stop early.
+    Returns (objective, flights) with one record per flight."""
+    fd, path = tempfile.mkstemp(prefix="rcac-trial-", suffix=".json")
+    flights = []
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(config_text(doc))
+        total = 0.0
+        for step, (alpha, seed) in enumerate(flight_set(args)):
+            s = fly(args, path, alpha, seed)
+            score, failed = flight_score(s, args)
+            total += score
+            flights.append({"alpha": alpha, "seed": seed, "J_r": s.get("J_r"),
+                            "J_omega": s.get("J_omega"), "score": score, "failed": failed,
+                            "pitch_gain_growth": s.get("pitch_gain_growth"),
+                            "oscillation": s.get("oscillation")})
+            if report is not None:
+                report(step, total / (step + 1), failed, flights)
+        return total / len(flights), flights
+    finally:
+        os.unlink(path)
+
+
+# --------------------------------------------------------------------------------------------
+# The study
+
+def load_optuna():
+    try:
+        import optuna
+    except ImportError:
+        sys.exit("tune.py: needs Optuna (scripts/deps.sh tune; run with Debian's /usr/bin/python3)")
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    # Heartbeats, stale-trial retry and the CMA-ES fallback are marked experimental in Optuna 3.1.
+    import warnings
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    return optuna
+
+
+def storage_url(args):
+    if args.storage:
+        return args.storage
+    return "sqlite:///" + os.path.abspath(os.path.join(args.out, "study.db"))
+
+
+def make_storage(optuna, args):
+    kwargs = {}
+    url = storage_url(args)
+    if url.startswith("sqlite"):
+        kwargs = {"connect_args": {"timeout": 60}}   # several local workers share the file
+    # Workers starting together on a new database race to create its tables (the loser gets an
+    # integrity error from the database): the loser tries again and finds them.
+    import sqlalchemy.exc
+    for attempt in range(10):
+        try:
+            return optuna.storages.RDBStorage(
+                url, engine_kwargs=kwargs, heartbeat_interval=HEARTBEAT_S, grace_period=GRACE_S,
+                failed_trial_callback=optuna.storages.RetryFailedTrialCallback(max_retry=3))
+        except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError,
+                sqlalchemy.exc.OperationalError):
+            if attempt == 9:
+                raise
+            time.sleep(0.5 + 0.3 * attempt)
+
+
+def make_sampler(optuna, args, worker, done=0):
+    # Distinct streams per worker, and per restart (`done`: trials the study held when this worker
+    # opened it), so that a resumed study does not draw its first random trials again; a fresh
+    # study with one worker is reproducible from --seed.
+    seed = args.seed + 1000 * worker + 1000003 * done
+    if args.sampler == "cmaes":
+        return optuna.samplers.CmaEsSampler(seed=seed, warn_independent_sampling=False,
+                                            n_startup_trials=args.startup)
+    if args.sampler == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=args.startup)
+
+
+def open_study(optuna, args, worker=0):
+    pruner = optuna.pruners.MedianPruner(n_startup_trials=args.startup, n_warmup_steps=1)
+    storage = make_storage(optuna, args)
+    done = 0
+    try:
+        done = len(optuna.load_study(study_name=STUDY, storage=storage).get_trials(deepcopy=False))
+    except KeyError:  # no such study yet
+        pass
+    study = optuna.create_study(study_name=STUDY, storage=storage,
+                                sampler=make_sampler(optuna, args, worker, done), pruner=pruner,
+                                direction="minimize", load_if_exists=True)
+    settings = study_settings(args)
+    stored = study.user_attrs.get("settings")
+    if stored is None:
+        study.set_user_attr("settings", settings)
+    elif stored != settings:
+        sys.exit("tune.py: the study in %s was made with other settings:\n  stored %s\n  given  %s\n"
+                 "(use another --out/--storage, or the same flags)" %
+                 (storage_url(args), json.dumps(stored), json.dumps(settings)))
+    return study
+
+
+def study_settings(args):
+    """What defines the objective: a resumed study must keep it."""
+    return {"space": args.space, "alphas": args.alphas, "seeds": args.seeds,
+            "duration": args.duration, "float": args.float, "w_omega": args.w_omega,
+            "drift_weight": args.drift_weight, "drift_allowance": args.drift_allowance,
+            "oscillation_penalty": args.oscillation_penalty,
+            "max_position_error": args.max_position_error, "flight_args": list(args.flight_args)}
+
+
+def finished(optuna, study):
+    states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    return study.get_trials(deepcopy=False, states=states)
+
+
+def base_config(args):
+    r = subprocess.run([program_path(args), "--write-rcac-config", "-"], stdout=subprocess.PIPE,
+                       check=True, text=True)
+    return json.loads(r.stdout)
+
+
+def progress(optuna, label):
+    def callback(study, trial):
+        try:
+            best = study.best_trial
+            best_text = "best %.6g (trial %d)" % (best.value, best.number)
+        except ValueError:
+            best_text = "no complete trial yet"
+        value = "-" if trial.value is None else "%.6g" % trial.value
+        n = len(finished(optuna, study))
+        print("%strial %d %s %s | %d finished | %s" % (label, trial.number, trial.state.name.lower(),
+                                                       value, n, best_text), flush=True)
+    return callback
+
+
+def work(args, worker):
+    """One worker: runs trials until the study has --trials finished ones, then, before leaving,
+    waits for trials still RUNNING elsewhere (a killed worker's go stale and are re-enqueued) and
+    runs what is waiting, so that a study a worker leaves is complete."""
+    optuna = load_optuna()
+    study = open_study(optuna, args, worker)
+    base = base_config(args)
+
+    def objective(trial):
+        p = suggest(trial, args.space)
+        doc = config_for(base, p)
+        trial.set_user_attr("rcac_config", config_text(doc))
+        trial.set_user_attr("worker", "%s:%d:%d" % (socket.gethostname(), os.getpid(), worker))
+
+        def report(step, value, failed, flights):
+            trial.report(value, step)
+            if failed or trial.should_prune():
+                trial.set_user_attr("flights", flights)
+                raise optuna.TrialPruned()
+
+        value, flights = evaluate(args, doc, report)
+        trial.set_user_attr("flights", flights)
+        return value
+
+    label = "[worker %d] " % worker if args.workers > 1 or worker > 0 else ""
+    callbacks = [progress(optuna, label), optuna.study.MaxTrialsCallback(
+        args.trials, states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED))]
+    W = optuna.trial.TrialState.WAITING
+    R = optuna.trial.TrialState.RUNNING
+    while True:
+        if len(finished(optuna, study)) < args.trials or study.get_trials(deepcopy=False, states=(W,)):
+            study.optimize(objective, callbacks=callbacks,
+                           n_trials=None if len(finished(optuna, study)) < args.trials else 1)
+            continue
+        optuna.storages.fail_stale_trials(study)
+        if study.get_trials(deepcopy=False, states=(W,)):
+            continue
+        if not study.get_trials(deepcopy=False, states=(R,)):
+            return study
+        time.sleep(HEARTBEAT_S)
+
+
+def run(args):
+    os.makedirs(args.out, exist_ok=True)
+    if args.workers <= 1:
+        study = work(args, args.worker_index)
+    else:
+        # N local workers: this script again, one process each (each one its own sampler seed).
+        base = [sys.executable, os.path.abspath(__file__), "run"] + strip_workers(sys.argv[1:])
+        procs = [subprocess.Popen(base + ["--workers", "1", "--worker-index", str(i)])
+                 for i in range(args.workers)]
+        rc = 0
+        try:
+            for p in procs:
+                rc = max(rc, p.wait())
+        except KeyboardInterrupt:
+            for p in procs:
+                p.terminate()
+            raise
+        if rc != 0:
+            sys.exit("tune.py: a worker failed (exit %d)" % rc)
+        study = open_study(load_optuna(), args)
+    if not args.no_export:
+        export(args, study)
+
+
+def strip_workers(argv):
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+            continue
+        if a in ("run",):
+            continue
+        if a in ("--workers", "--worker-index"):
+            skip = True
+            continue
+        if a.startswith("--workers=") or a.startswith("--worker-index="):
+            continue
+        out.append(a)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+
+def export(args, study=None):
+    optuna = load_optuna()
+    if study is None:
+        study = open_study(optuna, args)
+    try:
+        best = study.best_trial
+    except ValueError:
+        sys.exit("tune.py: the study has no complete trial yet")
+    os.makedirs(args.out, exist_ok=True)
+    best_json = os.path.join(args.out, "best.json")
+    with open(best_json, "w") as f:
+        f.write(best.user_attrs["rcac_config"])
+    px4 = os.path.join(args.out, "best.px4.params")
+    subprocess.run([program_path(args), "--rcac-config", best_json, "--write-px4-params", px4],
+                   check=True)
+    trials = study.get_trials(deepcopy=False)
+    counts = {}
+    for t in trials:
+        counts[t.state.name] = counts.get(t.state.name, 0) + 1
+    record = {"study": STUDY, "storage": storage_url(args), "settings": study.user_attrs["settings"],
+              "best": {"number": best.number, "value": best.value, "params": best.params,
+                       "flights": best.user_attrs.get("flights")},
+              "trials": counts}
+    with open(os.path.join(args.out, "best.trial.json"), "w") as f:
+        json.dump(record, f, indent=2)
+        f.write("\n")
+    lines = ["# RCAC hyperparameter search (scripts/tune.py)", "",
+             "Study `%s`, storage `%s`; trials by state: %s." % (
+                 STUDY, storage_url(args), ", ".join("%s %d" % kv for kv in sorted(counts.items()))),
+             "", "Settings: `%s`" % json.dumps(study.user_attrs["settings"]), "",
+             "Best trial %d, objective %.6g:" % (best.number, best.value), "",
+             "| parameter | value |", "|---|---|"]
+    for k, v in sorted(best.params.items()):
+        lines.append("| %s | %s |" % (k, ("%.6g" % v) if isinstance(v, float) else v))
+    lines += ["", "| alpha | seed | J_r [m] | J_omega [rad/s] | flight score |", "|---|---|---|---|---|"]
+    for fl in best.user_attrs.get("flights", []):
+        lines.append("| %g | %d | %.6g | %.6g | %.6g |" % (fl["alpha"], fl["seed"], fl["J_r"],
+                                                         fl["J_omega"], fl["score"]))
+    lines += ["", "Files: best.json (quadcopter --rcac-config), best.px4.params (PX4 parameters).", ""]
+    with open(os.path.join(args.out, "report.md"), "w") as f:
+        f.write("\n".join(lines))
+    if args.figures:
+        figures(optuna, study, args.out)
+    print("tune.py: best trial %d, objective %.6g -> %s" % (best.number, best.value, best_json))
+
+
+def figures(optuna, study, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from optuna.visualization import matplotlib as vm
+    ax = vm.plot_optimization_history(study)
+    ax.figure.set_size_inches(7, 4)
+    ax.figure.tight_layout()
+    ax.figure.savefig(os.path.join(out, "optimization_history.png"), dpi=110)
+    plt.close("all")
+    try:
+        ax = vm.plot_param_importances(study)
+        ax.figure.set_size_inches(7, 4)
+        ax.figure.tight_layout()
+        ax.figure.savefig(os.path.join(out, "param_importances.png"), dpi=110)
+    except (ImportError, RuntimeError, ValueError) as e:
+        print("tune.py: no parameter importances (%s)" % e, file=sys.stderr)
+    plt.close("all")
+
+
+def score(args):
+    with open(args.config) as f:
+        doc = json.load(f)
+    value, flights = evaluate(args, doc)
+    for fl in flights:
+        print("alpha %g seed %d: J_r %.17g J_omega %.17g score %.17g" % (
+            fl["alpha"], fl["seed"], fl["J_r"], fl["J_omega"], fl["score"]))
+    print("objective %r" % value)
+    return value
+
+
+# --------------------------------------------------------------------------------------------
+
+def floats(text):
+    return [float(x) for x in text.split(",") if x]
+
+
+def ints(text):
+    return [int(x) for x in text.split(",") if x]
+
+
+def parser():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("command", nargs="?", default="run", choices=["run", "export", "score"])
+    ap.add_argument("config", nargs="?", help="score: the hyperparameter file to fly")
+    ap.add_argument("--out", default="tune-out", help="results folder (and the default SQLite study)")
+    ap.add_argument("--storage", default="", help="Optuna storage URL (default sqlite:///OUT/study.db; "
+                    "postgresql://user@host/db shares one study between machines)")
+    ap.add_argument("--trials", type=int, default=60, help="finished trials the study should have")
+    ap.add_argument("--workers", type=int, default=1, help="local worker processes")
+    ap.add_argument("--worker-index", type=int, default=0,
+                    help="this worker's index (sampler seed offset; one per task of a job array)")
+    ap.add_argument("--sampler", default="tpe", choices=["tpe", "cmaes", "random"])
+    ap.add_argument("--seed", type=int, default=1, help="sampler seed")
+    ap.add_argument("--startup", type=int, default=8, help="random trials before TPE/CMA-ES and pruning")
+    ap.add_argument("--space", default="rate", choices=["rate", "all"])
+    ap.add_argument("--alphas", type=floats, default=[1.0, 0.5])
+    ap.add_argument("--seeds", type=ints, default=[101, 102, 103], help="noise seeds of the search")
+    ap.add_argument("--duration", type=float, default=30.0, help="s per flight (0: whole mission)")
+    ap.add_argument("--float", action=argparse.BooleanOptionalAction, default=True,
+                    help="fly the autopilot in single precision (as on the flight computer)")
+    ap.add_argument("--w-omega", type=float, default=1.0, help="weight w of J_omega")
+    ap.add_argument("--drift-weight", type=float, default=1.0,
+                    help="penalty per unit of |pitch_gain_growth| above the allowance")
+    ap.add_argument("--drift-allowance", type=float, default=0.02)
+    ap.add_argument("--oscillation-penalty", type=float, default=1.0)
+    ap.add_argument("--max-position-error", type=float, default=3.0,
+                    help="m: a flight farther than this from its path failed")
+    ap.add_argument("--flight-args", default="", type=lambda s: s.split(),
+                    help="extra quadcopter flags for every flight (one string)")
+    ap.add_argument("--program", default="", help="the quadcopter program (default build/...)")
+    ap.add_argument("--no-export", action="store_true", help="run: do not write the results")
+    ap.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True)
+    return ap
+
+
+def main():
+    args = parser().parse_args()
+    if args.command == "score":
+        if not args.config:
+            sys.exit("tune.py score: give the hyperparameter file")
+        score(args)
+    elif args.command == "export":
+        export(args)
+    else:
+        if args.trials < 1 or args.workers < 1:
+            sys.exit("tune.py: --trials and --workers must be >= 1")
+        run(args)
+
+
+if __name__ == "__main__":
+    main()

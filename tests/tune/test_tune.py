@@ -1,0 +1,175 @@
+#!/usr/bin/python3
+"""scripts/tune.py under test (CTest: tests/tune.cmake), one case per invocation:
+
+  resume  a small study run twice into one SQLite file: the second run continues the first
+          (its trials kept as they were, numbered on, the total as asked)
+  kill    a worker SIGKILLed mid-trial and the command restarted: every finished trial kept,
+          the killed trial's parameters flown exactly once more, none duplicated
+  refly   the exported best.json flown by the quadcopter program gives exactly the recorded
+          J_r, J_omega of every flight of the best trial, and their objective its value
+  workers --workers 2 on one SQLite study: the trial count as asked, both workers contributed
+
+usage: test_tune.py CASE --program PATH/TO/quadcopter
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+TUNE = os.path.join(ROOT, "scripts", "tune.py")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+
+import optuna  # noqa: E402
+import tune  # noqa: E402
+
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+FINISHED = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+# Short flights: a trial is a few tenths of a second.
+SMALL = ["--seeds", "1", "--alphas", "1,0.5", "--duration", "8", "--startup", "3", "--no-figures"]
+
+
+def command(program, out, trials, extra=()):
+    return [sys.executable, TUNE, "run", "--program", program, "--out", out,
+            "--trials", str(trials)] + SMALL + list(extra)
+
+
+def load(out):
+    return optuna.load_study(study_name=tune.STUDY,
+                             storage="sqlite:///" + os.path.join(out, "study.db"))
+
+
+def snapshot(study):
+    """number -> (state, params, value) of every finished trial."""
+    return {t.number: (t.state.name, t.params, t.value)
+            for t in study.get_trials(deepcopy=False, states=FINISHED)}
+
+
+def check(cond, what):
+    if not cond:
+        print("FAILED: " + what, file=sys.stderr)
+        sys.exit(1)
+    print("ok: " + what)
+
+
+def no_duplicates(study):
+    params = [json.dumps(t.params, sort_keys=True)
+              for t in study.get_trials(deepcopy=False, states=FINISHED)]
+    check(len(params) == len(set(params)), "no parameter set flown twice (%d finished)" % len(params))
+
+
+def case_resume(program, out):
+    subprocess.run(command(program, out, 3), check=True)
+    first = snapshot(load(out))
+    check(len(first) == 3, "first run: 3 finished trials")
+    subprocess.run(command(program, out, 5), check=True)
+    second = snapshot(load(out))
+    check(len(second) == 5, "second run: 5 finished trials in the same study")
+    check(all(second[n] == first[n] for n in first), "the first run's trials kept unchanged")
+    check(sorted(second) == [0, 1, 2, 3, 4], "the second run numbered on from the first")
+    no_duplicates(load(out))
+
+
+def case_kill(program, out):
+    trials = 7
+    # Longer flights here, so that the kill lands inside a trial.
+    cmd = command(program, out, trials) + ["--duration", "40"]
+    p = subprocess.Popen(cmd)
+    before = {}
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        time.sleep(0.05)
+        if not os.path.exists(os.path.join(out, "study.db")):
+            continue
+        try:
+            s = load(out)
+            done = snapshot(s)
+            running = s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+        except Exception:  # the study is being created
+            continue
+        # Killed inside its flights: every parameter suggested (rate space: 5).
+        if len(done) >= 2 and running and len(running[0].params) == 5:
+            os.kill(p.pid, signal.SIGKILL)
+            p.wait()
+            killed = running[0]
+            before = done
+            break
+    check(before, "killed the worker while a trial was running, after 2 finished")
+    # The trial the kill left is RUNNING until its heartbeat goes stale.
+    s = load(out)
+    check(s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)),
+          "the killed trial is left RUNNING")
+    subprocess.run(cmd, check=True)
+    s = load(out)
+    after = snapshot(s)
+    check(len(after) == trials, "restart: %d finished trials" % trials)
+    check(all(after[n] == before[n] for n in before), "every trial finished before the kill kept")
+    failed = s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.FAIL,))
+    check([t.number for t in failed] == [killed.number], "only the killed trial marked FAIL")
+    retried = [t for t in s.get_trials(deepcopy=False, states=FINISHED)
+               if t.system_attrs.get("failed_trial") == killed.number]
+    if not (len(retried) == 1 and retried[0].params == failed[0].params):
+        for t in s.get_trials(deepcopy=False):
+            print(t.number, t.state.name, t.params, t.system_attrs, file=sys.stderr)
+    check(len(retried) == 1 and retried[0].params == failed[0].params and failed[0].params,
+          "the killed trial's parameters flown exactly once more")
+    check(not s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,
+                                                   optuna.trial.TrialState.WAITING)),
+          "nothing left running or waiting")
+    no_duplicates(s)
+
+
+def case_refly(program, out):
+    subprocess.run(command(program, out, 4), check=True)
+    rec = json.load(open(os.path.join(out, "best.trial.json")))
+    best = load(out).best_trial
+    check(rec["best"]["number"] == best.number, "best.trial.json names the best trial")
+    args = tune.parser().parse_args(["score", os.path.join(out, "best.json"), "--program", program]
+                                    + [a for a in SMALL if a != "--no-figures"])
+    total = 0.0
+    for fl in best.user_attrs["flights"]:
+        cmd = [program, "--rcac-config", os.path.join(out, "best.json"), "--summary", "-", "-q",
+               "--seed", str(fl["seed"]), "--alpha", repr(fl["alpha"]), "--duration", "8", "--float"]
+        s = json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, check=True, text=True).stdout)
+        check(s["J_r"] == fl["J_r"] and s["J_omega"] == fl["J_omega"],
+              "quadcopter --rcac-config best.json, alpha %g seed %d: J_r %r J_omega %r as recorded"
+              % (fl["alpha"], fl["seed"], s["J_r"], s["J_omega"]))
+        total += tune.flight_score(s, args)[0]
+    value = total / len(best.user_attrs["flights"])
+    check(value == best.value, "the re-flown objective %r is the recorded %r" % (value, best.value))
+    out_score = subprocess.run([sys.executable, TUNE, "score", os.path.join(out, "best.json"),
+                                "--program", program] + [a for a in SMALL if a != "--no-figures"],
+                               stdout=subprocess.PIPE, check=True, text=True).stdout
+    check(float(out_score.strip().split()[-1]) == best.value, "tune.py score gives the same value")
+    check(os.path.getsize(os.path.join(out, "best.px4.params")) > 0, "best.px4.params written")
+
+
+def case_workers(program, out):
+    subprocess.run(command(program, out, 8, ["--workers", "2"]), check=True)
+    s = load(out)
+    done = s.get_trials(deepcopy=False, states=FINISHED)
+    check(8 <= len(done) <= 9, "8 finished trials (a second worker may start one more): %d" % len(done))
+    workers = {t.user_attrs["worker"].split(":")[-1] for t in done}
+    check(workers == {"0", "1"}, "both workers contributed trials: %s" % sorted(workers))
+    no_duplicates(s)
+
+
+def main():
+    if len(sys.argv) != 4 or sys.argv[2] != "--program":
+        sys.exit(__doc__)
+    case = {"resume": case_resume, "kill": case_kill, "refly": case_refly,
+            "workers": case_workers}[sys.argv[1]]
+    out = tempfile.mkdtemp(prefix="rcac_tune_test_")
+    try:
+        case(os.path.abspath(sys.argv[3]), out)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
