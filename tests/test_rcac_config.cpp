@@ -5,7 +5,9 @@
 // name. Wiring: tests/rcac_config.cmake.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -115,6 +117,12 @@ TEST_CASE("a document with every value changed round-trips and each value reache
       a["normalization"]["kind"] = "tanh";
       a["normalization"]["mu"] = 2 * x;
     }
+  // Every protection switched on with finite bounds on one axis, another bound left infinite.
+  Json& pr = doc["velocity"]["z"]["protection"];
+  pr["sigma_mod"] = Json{{"on", true}, {"sigma", 0.002}};
+  pr["e_mod"] = Json{{"on", true}, {"sigma", 0.003}};
+  pr["projection"] = Json{{"on", true}, {"lower", Json::array({-1.0, nullptr})}, {"upper", Json::array({2.0, 3.0})}};
+  pr["covariance_bound"] = Json{{"on", true}, {"max", 5.0}, {"min", 0.1}, {"measure", "max_diagonal"}, {"action", "reset"}};
   // A full (symmetric, positive definite) P0 on one PI axis.
   doc["rate"]["pitch"]["updater"]["p0"] = Json::array({Json::array({2.0, 0.5}), Json::array({0.5, 1.0})});
   const std::string text = doc.dump(2) + "\n";
@@ -132,6 +140,19 @@ TEST_CASE("a document with every value changed round-trips and each value reache
   CHECK(p.velocity[0].deadzone_in_regressor);
   CHECK(p.attitude[0].normalization.kind == rcac::NormalizationKind::tanh);
   CHECK(p.rate[0].updater.warmup == 3);
+  const auto& q = p.velocity[2].protection;
+  CHECK((q.sigma_mod && q.e_mod && q.projection && q.covariance_bound));
+  CHECK(q.leakage.sigma == Approx(0.002).epsilon(0));
+  CHECK(q.e_modification.sigma == Approx(0.003).epsilon(0));
+  CHECK(q.box.lower(0) == Approx(-1.0).epsilon(0));
+  CHECK((std::isinf(q.box.lower(1)) && q.box.lower(1) < 0));
+  CHECK(q.box.upper(1) == Approx(3.0).epsilon(0));
+  CHECK(q.covariance.max == Approx(5.0).epsilon(0));
+  CHECK(q.covariance.min == Approx(0.1).epsilon(0));
+  CHECK(q.covariance.measure == rcac::CovarianceMeasure::max_diagonal);
+  CHECK(q.covariance.action == rcac::CovarianceAction::reset);
+  CHECK_FALSE(p.velocity[1].protection.sigma_mod);
+  CHECK((std::isinf(p.velocity[1].protection.covariance.max) && p.velocity[1].protection.covariance.max > 0));
   CHECK_FALSE(h->dt_from_loop[3][0]);
   CHECK(quadcopter::resolve(*h, rcac::vehicle::AutopilotParams<double>{}).rate[0].regressor.dt ==
         Approx(0.001 * (0.5 + 0.01 * 10.0)).epsilon(0));
@@ -178,6 +199,7 @@ TEST_CASE("a field of the wrong type is rejected with its path") {
     else if (v.is_boolean()) wrong = {Json(1), Json("true"), Json(nullptr)};
     else if (v.is_string()) wrong = {Json(true), Json::object(), Json("bogus")};
     else if (v.is_array()) wrong = {Json(1.0), Json("x"), Json::object()};
+    else if (v.is_null()) wrong = {Json("inf"), Json(true), Json::array()};  // an infinite bound
     else wrong = {Json(1.0), Json::array()};
     if (path == "warmup" || path.size() > 6 && path.compare(path.size() - 6, 6, "warmup") == 0)
       wrong.push_back(Json(2.5));  // an integer field
@@ -256,6 +278,13 @@ TEST_CASE("out-of-range values are rejected with the loop, axis and field") {
       {"normalization.kind", "sigmoid"},
       {"normalization.mu", 0.0},
       {"normalization.nu", -1.0},
+      {"protection.sigma_mod.sigma", 0.0},
+      {"protection.sigma_mod.sigma", 1.5},
+      {"protection.e_mod.sigma", -1.0},
+      {"protection.covariance_bound.max", 0.0},
+      {"protection.covariance_bound.min", -1.0},
+      {"protection.covariance_bound.measure", "determinant"},
+      {"protection.covariance_bound.action", "ignore"},
   };
   for (const auto& loop : kAxes)
     for (const auto& axis : loop)
@@ -266,6 +295,20 @@ TEST_CASE("out-of-range values are rejected with the loop, axis and field") {
         INFO(path << " = " << b.value.dump());
         CHECK(rejected_at(d) == path);
       }
+  // A box whose upper bound is below its lower one, and bounds of the wrong length, on every axis.
+  for (const auto& loop : kAxes)
+    for (const auto& axis : loop) {
+      Json d = doc;
+      const std::string box = axis + ".protection.projection";
+      const std::size_t n = d.at(pointer(box + ".lower")).size();
+      d.at(pointer(box + ".lower")) = Json::array();
+      for (std::size_t i = 0; i < n; ++i) d.at(pointer(box + ".lower")).push_back(1.0);
+      d.at(pointer(box + ".upper")) = d.at(pointer(box + ".lower"));
+      d.at(pointer(box + ".upper"))[n - 1] = 0.5;
+      CHECK(rejected_at(d) == box + ".upper");
+      d.at(pointer(box + ".upper")).push_back(nullptr);
+      CHECK(rejected_at(d) == box + ".upper");
+    }
   // A P0 matrix that is not positive definite, and one that is not symmetric.
   Json d = doc;
   d["rate"]["pitch"]["updater"]["p0"] = Json::array({Json::array({1.0, 2.0}), Json::array({2.0, 1.0})});

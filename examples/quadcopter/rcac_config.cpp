@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -105,11 +106,24 @@ void vector(const Json& j, const std::string& path, V& out) {
     out(Eigen::Index(i)) = number(j[i], path + "[" + std::to_string(i) + "]");
 }
 
+/// A vector of n bounds, each a number or null (infinite, with the sign `inf_sign`).
+template <class V>
+void bounds(const Json& j, const std::string& path, V& out, double inf_sign) {
+  const auto n = std::size_t(out.size());
+  if (!j.is_array())
+    reject(path, "must be an array of " + std::to_string(n) + " numbers or nulls, got " + type_name(j));
+  if (j.size() != n)
+    reject(path, "must have " + std::to_string(n) + " entries, got " + std::to_string(j.size()));
+  for (std::size_t i = 0; i < n; ++i)
+    out(Eigen::Index(i)) = j[i].is_null() ? inf_sign * std::numeric_limits<double>::infinity()
+                                          : number(j[i], path + "[" + std::to_string(i) + "]");
+}
+
 template <class Aug>
 void read_axis(const Json& j, const std::string& path, typename Aug::Params& a, bool& dt_loop) {
   using M = typename Aug::Updater::Matrix;
   constexpr int n = Aug::n_theta;
-  object(j, path, {"enabled", "updater", "regressor", "deadzone", "normalization"});
+  object(j, path, {"enabled", "updater", "regressor", "deadzone", "normalization", "protection"});
   a.enabled = boolean(j["enabled"], join(path, "enabled"));
 
   const std::string up = join(path, "updater");
@@ -189,6 +203,35 @@ void read_axis(const Json& j, const std::string& path, typename Aug::Params& a, 
            "must be none, rational, arctangent, algebraic, tanh or erf, got \"" + nk + "\"");
   a.normalization.mu = number(g["mu"], join(np, "mu"));
   a.normalization.nu = number(g["nu"], join(np, "nu"));
+
+  // Drift protections; null stands for an infinite bound (JSON has no infinity).
+  const std::string pp = join(path, "protection");
+  const Json& pr = object(j["protection"], pp, {"sigma_mod", "e_mod", "projection", "covariance_bound"});
+  auto& q = a.protection;
+  const Json& sm = object(pr["sigma_mod"], join(pp, "sigma_mod"), {"on", "sigma"});
+  q.sigma_mod = boolean(sm["on"], join(pp, "sigma_mod.on"));
+  q.leakage.sigma = number(sm["sigma"], join(pp, "sigma_mod.sigma"));
+  const Json& em = object(pr["e_mod"], join(pp, "e_mod"), {"on", "sigma"});
+  q.e_mod = boolean(em["on"], join(pp, "e_mod.on"));
+  q.e_modification.sigma = number(em["sigma"], join(pp, "e_mod.sigma"));
+  const Json& bx = object(pr["projection"], join(pp, "projection"), {"on", "lower", "upper"});
+  q.projection = boolean(bx["on"], join(pp, "projection.on"));
+  bounds(bx["lower"], join(pp, "projection.lower"), q.box.lower, -1.0);
+  bounds(bx["upper"], join(pp, "projection.upper"), q.box.upper, 1.0);
+  const Json& cb = object(pr["covariance_bound"], join(pp, "covariance_bound"),
+                          {"on", "max", "min", "measure", "action"});
+  q.covariance_bound = boolean(cb["on"], join(pp, "covariance_bound.on"));
+  q.covariance.max = cb["max"].is_null() ? std::numeric_limits<double>::infinity()
+                                         : number(cb["max"], join(pp, "covariance_bound.max"));
+  q.covariance.min = number(cb["min"], join(pp, "covariance_bound.min"));
+  const std::string measure = text(cb["measure"], join(pp, "covariance_bound.measure"));
+  if (measure == "trace") q.covariance.measure = rcac::CovarianceMeasure::trace;
+  else if (measure == "max_diagonal") q.covariance.measure = rcac::CovarianceMeasure::max_diagonal;
+  else reject(join(pp, "covariance_bound.measure"), "must be trace or max_diagonal, got \"" + measure + "\"");
+  const std::string action = text(cb["action"], join(pp, "covariance_bound.action"));
+  if (action == "rescale") q.covariance.action = rcac::CovarianceAction::rescale;
+  else if (action == "reset") q.covariance.action = rcac::CovarianceAction::reset;
+  else reject(join(pp, "covariance_bound.action"), "must be rescale or reset, got \"" + action + "\"");
 }
 
 /// The library's name of a rejected parameter, as a place in the axis object.
@@ -230,6 +273,11 @@ void check_axis(const typename AugD::Params& ad, const std::string& path, const 
   if (np.kind == rcac::NormalizationKind::none) np.kind = rcac::NormalizationKind::erf;
   rcac::Normalization<S> norm;
   if (auto e = norm.configure(np)) fail(field_of("normalization", e.parameter), e);
+  typename Aug::Params all_on = a;  // every protection's values, whether switched on or not
+  all_on.protection.sigma_mod = all_on.protection.e_mod = true;
+  all_on.protection.projection = all_on.protection.covariance_bound = true;
+  Aug protected_one;
+  if (auto e = protected_one.configure(all_on)) fail(e.parameter, e);
   Aug whole;  // anything the parts do not check on their own
   if (auto e = whole.configure(a)) fail(e.parameter, e);
 }
@@ -305,6 +353,25 @@ Json axis_json(const typename Aug::Params& a, bool dt_loop) {
   g["mu"] = number_json(a.normalization.mu);
   g["nu"] = number_json(a.normalization.nu);
   j["normalization"] = g;
+  const auto& q = a.protection;
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? number_json(v) : Json(nullptr); };
+  const auto bound_json = [&](const auto& v) {
+    Json b = Json::array();
+    for (Eigen::Index i = 0; i < v.size(); ++i) b.push_back(finite_or_null(double(v(i))));
+    return b;
+  };
+  Json pr;
+  pr["sigma_mod"] = Json{{"on", q.sigma_mod}, {"sigma", number_json(q.leakage.sigma)}};
+  pr["e_mod"] = Json{{"on", q.e_mod}, {"sigma", number_json(q.e_modification.sigma)}};
+  pr["projection"] =
+      Json{{"on", q.projection}, {"lower", bound_json(q.box.lower)}, {"upper", bound_json(q.box.upper)}};
+  pr["covariance_bound"] =
+      Json{{"on", q.covariance_bound},
+           {"max", finite_or_null(q.covariance.max)},
+           {"min", number_json(q.covariance.min)},
+           {"measure", q.covariance.measure == rcac::CovarianceMeasure::trace ? "trace" : "max_diagonal"},
+           {"action", q.covariance.action == rcac::CovarianceAction::rescale ? "rescale" : "reset"}};
+  j["protection"] = pr;
   return j;
 }
 
@@ -457,6 +524,20 @@ std::string px4_params_text(const RcacHyperparameters& h) {
     same(a.normalization.kind == first.normalization.kind, "normalization.kind");
     same(same_bits(a.normalization.mu, first.normalization.mu), "normalization.mu");
     same(same_bits(a.normalization.nu, first.normalization.nu), "normalization.nu");
+    const auto& q = a.protection;
+    const auto& f0 = first.protection;
+    same(q.sigma_mod == f0.sigma_mod, "protection.sigma_mod.on");
+    same(same_bits(q.leakage.sigma, f0.leakage.sigma), "protection.sigma_mod.sigma");
+    same(q.e_mod == f0.e_mod, "protection.e_mod.on");
+    same(same_bits(q.e_modification.sigma, f0.e_modification.sigma), "protection.e_mod.sigma");
+    same(q.projection == f0.projection, "protection.projection.on");
+    same(same_bits(q.box.lower, f0.box.lower), "protection.projection.lower");
+    same(same_bits(q.box.upper, f0.box.upper), "protection.projection.upper");
+    same(q.covariance_bound == f0.covariance_bound, "protection.covariance_bound.on");
+    same(same_bits(q.covariance.max, f0.covariance.max), "protection.covariance_bound.max");
+    same(same_bits(q.covariance.min, f0.covariance.min), "protection.covariance_bound.min");
+    same(q.covariance.measure == f0.covariance.measure, "protection.covariance_bound.measure");
+    same(q.covariance.action == f0.covariance.action, "protection.covariance_bound.action");
   });
   for_each_axis(copy, [&](int l, const char*, std::size_t i, const char*, auto& a, auto*) {
     if (i != 0) return;
@@ -475,6 +556,26 @@ std::string px4_params_text(const RcacHyperparameters& h) {
     w.integer(p + "NRM", long(a.normalization.kind));
     w.real(p + "NMU", a.normalization.mu);
     w.real(p + "NNU", a.normalization.nu);
+    // Protections: switches (0/1) and values; an infinite bound as the largest float.
+    const auto& q = a.protection;
+    const auto bound = [](double v) {
+      const double big = double(std::numeric_limits<float>::max());
+      return std::isfinite(v) ? v : (v > 0 ? big : -big);
+    };
+    w.integer(p + "SMO", q.sigma_mod ? 1 : 0);
+    w.real(p + "SMS", q.leakage.sigma);
+    w.integer(p + "EMO", q.e_mod ? 1 : 0);
+    w.real(p + "EMS", q.e_modification.sigma);
+    w.integer(p + "PJO", q.projection ? 1 : 0);
+    for (Eigen::Index k = 0; k < q.box.lower.size(); ++k) {
+      w.real(p + "PL" + std::to_string(k), bound(q.box.lower(k)));
+      w.real(p + "PU" + std::to_string(k), bound(q.box.upper(k)));
+    }
+    w.integer(p + "CBO", q.covariance_bound ? 1 : 0);
+    w.real(p + "CBX", bound(q.covariance.max));
+    w.real(p + "CBN", q.covariance.min);
+    w.integer(p + "CBM", long(q.covariance.measure));
+    w.integer(p + "CBA", long(q.covariance.action));
     if (l != 3) {
       w.integer(p + "DZC", a.deadzone_in_cost ? 1 : 0);
       w.integer(p + "DZR", a.deadzone_in_regressor ? 1 : 0);

@@ -14,10 +14,17 @@
 //           "deadzone": {"kind": "none"|"n1"|"n2"|"n3", "in_cost": bool, "in_regressor": bool,
 //                        "n1": {"s"}, "n2": {"s1", "a"}, "n3": {"s1", "s2"}},
 //           "normalization": {"kind": "none"|"rational"|"arctangent"|"algebraic"|"tanh"|"erf",
-//                             "mu", "nu"}}
+//                             "mu", "nu"},
+//           "protection": {"sigma_mod": {"on", "sigma"}, "e_mod": {"on", "sigma"},
+//                          "projection": {"on", "lower": [lθ], "upper": [lθ]},
+//                          "covariance_bound": {"on", "max", "min",
+//                                               "measure": "trace"|"max_diagonal",
+//                                               "action": "rescale"|"reset"}}}
+//   (null for an infinite bound: projection.lower/upper entries, covariance_bound.max)
 //
 // Every key is required and no other key is allowed, so a file says everything it flies. Values
-// are checked by the library's own configure() (in double and in float, the two precisions the
+// are checked by the library's own configure() (in double and in float, each protection's
+// and deadzone's whether switched on or not, the two precisions the
 // program flies), and every error names its place: "rate.pitch.updater.p0: must be > 0".
 //
 // This header is light (no Eigen, no JSON): main.cpp holds the parsed file through a pointer.

@@ -44,6 +44,20 @@ void cast_augmentation(To& out, const From& in) {
   out.normalization.kind = in.normalization.kind;
   out.normalization.mu = S(in.normalization.mu);
   out.normalization.nu = S(in.normalization.nu);
+  const auto& pi = in.protection;
+  auto& po = out.protection;
+  po.sigma_mod = pi.sigma_mod;
+  po.leakage.sigma = S(pi.leakage.sigma);
+  po.e_mod = pi.e_mod;
+  po.e_modification.sigma = S(pi.e_modification.sigma);
+  po.projection = pi.projection;
+  po.box.lower = pi.box.lower.template cast<S>();
+  po.box.upper = pi.box.upper.template cast<S>();
+  po.covariance_bound = pi.covariance_bound;
+  po.covariance.max = S(pi.covariance.max);
+  po.covariance.min = S(pi.covariance.min);
+  po.covariance.measure = pi.covariance.measure;
+  po.covariance.action = pi.covariance.action;
 }
 }  // namespace detail
 
