@@ -4,7 +4,7 @@
 # default build) and JOBS (default: the number of cores) as for scripts/run.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/deps.sh test
+scripts/deps.sh test tune  # tune: tests/tune (scripts/tune.py on Optuna)
 BUILD=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 # Explicit switches: scripts/run.sh shares build/ and configures it without tests.
