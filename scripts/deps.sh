@@ -13,9 +13,10 @@ for what in "$@"; do
     bench)    pkgs+=(libbenchmark-dev valgrind) ;;
     embedded) pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm) ;;
     model)    pkgs+=(llvm) ;;  # llvm-mca: the Cortex-M7 cycle model of profile.sh
+    timing)   pkgs+=(time) ;;  # /usr/bin/time -v: peak memory of benchmarks/replay_stream.sh
     tune)     pkgs+=(python3 python3-optuna python3-cmaes python3-matplotlib python3-numpy python3-sklearn) ;;  # scripts/tune.py (sklearn: Optuna's fANOVA importances)
     postgres) pkgs+=(postgresql python3-psycopg2) ;;  # tune.py --storage postgresql://, scripts/ci_postgres.sh
-    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded, model, tune, postgres)" >&2; exit 2 ;;
+    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded, model, tune, postgres, timing)" >&2; exit 2 ;;
   esac
 done
 

@@ -113,8 +113,9 @@ def flight_set(args):
 
 
 def flight_command(args, config_file, alpha, seed):
+    # --allow-incomplete: a flight that does not complete is scored (flight_score), not an error.
     cmd = [program_path(args), "--rcac-config", config_file, "--summary", "-", "-q",
-           "--seed", str(seed), "--alpha", repr(alpha)]
+           "--allow-incomplete", "--seed", str(seed), "--alpha", repr(alpha)]
     if args.duration > 0:
         cmd += ["--duration", repr(args.duration)]
     if args.float:
