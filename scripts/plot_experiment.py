@@ -11,7 +11,11 @@ the per-run logs <config>_a<alpha>_s<seed>.csv and their .spectrum.csv, and writ
   pitching_moment_a<alpha>.png   applied pitching moment M (N m) over time
   moment_spectrum_a<alpha>.png   one-sided amplitude spectrum of M
   pitch_gains_a<alpha>.png       adapted pitch-rate gains theta (K_p, K_i) over time, per adaptive config
+  protections_a<alpha>.png       the drift protections compared: K_p and K_i over time (adaptive without
+                                 deadzone, N1, and each protection), and per configuration the number of
+                                 runs (all seeds) whose pitch-rate error oscillates
   costs.png                      bar chart of J_r and J_omega (mean, +- sd over seeds) per config and alpha
+The time-history figures show the paper's five configurations; costs.png all of them.
 """
 import argparse
 import csv
@@ -23,11 +27,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-CONFIGS = ["fixed", "adaptive", "adaptive-n1", "adaptive-n2", "adaptive-n3"]
+PAPER = ["fixed", "adaptive", "adaptive-n1", "adaptive-n2", "adaptive-n3"]
+PROTECTIONS = ["adaptive-sigma", "adaptive-emod", "adaptive-projection", "adaptive-covbound"]
+CONFIGS = PAPER + PROTECTIONS
 LABELS = {"fixed": "fixed gain", "adaptive": "RCAC", "adaptive-n1": "RCAC + N1",
-          "adaptive-n2": "RCAC + N2", "adaptive-n3": "RCAC + N3"}
+          "adaptive-n2": "RCAC + N2", "adaptive-n3": "RCAC + N3",
+          "adaptive-sigma": "RCAC + sigma-mod", "adaptive-emod": "RCAC + e-mod",
+          "adaptive-projection": "RCAC + projection", "adaptive-covbound": "RCAC + cov. bound"}
 COLORS = {"fixed": "k", "adaptive": "tab:red", "adaptive-n1": "tab:blue",
-          "adaptive-n2": "tab:green", "adaptive-n3": "tab:orange"}
+          "adaptive-n2": "tab:green", "adaptive-n3": "tab:orange", "adaptive-sigma": "tab:purple",
+          "adaptive-emod": "tab:brown", "adaptive-projection": "tab:pink", "adaptive-covbound": "tab:olive"}
 
 
 def read_csv(path, columns):
@@ -56,14 +65,15 @@ def main():
     with open(os.path.join(a.results, "summary.json")) as f:
         summary = json.load(f)
     alphas = a.alpha or summary["settings"]["alphas"]
-    cols = ["t", "x", "y", "x_sp", "y_sp", "q", "q_sp", "M", "th_rate_pitch_p", "th_rate_pitch_i"]
+    cols = ["t", "x", "y", "x_sp", "y_sp", "e_w_pitch_true", "tau_y", "th_rate_pitch_p", "th_rate_pitch_i"]
 
     for alpha in alphas:
-        logs = {}
+        all_logs = {}
         for c in CONFIGS:
             p = os.path.join(a.results, run_name(c, alpha, a.seed) + ".csv")
             if os.path.exists(p):
-                logs[c] = read_csv(p, cols)
+                all_logs[c] = read_csv(p, cols)
+        logs = {c: d for c, d in all_logs.items() if c in PAPER}
         if not logs:
             continue
         tag = "a%.2f" % alpha
@@ -83,13 +93,12 @@ def main():
         plt.close(fig)
 
         for key, name, ylabel, fn in [
-            ("err", "pitch-rate error", "q_sp - q [rad/s]", "pitch_rate_error"),
-            ("M", "applied pitching moment", "M [N m]", "pitching_moment"),
+            ("e_w_pitch_true", "pitch-rate error", "omega_sp - omega [rad/s]", "pitch_rate_error"),
+            ("tau_y", "applied pitching moment", "M [N m]", "pitching_moment"),
         ]:
             fig, axes = plt.subplots(len(logs), 1, figsize=(8, 1.6 * len(logs)), sharex=True, sharey=True)
             for axx, (c, d) in zip(axes, logs.items()):
-                y = [s - m for s, m in zip(d["q_sp"], d["q"])] if key == "err" else d["M"]
-                axx.plot(d["t"], y, color=COLORS[c], lw=0.4)
+                axx.plot(d["t"], d[key], color=COLORS[c], lw=0.4)
                 axx.set_ylabel(LABELS[c], fontsize=7)
             axes[-1].set_xlabel("t [s]")
             fig.suptitle("%s (%s), alpha = %.2f" % (name, ylabel, alpha), fontsize=9)
@@ -99,7 +108,7 @@ def main():
 
         fig, ax = plt.subplots(figsize=(8, 4))
         cutoff = summary["settings"].get("hf_cutoff_hz", 10.0)
-        for c in CONFIGS:
+        for c in PAPER:
             p = os.path.join(a.results, run_name(c, alpha, a.seed) + ".spectrum.csv")
             if os.path.exists(p):
                 d = read_csv(p, ["f_hz", "amplitude_nm"])
@@ -129,9 +138,34 @@ def main():
         fig.savefig(os.path.join(out, "pitch_gains_%s.png" % tag), dpi=120)
         plt.close(fig)
 
+        compared = [c for c in ["adaptive", "adaptive-n1"] + PROTECTIONS if c in all_logs]
+        if compared:
+            fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+            for k, (col, name) in enumerate([("th_rate_pitch_p", "K_p"), ("th_rate_pitch_i", "K_i")]):
+                for c in compared:
+                    axes[k].plot(all_logs[c]["t"], all_logs[c][col], color=COLORS[c], lw=0.9, label=LABELS[c])
+                axes[k].set_xlabel("t [s]")
+                axes[k].set_ylabel("adapted pitch-rate %s" % name)
+            axes[0].legend(fontsize=7)
+            counts, totals = [], []
+            for c in compared:
+                g = [r for r in summary["runs"] if r["config"] == c and abs(r["alpha"] - alpha) < 1e-9]
+                counts.append(sum(1 for r in g if r["oscillation"]["detected"]))
+                totals.append(len(g))
+            axes[2].bar(range(len(compared)), totals, color="0.85", label="runs")
+            axes[2].bar(range(len(compared)), counts, color=[COLORS[c] for c in compared], label="oscillating")
+            axes[2].set_xticks(range(len(compared)))
+            axes[2].set_xticklabels([LABELS[c] for c in compared], rotation=25, fontsize=7, ha="right")
+            axes[2].set_ylabel("runs (all seeds)")
+            axes[2].legend(fontsize=7)
+            fig.suptitle("drift protections on G_omega, alpha = %.2f (gains: seed %d)" % (alpha, a.seed), fontsize=9)
+            fig.tight_layout()
+            fig.savefig(os.path.join(out, "protections_%s.png" % tag), dpi=120)
+            plt.close(fig)
+
     agg = summary["aggregates"]
     all_alphas = summary["settings"]["alphas"]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    fig, axes = plt.subplots(1, 2, figsize=(14, 4.5))
     width = 0.8 / max(1, len(all_alphas))
     for k, (metric, ylabel) in enumerate([("J_r", "J_r [m]"), ("J_omega", "J_omega [rad/s]")]):
         ax = axes[k]

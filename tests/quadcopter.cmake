@@ -7,4 +7,6 @@ if(RCAC_BUILD_EXAMPLES AND TARGET test_quadcopter_program)
     QUADCOPTER_PROGRAM="$<TARGET_FILE:quadcopter>")
   target_link_libraries(test_quadcopter_program PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_quadcopter_program quadcopter)
+  # The program's oscillation measure (a header without rcac dependencies), to recompute it.
+  target_include_directories(test_quadcopter_program PRIVATE ${PROJECT_SOURCE_DIR}/examples/quadcopter)
 endif()

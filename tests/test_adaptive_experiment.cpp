@@ -57,14 +57,14 @@ TEST_CASE("experiment: with gyro noise the pitch-rate gains drift less with N1",
 TEST_CASE("experiment: every run is finite and a seed reproduces the summary", "[experiment]") {
   ExperimentOptions o;
   o.alphas = {0.5};
-  o.seeds = 1;
+  o.seeds = {1};
   o.duration = 25;
   o.gyro_noise = 0.05;
   o.deadzone.dz.hard.s = 0.15f;
   std::string err;
   const auto a = run_experiment(o, &err);
   REQUIRE(err.empty());
-  REQUIRE(a.size() == 5);
+  REQUIRE(a.size() == std::size_t(kNumConfigs));
   for (const auto& r : a) {
     INFO(kConfigs[r.config]);
     CHECK(r.result.finite);
@@ -74,6 +74,7 @@ TEST_CASE("experiment: every run is finite and a seed reproduces the summary", "
     CHECK(r.result.hf_moment_ratio >= 0.0);
     CHECK(r.result.hf_moment_ratio <= 1.0);
     CHECK(std::isfinite(r.result.pitch_gain_drift));
+    CHECK(std::isfinite(r.result.oscillation.peak_to_floor));
   }
   const auto b = run_experiment(o, &err);
   CHECK(summary_json(a, o) == summary_json(b, o));
@@ -90,4 +91,66 @@ TEST_CASE("experiment: the HF ratio of a known signal", "[experiment]") {
   }
   CHECK(hf_ratio(x, 400.0, 10.0) == Approx(0.5).margin(1e-6));
   CHECK(hf_ratio(x, 400.0, 100.0) == Approx(0.0).margin(1e-9));
+}
+
+TEST_CASE("experiment: --seeds takes lists and ranges and rejects the rest", "[experiment]") {
+  std::vector<std::uint64_t> seeds{99};
+  std::string why;
+  REQUIRE(parse_seeds("1,2,3", seeds, why));
+  CHECK(seeds == std::vector<std::uint64_t>{1, 2, 3});
+  REQUIRE(parse_seeds("4-9", seeds, why));
+  CHECK(seeds == std::vector<std::uint64_t>{4, 5, 6, 7, 8, 9});
+  REQUIRE(parse_seeds("7,1-3", seeds, why));
+  CHECK(seeds == std::vector<std::uint64_t>{7, 1, 2, 3});
+  REQUIRE(parse_seeds("12", seeds, why));
+  CHECK(seeds == std::vector<std::uint64_t>{12});
+  for (const char* bad : {"", "0", "-1", "1,,2", "1,", "a", "3-1", "1-", "-", "1-2-3", "2,1-3", "1.5",
+                          "1-99999", "12345678901"}) {
+    INFO("'" << bad << "'");
+    seeds = {99};
+    CHECK_FALSE(parse_seeds(bad, seeds, why));
+    CHECK_FALSE(why.empty());
+    CHECK(seeds == std::vector<std::uint64_t>{99});  // unchanged
+  }
+}
+
+TEST_CASE("experiment: each drift-protection configuration flies its protection on G_omega",
+          "[experiment]") {
+  // 120 s, gyro noise 0.05: without a deadzone theta_pitch reaches ~0.21 (seeds 1, 2). The
+  // protections at the experiment's values pull it in (sigma ~0.13, e-mod ~0.11, covariance bound
+  // ~0.12 on seeds 1, 2); a box of 0.1 holds it at 0.1.
+  ExperimentOptions o;
+  o.duration = 120;
+  o.gyro_noise = 0.05;
+  o.protection.box = 0.1;
+  const auto flight = [&](int config) {
+    std::string err;
+    const FlightResult r = fly(spec_for(config, 1.0, 7, o), false, &err);
+    REQUIRE(err.empty());
+    REQUIRE(r.finite);
+    return r;
+  };
+  const FlightResult none = flight(1);
+  INFO("no protection: drift " << none.pitch_gain_drift);
+  REQUIRE(none.pitch_gain_drift > 0.15);
+  for (int c : {5, 6, 8}) {
+    const FlightResult p = flight(c);
+    INFO(kConfigs[c] << ": drift " << p.pitch_gain_drift);
+    CHECK(p.pitch_gain_drift < 0.8 * none.pitch_gain_drift);
+    CHECK(p.J_r < 1.1 * none.J_r);  // the tracking is kept
+  }
+  const FlightResult box = flight(7);
+  CHECK(box.pitch_gain_drift <= 0.1 + 1e-6);
+  CHECK(box.pitch_gain_drift > 0.099);  // it reaches the bound: the box acts
+}
+
+TEST_CASE("experiment: a signal path other than off is refused while the plant has none",
+          "[experiment]") {
+  FlightSpec s;
+  CHECK(signal_path_error(s.signal).empty());
+  s.signal.latency = 2;
+  std::string err;
+  const FlightResult r = fly(s, false, &err);
+  CHECK_FALSE(r.finite);
+  CHECK(err.find("--latency") != std::string::npos);
 }

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+
+#include "oscillation.hpp"
 #include <sstream>
 #include <string>
 #include <vector>
@@ -366,6 +368,82 @@ TEST_CASE("quadcopter program: a 60 s flight reports its duration and real-time 
   CHECK(s.at("wall_time_s").get<double>() > 0.0);
   CHECK(s.at("realtime_factor").get<double>() ==
         Approx(60.0 / s.at("wall_time_s").get<double>()).epsilon(1e-6));
+}
+
+TEST_CASE("quadcopter program: the summary's oscillation measure is the one of the log's pitch-rate error",
+          "[quadcopter_program]") {
+  const Result r = run("--controller adaptive --duration 30 --seed 4 --gyro-noise 0.05 --log '" + path("o.csv") +
+                           "' --summary '" + path("o.json") + "' -q",
+                       "o");
+  REQUIRE(r.status == 0);
+  const Csv csv = read_csv(path("o.csv"));
+  const nlohmann::json s = read_json(path("o.json"));
+  std::vector<double> e;
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) e.push_back(csv.at(k, "wy_sp") - csv.at(k, "wy"));
+  const quadcopter::Oscillation o = quadcopter::detect_oscillation(e, 400.0);
+  const auto& j = s.at("oscillation");
+  CHECK(j.at("detected").get<bool>() == o.detected);
+  CHECK(j.at("frequency_hz").get<double>() == Approx(o.frequency_hz).margin(1e-12));
+  CHECK(j.at("onset_s").get<double>() == Approx(o.onset_s).margin(1e-12));
+  CHECK(j.at("peak_to_floor").get<double>() == Approx(o.peak_to_floor).epsilon(1e-12));
+  CHECK(j.at("peak_to_floor").get<double>() > 1.0);  // it measured something
+  CHECK(j.at("threshold").get<double>() == Approx(quadcopter::OscillationParams{}.threshold));
+}
+
+TEST_CASE("quadcopter program: experiment flags, seed lists, named log columns and the oscillation columns",
+          "[quadcopter_program]") {
+  const std::pair<const char*, const char*> bad[] = {
+      {"--seeds 0", "--seeds"},           {"--seeds 3-1", "--seeds"},     {"--seeds 1,1", "--seeds"},
+      {"--seeds x", "--seeds"},           {"--gyro-notch 50", "--gyro-notch"},
+      {"--gyro-notch 50,0", "--gyro-notch"}, {"--latency 1.5", "--latency"}, {"--latency -1", "--latency"},
+      {"--gyro-cutoff -3", "--gyro-cutoff"}, {"--sigma-mod 2", "--sigma-mod"}, {"--e-mod 0", "--e-mod"},
+      {"--box 0", "--box"},               {"--cov-max 0", "--cov-max"},
+  };
+  for (const auto& c : bad) {
+    INFO("arguments: " << c.first);
+    const Result r = run(std::string("experiment --out '") + path("xbad") + "' " + c.first, "xbad");
+    CHECK(r.status == 2);
+    CHECK(r.err.find(c.second) != std::string::npos);
+    CHECK_FALSE(fs::exists(path("xbad") + "/summary.json"));
+  }
+  const std::string out = path("x");
+  const std::string args = "experiment --out '" + out + "' --seeds 2,5 --alpha 1 --duration 15 --log-every 4";
+  const Result r = run(args, "x");
+  REQUIRE(r.status == 0);
+  const nlohmann::json s = read_json(out + "/summary.json");
+  CHECK(s.at("settings").at("seeds") == nlohmann::json::array({2, 5}));
+  const auto& runs = s.at("runs");
+  REQUIRE(runs.size() == 18);  // 9 configurations x 2 seeds
+  std::vector<std::string> configs;
+  for (const auto& run_ : runs) {
+    configs.push_back(run_.at("config").get<std::string>());
+    const auto& o = run_.at("oscillation");
+    CHECK(o.contains("detected"));
+    CHECK(o.contains("frequency_hz"));
+    CHECK(o.contains("onset_s"));
+    CHECK(o.at("peak_to_floor").get<double>() > 0.0);
+  }
+  for (const char* c : {"fixed", "adaptive", "adaptive-n1", "adaptive-n2", "adaptive-n3", "adaptive-sigma",
+                        "adaptive-emod", "adaptive-projection", "adaptive-covbound"})
+    CHECK(std::count(configs.begin(), configs.end(), c) == 2);
+  for (const auto& a : s.at("aggregates")) {
+    CHECK(a.contains("oscillating"));
+    CHECK(a.contains("oscillation_frequency_hz"));
+    CHECK(a.contains("oscillation_onset_s"));
+  }
+  CHECK(slurp(out + "/summary.md").find("oscillating") != std::string::npos);
+  // The per-run log: named columns, and e_w_pitch_true = wy_sp - wy.
+  const Csv csv = read_csv(out + "/adaptive_a1.00_s5.csv");
+  REQUIRE(csv.rows.size() == 1500);  // 15 s at 400 Hz, every 4th period
+  for (const char* c : {"t", "wy", "wy_sp", "e_w_pitch_true", "tau_y", "adapt_w_pitch", "th_rate_pitch_p",
+                        "th_rate_pitch_i"})
+    CHECK(csv.column.count(c) == 1);
+  for (std::size_t k = 0; k < csv.rows.size(); k += 97)
+    CHECK(csv.at(k, "e_w_pitch_true") == Approx(csv.at(k, "wy_sp") - csv.at(k, "wy")).margin(1e-6));
+  // Determinism: the same command gives the same summary.
+  const std::string first = slurp(out + "/summary.json");
+  REQUIRE(run(args, "x2").status == 0);
+  CHECK(slurp(out + "/summary.json") == first);
 }
 
 #endif

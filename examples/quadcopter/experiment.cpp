@@ -23,6 +23,46 @@
 
 namespace rcac::experiment {
 
+namespace {
+
+/// Switches on one drift protection of a G_omega axis with the experiment's values.
+void apply_protection(vehicle::RateRcac<Scalar>::Params& a, RateProtection which,
+                      const ProtectionSettings& v) {
+  auto& p = a.protection;
+  switch (which) {
+    case RateProtection::none: break;
+    case RateProtection::sigma_mod:
+      p.sigma_mod = true;
+      p.leakage.sigma = Scalar(v.sigma);
+      break;
+    case RateProtection::e_mod:
+      p.e_mod = true;
+      p.e_modification.sigma = Scalar(v.e_sigma);
+      break;
+    case RateProtection::projection:
+      p.projection = true;
+      p.box.lower.setConstant(Scalar(-v.box));
+      p.box.upper.setConstant(Scalar(v.box));
+      break;
+    case RateProtection::covariance_bound:
+      p.covariance_bound = true;
+      p.covariance.max = Scalar(v.cov_max) * a.updater.p0.trace();
+      p.covariance.measure = CovarianceMeasure::trace;
+      p.covariance.action = CovarianceAction::rescale;
+      break;
+  }
+}
+
+}  // namespace
+
+std::string signal_path_error(const SignalPath& g) {
+  const char* set = g.gyro_cutoff_hz > 0 ? "--gyro-cutoff"
+                    : g.notch_hz > 0     ? "--gyro-notch"
+                    : g.latency > 0      ? "--latency"
+                                         : nullptr;
+  return set ? std::string(set) + ": the gyro signal path is not in this build (only 0 = off)" : "";
+}
+
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   FlightResult res;
   const auto fail = [&](const ConfigError& e) {
@@ -30,6 +70,11 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
     res.finite = false;
     return res;
   };
+  if (const std::string e = signal_path_error(spec.signal); !e.empty()) {
+    if (error) *error = e;
+    res.finite = false;
+    return res;
+  }
   vehicle::SimulationParams sp;
   sp.sensors.gyro_noise = spec.gyro_noise;
   sp.sensors.seed = spec.seed;
@@ -46,6 +91,7 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
     for (auto& a : params.rate) a.updater.set_p0(Scalar(spec.rate_p0));
   if (!spec.adaptive) params.enable(false, false, false, false);
   vehicle::deadzone_on_pitch(params, spec.deadzone);
+  for (auto& a : params.rate) apply_protection(a, spec.protection, spec.protection_settings);
   if (auto e = vehicle::configure_adaptive(sim->autopilot(), params)) return fail(e);
 
   const auto mission = experiment_mission();
@@ -55,8 +101,9 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   const double period = sim->period();
   const long steps = long(std::llround(T / period));
   double sr = 0, sw = 0;
-  std::vector<double> moment;
+  std::vector<double> moment, rate_error;
   moment.reserve(std::size_t(steps));
+  rate_error.reserve(std::size_t(steps));
   quadcopter::PitchGainDrift drift(steps);
   const int every = std::max(1, spec.log_every);
   for (long k = 0; k < steps; ++k) {
@@ -68,6 +115,7 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
     const double ew = double(r.log.rate.setpoint.y()) - truth.rates.y();
     sr += er;
     sw += ew * ew;
+    rate_error.push_back(ew);
     const double m = double(r.log.moment_nm.y());
     moment.push_back(m);
     const auto pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
@@ -99,6 +147,7 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   res.pitch_theta_final = {double(pitch(0)), double(pitch(1))};
   res.pitch_gain_drift = drift.drift();
   res.pitch_gain_growth = drift.growth();
+  res.oscillation = quadcopter::detect_oscillation(rate_error, 1.0 / period);
   res.J_r = std::sqrt(sr / double(steps));
   res.J_omega = std::sqrt(sw / double(steps));
   res.hf_moment_ratio = hf_ratio(moment, 1.0 / period, spec.hf_cutoff_hz,
@@ -127,6 +176,13 @@ FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const Experime
                     : config == 3 ? DeadzoneKind::cubic
                     : config == 4 ? DeadzoneKind::smooth
                                   : DeadzoneKind::none;
+  s.protection = config == 5   ? RateProtection::sigma_mod
+                 : config == 6 ? RateProtection::e_mod
+                 : config == 7 ? RateProtection::projection
+                 : config == 8 ? RateProtection::covariance_bound
+                               : RateProtection::none;
+  s.protection_settings = o.protection;
+  s.signal = o.signal;
   s.alpha = alpha;
   s.seed = seed;
   s.gyro_noise = o.gyro_noise;
@@ -136,6 +192,48 @@ FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const Experime
   s.rate_p0 = o.rate_p0;
   s.rcac = o.rcac;
   return s;
+}
+
+bool parse_seeds(const std::string& text, std::vector<std::uint64_t>& seeds, std::string& error) {
+  std::vector<std::uint64_t> out;
+  const auto number = [&](const std::string& t, std::uint64_t& v) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = std::stoull(t);
+    return v >= 1;
+  };
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    const auto dash = part.find('-');
+    std::uint64_t lo = 0, hi = 0;
+    if (dash == std::string::npos ? !number(part, lo) : !number(part.substr(0, dash), lo) ||
+                                                          !number(part.substr(dash + 1), hi)) {
+      error = "'" + part + "' is not a seed (a positive integer) or a range LO-HI";
+      return false;
+    }
+    if (dash == std::string::npos) hi = lo;
+    if (hi < lo) {
+      error = "range '" + part + "' runs backwards";
+      return false;
+    }
+    for (std::uint64_t s = lo; s <= hi; ++s) {
+      if (std::find(out.begin(), out.end(), s) != out.end()) {
+        error = "seed " + std::to_string(s) + " is listed twice";
+        return false;
+      }
+      if (out.size() >= 10000) {
+        error = "more than 10000 seeds";
+        return false;
+      }
+      out.push_back(s);
+    }
+  }
+  if (out.empty() || (!text.empty() && text.back() == ',')) {
+    error = "expected a list such as 1,2,3 or 4-9";
+    return false;
+  }
+  seeds = out;
+  return true;
 }
 
 std::string run_name(int config, double alpha, std::uint64_t seed) {
@@ -169,14 +267,20 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
+// The columns, named as in the single flight's log (`quadcopter --log`, flight_impl.hpp) where
+// it has them: t (s); x y z true position and x_sp y_sp z_sp the mission's set-point (m, NED);
+// wx wy wz the true body rates and wx_sp wy_sp wz_sp the rate loop's set-point (rad/s, FRD);
+// e_w_pitch_true = wy_sp - wy (the pitch-rate error of J_omega and of the oscillation measure);
+// tau_x tau_y tau_z the applied moment (N m); adapt_<loop>_<axis> each augmentation's adaptive
+// output u_k (r: G_r, v: G_v, q: G_q, w: G_omega); th_* the adapted gains (metrics.hpp).
 void write_log(const std::string& path, const FlightResult& r) {
   std::ofstream f(path);
-  f << "t,x,y,z,x_sp,y_sp,z_sp,p,q,r,p_sp,q_sp,r_sp,L,M,N";
-  const char* loops[4] = {"pos", "vel", "att", "rate"};
+  f << "t,x,y,z,x_sp,y_sp,z_sp,wx,wy,wz,wx_sp,wy_sp,wz_sp,e_w_pitch_true,tau_x,tau_y,tau_z";
+  const char* loops[4] = {"r", "v", "q", "w"};
   const char* ax[3] = {"x", "y", "z"};
   const char* rax[3] = {"roll", "pitch", "yaw"};
   for (int l = 0; l < 4; ++l)
-    for (int i = 0; i < 3; ++i) f << ",u_" << loops[l] << "_" << (l < 2 ? ax[i] : rax[i]);
+    for (int i = 0; i < 3; ++i) f << ",adapt_" << loops[l] << "_" << (l < 2 ? ax[i] : rax[i]);
   for (const char* name : quadcopter::kThetaColumns) f << ',' << name;
   f << "\n" << std::setprecision(7);
   for (const auto& s : r.log) {
@@ -185,6 +289,7 @@ void write_log(const std::string& path, const FlightResult& r) {
     for (auto v : s.p_sp) f << ',' << v;
     for (auto v : s.w) f << ',' << v;
     for (auto v : s.w_sp) f << ',' << v;
+    f << ',' << s.w_sp[1] - s.w[1];
     for (auto v : s.moment) f << ',' << v;
     for (auto v : s.adaptive) f << ',' << v;
     for (auto v : s.theta) f << ',' << v;
@@ -236,12 +341,12 @@ Stat stat(const std::vector<double>& v) {
 std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
   std::vector<RunRecord> runs;
   for (double a : o.alphas)
-    for (int s = 1; s <= o.seeds; ++s)
-      for (int c = 0; c < 5; ++c) {
+    for (std::uint64_t s : o.seeds)
+      for (int c = 0; c < kNumConfigs; ++c) {
         RunRecord r;
         r.config = c;
         r.alpha = a;
-        r.seed = std::uint64_t(s);
+        r.seed = s;
         runs.push_back(r);
       }
   std::atomic<std::size_t> next{0};
@@ -276,52 +381,94 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
   return runs;
 }
 
+namespace {
+
+/// The runs of one configuration at one alpha.
+std::vector<const FlightResult*> group(const std::vector<RunRecord>& runs, int config, double alpha) {
+  std::vector<const FlightResult*> g;
+  for (const auto& r : runs)
+    if (r.config == config && !(r.alpha < alpha) && !(r.alpha > alpha)) g.push_back(&r.result);
+  return g;
+}
+
+template <class F>
+std::vector<double> column(const std::vector<const FlightResult*>& g, F&& f) {
+  std::vector<double> v;
+  for (const FlightResult* r : g) v.push_back(f(*r));
+  return v;
+}
+
+/// Frequency and onset of the runs that oscillate.
+std::vector<double> oscillating(const std::vector<const FlightResult*>& g, bool onset) {
+  std::vector<double> v;
+  for (const FlightResult* r : g)
+    if (r->oscillation.detected) v.push_back(onset ? r->oscillation.onset_s : r->oscillation.frequency_hz);
+  return v;
+}
+
+std::string seed_list(const std::vector<std::uint64_t>& seeds) {
+  std::ostringstream os;
+  for (std::size_t i = 0; i < seeds.size(); ++i) os << (i ? ", " : "") << seeds[i];
+  return os.str();
+}
+
+}  // namespace
+
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o) {
   std::ostringstream j;
+  const quadcopter::OscillationParams op;
   j << "{\n  \"settings\": {\"alphas\": [";
   for (std::size_t i = 0; i < o.alphas.size(); ++i) j << (i ? ", " : "") << num(o.alphas[i]);
-  j << "], \"seeds\": " << o.seeds << ", \"duration_s\": " << num(runs.empty() ? o.duration : runs[0].result.duration)
-    << ", \"gyro_noise\": " << num(o.gyro_noise) << ", \"hf_cutoff_hz\": " << num(o.hf_cutoff_hz) << ", \"rate_p0\": " << num(o.rate_p0)
+  j << "], \"seeds\": [" << seed_list(o.seeds) << "], \"duration_s\": "
+    << num(runs.empty() ? o.duration : runs[0].result.duration) << ", \"gyro_noise\": " << num(o.gyro_noise)
+    << ", \"hf_cutoff_hz\": " << num(o.hf_cutoff_hz) << ", \"rate_p0\": " << num(o.rate_p0)
     << ", \"deadzone\": {\"n1_s\": " << num(double(o.deadzone.dz.hard.s))
     << ", \"n2_s1\": " << num(double(o.deadzone.dz.cubic.s1)) << ", \"n2_a\": " << num(double(o.deadzone.dz.cubic.a))
     << ", \"n3_s1\": " << num(double(o.deadzone.dz.smooth.s1)) << ", \"n3_s2\": " << num(double(o.deadzone.dz.smooth.s2))
-    << "}";
+    << "}, \"protection\": {\"sigma\": " << num(o.protection.sigma) << ", \"e_sigma\": " << num(o.protection.e_sigma)
+    << ", \"box\": " << num(o.protection.box) << ", \"cov_max_of_trace_p0\": " << num(o.protection.cov_max)
+    << "}, \"signal\": {\"gyro_cutoff_hz\": " << num(o.signal.gyro_cutoff_hz) << ", \"notch_hz\": " << num(o.signal.notch_hz)
+    << ", \"notch_bw_hz\": " << num(o.signal.notch_bw_hz) << ", \"latency\": " << o.signal.latency
+    << "}, \"oscillation\": {\"signal\": \"pitch-rate error (rate set-point - true pitch rate)\", \"window_s\": "
+    << num(op.window_s) << ", \"overlap\": " << num(op.overlap) << ", \"min_hz\": " << num(op.min_hz)
+    << ", \"floor_hz\": " << num(op.floor_hz) << ", \"threshold\": " << num(op.threshold)
+    << ", \"sustain_s\": " << num(op.sustain_s) << ", \"freq_tolerance_hz\": " << num(op.freq_tolerance_hz) << "}";
   if (!o.rcac_config.empty()) j << ", \"rcac_config\": " << quoted(o.rcac_config);
   j << "},\n  \"runs\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto& r = runs[i];
     const auto& f = r.result;
+    const auto& osc = f.oscillation;
     j << "    {\"run\": \"" << run_name(r.config, r.alpha, r.seed) << "\", \"config\": \"" << kConfigs[r.config]
       << "\", \"alpha\": " << num(r.alpha) << ", \"seed\": " << r.seed << ", \"J_r\": " << num(f.J_r)
       << ", \"J_omega\": " << num(f.J_omega) << ", \"hf_moment_ratio\": " << num(f.hf_moment_ratio)
       << ", \"pitch_gain_drift\": " << num(f.pitch_gain_drift)
       << ", \"pitch_gain_growth\": " << num(f.pitch_gain_growth) << ", \"pitch_theta_final\": ["
-      << num(f.pitch_theta_final[0]) << ", " << num(f.pitch_theta_final[1]) << "], \"finite\": "
-      << (f.finite ? "true" : "false") << "}" << (i + 1 < runs.size() ? "," : "") << "\n";
+      << num(f.pitch_theta_final[0]) << ", " << num(f.pitch_theta_final[1]) << "], \"oscillation\": {\"detected\": "
+      << (osc.detected ? "true" : "false") << ", \"frequency_hz\": " << num(osc.frequency_hz)
+      << ", \"onset_s\": " << num(osc.onset_s) << ", \"peak_to_floor\": " << num(osc.peak_to_floor)
+      << "}, \"finite\": " << (f.finite ? "true" : "false") << "}" << (i + 1 < runs.size() ? "," : "") << "\n";
   }
   j << "  ],\n  \"aggregates\": [\n";
   bool first = true;
+  const auto put = [&](const char* name, const std::vector<double>& v) {
+    const Stat s = stat(v);
+    j << ", \"" << name << "\": {\"mean\": " << num(s.mean) << ", \"sd\": " << num(s.sd)
+      << ", \"min\": " << num(s.min) << ", \"max\": " << num(s.max) << "}";
+  };
   for (double a : o.alphas)
-    for (int c = 0; c < 5; ++c) {
-      std::vector<double> jr, jw, hf, dr;
-      for (const auto& r : runs)
-        if (r.config == c && !(r.alpha < a) && !(r.alpha > a)) {
-          jr.push_back(r.result.J_r);
-          jw.push_back(r.result.J_omega);
-          hf.push_back(r.result.hf_moment_ratio);
-          dr.push_back(r.result.pitch_gain_drift);
-        }
-      const auto put = [&](const char* name, const std::vector<double>& v) {
-        const Stat s = stat(v);
-        j << ", \"" << name << "\": {\"mean\": " << num(s.mean) << ", \"sd\": " << num(s.sd)
-          << ", \"min\": " << num(s.min) << ", \"max\": " << num(s.max) << "}";
-      };
+    for (int c = 0; c < kNumConfigs; ++c) {
+      const auto g = group(runs, c, a);
       j << (first ? "" : ",\n") << "    {\"config\": \"" << kConfigs[c] << "\", \"alpha\": " << num(a)
-        << ", \"n\": " << jr.size();
-      put("J_r", jr);
-      put("J_omega", jw);
-      put("hf_moment_ratio", hf);
-      put("pitch_gain_drift", dr);
+        << ", \"n\": " << g.size();
+      put("J_r", column(g, [](const FlightResult& r) { return r.J_r; }));
+      put("J_omega", column(g, [](const FlightResult& r) { return r.J_omega; }));
+      put("hf_moment_ratio", column(g, [](const FlightResult& r) { return r.hf_moment_ratio; }));
+      put("pitch_gain_drift", column(g, [](const FlightResult& r) { return r.pitch_gain_drift; }));
+      put("pitch_gain_growth", column(g, [](const FlightResult& r) { return r.pitch_gain_growth; }));
+      j << ", \"oscillating\": " << oscillating(g, false).size();
+      put("oscillation_frequency_hz", oscillating(g, false));
+      put("oscillation_onset_s", oscillating(g, true));
       j << "}";
       first = false;
     }
@@ -331,27 +478,35 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
 
 std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptions& o) {
   std::ostringstream m;
-  m << "| config | alpha | J_r [m] | J_omega [rad/s] | hf_moment_ratio | pitch_gain_drift |\n"
-       "|---|---|---|---|---|---|\n";
+  m << "| config | alpha | J_r [m] | J_omega [rad/s] | hf_moment_ratio | pitch_gain_drift | pitch_gain_growth "
+       "| oscillating | osc. frequency [Hz] | osc. onset [s] |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
   for (double a : o.alphas)
-    for (int c = 0; c < 5; ++c) {
-      std::vector<double> v[4];
-      for (const auto& r : runs)
-        if (r.config == c && !(r.alpha < a) && !(r.alpha > a)) {
-          v[0].push_back(r.result.J_r);
-          v[1].push_back(r.result.J_omega);
-          v[2].push_back(r.result.hf_moment_ratio);
-          v[3].push_back(r.result.pitch_gain_drift);
-        }
+    for (int c = 0; c < kNumConfigs; ++c) {
+      const auto g = group(runs, c, a);
       m << "| " << kConfigs[c] << " | " << std::fixed << std::setprecision(2) << a;
-      for (int k = 0; k < 4; ++k) {
-        const Stat s = stat(v[k]);
+      for (const auto& v : {column(g, [](const FlightResult& r) { return r.J_r; }),
+                            column(g, [](const FlightResult& r) { return r.J_omega; }),
+                            column(g, [](const FlightResult& r) { return r.hf_moment_ratio; }),
+                            column(g, [](const FlightResult& r) { return r.pitch_gain_drift; }),
+                            column(g, [](const FlightResult& r) { return r.pitch_gain_growth; })}) {
+        const Stat s = stat(v);
         m << " | " << std::setprecision(4) << s.mean << " ± " << s.sd;
+      }
+      const auto f = oscillating(g, false), t = oscillating(g, true);
+      m << " | " << f.size() << "/" << g.size();
+      if (f.empty()) {
+        m << " | – | –";
+      } else {
+        const Stat sf = stat(f), st = stat(t);
+        m << " | " << std::setprecision(2) << sf.min << "–" << sf.max << " | " << std::setprecision(0) << st.min
+          << "–" << st.max;
       }
       m << " |\n";
     }
-  m << "\nmean ± sample standard deviation over " << o.seeds << " seed(s); gyro noise " << o.gyro_noise
-    << " rad/s; HF cutoff " << o.hf_cutoff_hz << " Hz.\n";
+  m << "\nmean ± sample standard deviation over seeds " << seed_list(o.seeds) << "; gyro noise " << o.gyro_noise
+    << " rad/s; HF cutoff " << o.hf_cutoff_hz << " Hz; oscillation: runs with a sustained narrow peak in the "
+       "pitch-rate error (examples/quadcopter/oscillation.hpp), its frequency and onset ranges over those runs.\n";
   return m.str();
 }
 
@@ -365,10 +520,19 @@ bool parse_double(const char* s, double& out) {
 }
 
 void usage(std::ostream& os) {
-  os << "usage: quadcopter experiment --out DIR [--alpha A,B,...] [--seeds K] [--duration T]\n"
+  os << "usage: quadcopter experiment --out DIR [--alpha A,B,...] [--seeds LIST] [--duration T]\n"
         "                             [--gyro-noise S] [--hf-cutoff HZ] [--threads N]\n"
         "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
+        "                             [--sigma-mod S] [--e-mod S] [--box B] [--cov-max F]\n"
+        "                             [--gyro-cutoff HZ] [--gyro-notch HZ,BW] [--latency N]\n"
         "                             [--log-every N] [--rate-p0 P] [--rcac-config FILE]\n"
+        "  Flies fixed, adaptive, adaptive-n1/-n2/-n3 (deadzone on G_omega pitch) and adaptive\n"
+        "  without deadzone plus one drift protection on G_omega: -sigma (sigma-modification,\n"
+        "  --sigma-mod, default 2.5e-5 per update), -emod (e-modification, --e-mod, 6e-4),\n"
+        "  -projection (|K_p|, |K_i| <= --box, 0.3), -covbound (tr P <= --cov-max * tr P0, 0.1).\n"
+        "  --seeds LIST: e.g. 1,2,3 or 4-9 or 1-3,7 (default 1-3).\n"
+        "  --gyro-cutoff, --gyro-notch, --latency: the gyro low-pass, notch and command latency\n"
+        "                      (0 = off, the default).\n"
         "  --rcac-config FILE: every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
         "                      configuration still sets the pitch-rate deadzone kind, whose\n"
         "                      widths then come from the file (not with --n1-s ... --n3-s2)\n";
@@ -396,6 +560,15 @@ int experiment_main(int argc, char** argv) {
       }
       return x;
     };
+    // A value in (0, hi].
+    const auto positive = [&](double hi) {
+      const double x = dbl(0);
+      if (!(x > 0 && x <= hi)) {
+        std::cerr << "experiment: " << a << ": must be > 0" << (hi < HUGE_VAL ? " and <= 1" : "") << "\n";
+        std::exit(2);
+      }
+      return x;
+    };
     if (a == "--out") {
       o.out = value();
     } else if (a == "--alpha") {
@@ -412,7 +585,41 @@ int experiment_main(int argc, char** argv) {
       }
       if (o.alphas.empty()) return 2;
     } else if (a == "--seeds") {
-      o.seeds = int(dbl(1));
+      const char* v = value();
+      std::string why;
+      if (!parse_seeds(v, o.seeds, why)) {
+        std::cerr << "experiment: --seeds: " << why << "\n";
+        return 2;
+      }
+    } else if (a == "--sigma-mod") {
+      o.protection.sigma = positive(1.0);
+    } else if (a == "--e-mod") {
+      o.protection.e_sigma = positive(HUGE_VAL);
+    } else if (a == "--box") {
+      o.protection.box = positive(HUGE_VAL);
+    } else if (a == "--cov-max") {
+      o.protection.cov_max = positive(HUGE_VAL);
+    } else if (a == "--gyro-cutoff") {
+      o.signal.gyro_cutoff_hz = dbl(0);
+    } else if (a == "--gyro-notch") {
+      const std::string v = value();
+      const auto comma = v.find(',');
+      double f = 0, bw = 0;
+      if (comma == std::string::npos || !parse_double(v.substr(0, comma).c_str(), f) ||
+          !parse_double(v.substr(comma + 1).c_str(), bw) || f < 0 || bw < 0 || (f > 0 && !(bw > 0))) {
+        std::cerr << "experiment: --gyro-notch: expected HZ,BW (both >= 0, BW > 0 when HZ > 0; 0,0 = off), got '"
+                  << v << "'\n";
+        return 2;
+      }
+      o.signal.notch_hz = f;
+      o.signal.notch_bw_hz = bw;
+    } else if (a == "--latency") {
+      const double n = dbl(0);
+      if (std::floor(n) < n || n > 1000) {
+        std::cerr << "experiment: --latency: must be a whole number of periods, 0 to 1000\n";
+        return 2;
+      }
+      o.signal.latency = int(n);
     } else if (a == "--duration") {
       o.duration = dbl(0);
     } else if (a == "--gyro-noise") {
@@ -450,6 +657,10 @@ int experiment_main(int argc, char** argv) {
     usage(std::cerr);
     return 2;
   }
+  if (const std::string e = signal_path_error(o.signal); !e.empty()) {
+    std::cerr << "experiment: " << e << "\n";
+    return 2;
+  }
   if (!o.rcac_config.empty()) {
     for (int i = 0; i < argc; ++i) {
       const std::string a = argv[i];
@@ -483,7 +694,7 @@ int experiment_main(int argc, char** argv) {
     std::cerr << "experiment: cannot create " << o.out << ": " << std::strerror(errno) << "\n";
     return 1;
   }
-  std::cerr << "experiment: " << o.alphas.size() * std::size_t(o.seeds) * 5 << " runs on " << o.threads
+  std::cerr << "experiment: " << o.alphas.size() * o.seeds.size() * std::size_t(kNumConfigs) << " runs on " << o.threads
             << " threads\n";
   std::string err;
   const auto runs = run_experiment(o, &err);

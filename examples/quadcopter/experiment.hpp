@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "metrics.hpp"
+#include "oscillation.hpp"
 #include "rcac_config.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
@@ -33,8 +34,32 @@ using Scalar = float;
 using AP = vehicle::AdaptiveAutopilot<Scalar>;
 using Sim = vehicle::Simulation<AP>;
 
+/// Drift protections of G_omega (every axis) other than the deadzones (core/protection.hpp).
+enum class RateProtection { none, sigma_mod, e_mod, projection, covariance_bound };
+
+/// The values the experiment flies them with (docs/results.md gives the reasoning).
+struct ProtectionSettings {
+  double sigma = 2.5e-5;      ///< sigma-mod: per 400 Hz update, a 100 s leak time constant
+  double e_sigma = 6e-4;      ///< e-mod: per unit |z|; ~100 s at |z| ~ 0.04 (gyro noise 0.05)
+  double box = 0.3;           ///< projection: |K_p|, |K_i| <= box
+  double cov_max = 0.1;       ///< covariance bound: tr P <= cov_max * tr P0 (rescale)
+};
+
+/// The gyro signal path (low-pass, notch, command latency); 0 = off. These are carried here so
+/// that the experiment's flags exist; until the plant/autopilot has the signal path, fly()
+/// rejects a value other than off.
+struct SignalPath {
+  double gyro_cutoff_hz = 0.0;  ///< gyro low-pass (biquad) cutoff, Hz
+  double notch_hz = 0.0;        ///< gyro notch centre, Hz
+  double notch_bw_hz = 0.0;     ///< its bandwidth, Hz
+  int latency = 0;              ///< command latency, autopilot periods
+};
+
 struct FlightSpec {
   bool adaptive = false;
+  RateProtection protection = RateProtection::none;  ///< on G_omega, every axis
+  ProtectionSettings protection_settings{};
+  SignalPath signal{};
   Deadzone<Scalar>::Params deadzone{};  ///< on G_omega's pitch axis (kind none: no deadzone)
   double alpha = 1.0;                   ///< of every loop's fixed-gain output
   std::uint64_t seed = 1;
@@ -61,6 +86,7 @@ struct Sample {
 
 struct FlightResult {
   double J_r = 0, J_omega = 0, hf_moment_ratio = 0;
+  quadcopter::Oscillation oscillation{};  ///< of the pitch-rate error (oscillation.hpp)
   double pitch_gain_drift = 0, pitch_gain_growth = 0;
   std::array<double, 2> pitch_theta_final{};
   double duration = 0;
@@ -91,11 +117,19 @@ inline vehicle::Mission<double, 16> experiment_mission() {
 /// (message in `error`).
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error = nullptr);
 
+/// "" when the signal path is off; else an error naming the flag that set it (until the
+/// plant/autopilot has the signal path, only off is flown).
+std::string signal_path_error(const SignalPath& g);
+
 // ---- the experiment table (quadcopter experiment) ----
 
-/// The five configurations, index 0..4.
-inline constexpr const char* kConfigs[5] = {"fixed", "adaptive", "adaptive-n1", "adaptive-n2",
-                                            "adaptive-n3"};
+/// The configurations, index 0..8: fixed, the paper's four adaptive ones (no deadzone, N1, N2,
+/// N3 on G_omega pitch), and the adaptive autopilot without deadzone plus one drift protection on
+/// G_omega (every axis).
+inline constexpr int kNumConfigs = 9;
+inline constexpr const char* kConfigs[kNumConfigs] = {
+    "fixed",          "adaptive",        "adaptive-n1",         "adaptive-n2", "adaptive-n3",
+    "adaptive-sigma", "adaptive-emod",   "adaptive-projection", "adaptive-covbound"};
 
 /// Parameters of the three deadzones (each run uses the one its configuration names).
 /// Defaults: s = s1 = 0.02 rad/s (the paper's figures), N2 a = 1000 (d = 0.018 rad/s), N3 s2 =
@@ -108,7 +142,7 @@ struct DeadzoneParams {
 struct ExperimentOptions {
   std::string out;                  ///< results folder ("" : keep nothing on disk)
   std::vector<double> alphas{1.0, 0.5};
-  int seeds = 3;
+  std::vector<std::uint64_t> seeds{1, 2, 3};  ///< --seeds LIST (e.g. 1,2,3 or 4-9)
   double duration = 0.0;            ///< s; <= 0: mission + 5 s
   double gyro_noise = 0.01;         ///< rad/s
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
@@ -116,6 +150,8 @@ struct ExperimentOptions {
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
   DeadzoneParams deadzone{};
+  ProtectionSettings protection{};
+  SignalPath signal{};
   std::string rcac_config;          ///< --rcac-config FILE ("" : the library's defaults)
   std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;  ///< its contents
 };
@@ -129,6 +165,9 @@ struct RunRecord {
 
 FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const ExperimentOptions& o);
 std::string run_name(int config, double alpha, std::uint64_t seed);
+/// Parses a seed list "1,2,3", "4-9" or a mix ("1-3,7"): positive integers, ranges lo-hi with
+/// lo <= hi, no seed twice, at most 10000. On error returns false and says why in `error`.
+bool parse_seeds(const std::string& text, std::vector<std::uint64_t>& seeds, std::string& error);
 /// Flies every (alpha, seed, config) on o.threads threads; writes logs into o.out if set.
 std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error = nullptr);
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "metrics.hpp"
+#include "oscillation.hpp"
 #include "rcac_config.hpp"
 
 namespace quadcopter {
@@ -89,6 +90,7 @@ struct FlightOptions {
 
   double rate_hz = 400.0;  ///< autopilot step rate (every loop's rate is kept <= it)
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
+  OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
 };
 
 /// Result of one flight. J_r and J_omega as in docs/rcac.md section 9, over every controller step
@@ -112,6 +114,8 @@ struct FlightSummary {
   double hf_moment_ratio = 0.0;    ///< share of tau_y's spectral energy above hf_cutoff_hz
   double pitch_gain_drift = 0.0;   ///< largest max(|theta_p|, |theta_i|) of G_omega pitch (fixed: 0)
   double pitch_gain_growth = 0.0;  ///< its value at the end minus at half time (fixed: 0)
+  /// Sustained narrow peak in the pitch-rate error omega_sp,pitch - omega_pitch (oscillation.hpp).
+  Oscillation oscillation{};
 };
 
 /// A library configure() rejected a value. `parameter` is the library's name for it

@@ -261,6 +261,8 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   double sum_r = 0.0, sum_w = 0.0;
   std::vector<double> moment;  // tau_y, N m, per step: hf_moment_ratio
   moment.reserve(std::size_t(steps));
+  std::vector<double> rate_error;  // omega_sp,pitch - omega_pitch, per step: the oscillation measure
+  rate_error.reserve(std::size_t(steps));
   PitchGainDrift drift(steps);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
@@ -272,6 +274,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     const double e_w = double(r.log.rate.setpoint[1]) - r.truth.rates[1];
     sum_r += e_r;
     sum_w += e_w * e_w;
+    rate_error.push_back(e_w);
     s.max_position_error_m = std::max(s.max_position_error_m, std::sqrt(e_r));
     if (!r.command.allFinite()) ++s.non_finite_commands;
     moment.push_back(double(r.log.moment_nm[1]));
@@ -291,6 +294,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.hf_moment_ratio = hf_ratio(moment, 1.0 / period, o.hf_cutoff_hz);
   s.pitch_gain_drift = drift.drift();
   s.pitch_gain_growth = drift.growth();
+  s.oscillation = detect_oscillation(rate_error, 1.0 / period, o.oscillation);
   // Step flights end at the stepped setpoint (attitude steps drift away from it by design).
   const Vec3<double> end =
       stepping ? detail::step_setpoint(o.step, hover, gravity, 1e300).position : mission->end();

@@ -20,6 +20,15 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["hf_cutoff_hz"] = o.hf_cutoff_hz;
   j["pitch_gain_drift"] = s.pitch_gain_drift;
   j["pitch_gain_growth"] = s.pitch_gain_growth;
+  j["oscillation"] = {{"detected", s.oscillation.detected},
+                      {"frequency_hz", s.oscillation.frequency_hz},
+                      {"onset_s", s.oscillation.onset_s},
+                      {"peak_to_floor", s.oscillation.peak_to_floor},
+                      {"signal", "pitch-rate error (rate set-point - true pitch rate)"},
+                      {"window_s", o.oscillation.window_s},
+                      {"min_hz", o.oscillation.min_hz},
+                      {"threshold", o.oscillation.threshold},
+                      {"sustain_s", o.oscillation.sustain_s}};
   j["duration_s"] = s.duration_s;
   j["mission_duration_s"] = s.mission_duration_s;
   j["steps"] = s.steps;
@@ -80,6 +89,9 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, std::FILE* ou
                o.alpha_w);
   std::fprintf(out, "  J_r     = %.4f m      (RMS position error)\n", s.J_r);
   std::fprintf(out, "  J_omega = %.4f rad/s  (RMS pitch-rate error)\n", s.J_omega);
+  if (s.oscillation.detected)
+    std::fprintf(out, "  pitch-rate oscillation at %.2f Hz from %.1f s (peak/floor %.0f)\n",
+                 s.oscillation.frequency_hz, s.oscillation.onset_s, s.oscillation.peak_to_floor);
   std::fprintf(out, "  flew %.2f s of %.2f s (%s), max position error %.3f m\n", s.duration_s,
                s.mission_duration_s, s.completed ? "completed" : "not completed",
                s.max_position_error_m);
