@@ -6,5 +6,7 @@ if(TARGET test_program_io)
       QUADCOPTER_PROGRAM="$<TARGET_FILE:quadcopter>" RCAC_REPLAY_PATH="$<TARGET_FILE:rcac-replay>"
       SISO_PROGRAM="$<TARGET_FILE:siso>")
     add_dependencies(test_program_io quadcopter rcac-replay siso)
+    # kNumConfigs (experiment.hpp): how many runs an experiment flies per alpha and seed.
+    target_include_directories(test_program_io PRIVATE ${PROJECT_SOURCE_DIR}/examples/quadcopter)
   endif()
 endif()

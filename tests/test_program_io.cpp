@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "experiment.hpp"
 #include "program_scratch.hpp"
 
 namespace fs = std::filesystem;
@@ -147,9 +148,11 @@ TEST_CASE("quadcopter experiment: reports every run on stderr and writes whole f
     INFO(name);
     CHECK(r.err.find(std::string(name)) != std::string::npos);
   }
-  CHECK(r.err.find("run 5/5") != std::string::npos);  // not a terminal: one line per run
+  const std::string n = std::to_string(rcac::experiment::kNumConfigs);
+  CHECK(r.err.find("run " + n + "/" + n) != std::string::npos);  // not a terminal: a line per run
   const auto files = listing(d / "res");
-  CHECK(files.size() == 12);  // 5 logs, 5 spectra, summary.json, summary.md; no temporaries
+  // a log and a spectrum per run, summary.json, summary.md; no temporaries
+  CHECK(files.size() == 2 * std::size_t(rcac::experiment::kNumConfigs) + 2);
   for (const auto& f : files) CHECK(f.find(".tmp-") == std::string::npos);
 }
 
