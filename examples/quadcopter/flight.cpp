@@ -3,6 +3,7 @@
 #include "flight.hpp"
 
 #include <charconv>
+#include <iterator>
 #include <system_error>
 
 #include "flight_impl.hpp"
@@ -39,6 +40,15 @@ void setup_adaptive(AP& ap, const FlightOptions& o) {
   dz.smooth.s1 = S(o.dz_s1);
   dz.smooth.s2 = S(o.dz_s2);
   rcac::vehicle::deadzone_on_pitch(p, dz);
+  if (!o.gate)
+    for (auto& a : p.rate) a.gate.enabled = false;
+  if (o.dz_att >= 0.0) {
+    for (auto& a : p.attitude) {
+      a.deadzone = typename rcac::Deadzone<S>::Params{};
+      a.deadzone.kind = o.dz_att > 0.0 ? rcac::DeadzoneKind::hard : rcac::DeadzoneKind::none;
+      if (o.dz_att > 0.0) a.deadzone.hard.s = S(o.dz_att);
+    }
+  }
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
 }
 }  // namespace
@@ -64,9 +74,15 @@ FlightSummary fly(const FlightOptions& options, RowSink* sink) {
                     "unknown controller '" + options.controller + "' (fixed, adaptive)");
 }
 
+const std::vector<std::string>& sensor_channel_names() {
+  static const std::vector<std::string> names(std::begin(rcac::vehicle::kSensorChannelNames),
+                                              std::end(rcac::vehicle::kSensorChannelNames));
+  return names;
+}
+
 std::vector<std::string> log_columns() {
   std::vector<std::string> names;
-  detail::visit_row(rcac::vehicle::SimulationRecord<double>{}, detail::Theta{}, 1.0,
+  detail::visit_row(rcac::vehicle::SimulationRecord<double>{}, detail::Theta{}, detail::Health{}, 1.0,
                     [&](const char* name, double) { names.emplace_back(name); });
   return names;
 }

@@ -47,6 +47,11 @@ struct FlightOptions {
   double dz_s1 = 0.02;   ///< n2, n3: s1
   double dz_a = 1000.0;  ///< n2: a
   double dz_s2 = 0.05;   ///< n3: s2
+  /// The rate loop's plausibility gate (adaptive only; rcac::vehicle::rate_gate()): on by default.
+  bool gate = true;
+  /// Hard deadzone half-width on G_q's three axes (adaptive only), rad; < 0: the library's
+  /// default (rcac::vehicle::default_adaptive_params), 0: none.
+  double dz_att = -1.0;
   bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
   double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)
   std::uint64_t seed = 1;          ///< sensor noise; the gust uses a seed derived from it
@@ -72,6 +77,18 @@ struct FlightOptions {
   double fault_beta = 1.0;
   double fault_time = 0.0;
   double dropout_start = 0.0, dropout_end = 0.0;  ///< s, [start, end)
+  // Sensor faults (rcac::vehicle::FaultParams, include/rcac/vehicle/faults.hpp), all off here.
+  double burst_sigma = 0.0, burst_start = 0.0, burst_end = 0.0;  ///< rad/s; s, [start, end)
+  int spike_axis = -1;          ///< 0 roll, 1 pitch, 2 yaw; -1 none
+  double spike_value = 0.0;     ///< rad/s
+  double spike_time = 0.0;      ///< s
+  int spike_samples = 1;
+  int stuck_channel = -1;       ///< index into sensor_channel_names(); -1 none
+  double stuck_start = 0.0, stuck_end = 0.0;
+  int nan_channel = -1;         ///< index into sensor_channel_names(); -1 none
+  double nan_start = 0.0, nan_end = 0.0;
+  std::array<double, 3> bias_step{{0.0, 0.0, 0.0}};  ///< rad/s, body FRD, added from bias_step_time
+  double bias_step_time = 0.0;
 
   // Hilbert mission (docs/quadcopter.md "Mission planner").
   int order = 2;
@@ -83,6 +100,7 @@ struct FlightOptions {
 
   double rate_hz = 400.0;  ///< autopilot step rate (every loop's rate is kept <= it)
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
+  int log_every = 1;       ///< write every n-th step to the log (the summary uses every step)
 };
 
 /// Result of one flight. J_r and J_omega as in docs/rcac.md section 9, over every controller step
@@ -98,7 +116,14 @@ struct FlightSummary {
   double period_s = 0.0;
   double max_position_error_m = 0.0;
   double final_position_error_m = 0.0;  ///< true position vs the mission's end point
-  bool completed = false;          ///< whole mission flown and ended within 0.2 m of its end
+  /// whole mission flown, ended within 0.2 m of its end, and no touchdown except the mission's
+  /// own landing
+  bool completed = false;
+  bool lands = true;               ///< the mission ends with a landing (false: hovers at the end)
+  long touchdowns = 0;             ///< touchdowns after the first take-off (the landing included)
+  long unplanned_touchdowns = 0;   ///< touchdowns while the setpoint was above kPlannedTouchdownM
+  double first_unplanned_touchdown_s = -1.0;  ///< s; -1: none
+  double max_impact_speed_mps = 0.0;  ///< largest vertical speed at a touchdown, m/s
   long non_finite_commands = 0;    ///< steps whose rotor command was not finite
   double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
   double realtime_factor = 0.0;    ///< duration_s / wall_time_s
@@ -107,6 +132,12 @@ struct FlightSummary {
   double pitch_gain_drift = 0.0;   ///< largest max(|theta_p|, |theta_i|) of G_omega pitch (fixed: 0)
   double pitch_gain_growth = 0.0;  ///< its value at the end minus at half time (fixed: 0)
 };
+
+/// A touchdown is the mission's own landing when the setpoint is below this height, m.
+inline constexpr double kPlannedTouchdownM = 0.5;
+
+/// The sensor channels of --sensor-stuck / --sensor-nan, by index (rcac::vehicle::SensorChannel).
+const std::vector<std::string>& sensor_channel_names();
 
 /// A library configure() rejected a value. `parameter` is the library's name for it
 /// (e.g. "gyro_noise", "rotor_fault.beta"); the program maps it to its flag.

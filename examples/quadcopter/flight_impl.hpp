@@ -57,12 +57,30 @@ Theta adapted_gains(rcac::vehicle::AdaptiveAutopilot<Scalar>& ap) {
   return t;
 }
 
+/// Health of the adaptation's covariance P along the pitch chain (zero without augmentations):
+/// G_omega pitch's trace and smallest eigenvalue (2 x 2, closed form), G_q pitch's P (1 x 1).
+using Health = std::array<double, 3>;
+inline constexpr std::array<const char*, 3> kHealthColumns = {
+    "P_rate_pitch_trace", "P_rate_pitch_min_eig", "P_att_pitch"};
+template <class AutopilotT>
+Health covariance_health(AutopilotT&) {
+  return Health{};
+}
+template <class Scalar>
+Health covariance_health(rcac::vehicle::AdaptiveAutopilot<Scalar>& ap) {
+  const auto P = ap.rate_loop().axis(1).augmentation().updater().covariance();
+  const double a = double(P(0, 0)), b = double(P(0, 1)), d = double(P(1, 1));
+  const double half = 0.5 * (a + d), r = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+  const double pq = double(ap.attitude_loop().axis(1).augmentation().updater().covariance()(0, 0));
+  return Health{{a + d, half - r, pq}};
+}
+
 /// Every column of one step, in log order: f(name, value). The one place that defines the
 /// table, so that the header and the rows cannot disagree. `theta`: the adapted gains after the
 /// step.
 template <class Scalar, class F>
 void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, const Theta& theta,
-               double max_rotor_thrust, F&& f) {
+               const Health& health, double max_rotor_thrust, F&& f) {
   const auto v3 = [&](const char* a, const char* b, const char* c, const auto& v) {
     f(a, double(v[0]));
     f(b, double(v[1]));
@@ -135,6 +153,7 @@ void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, const Theta& th
   f("u2", r.command[2]);
   f("u3", r.command[3]);
   for (std::size_t i = 0; i < theta.size(); ++i) f(kThetaColumns[i], theta[i]);
+  for (std::size_t i = 0; i < health.size(); ++i) f(kHealthColumns[i], health[i]);
 }
 
 /// Setpoints of a step flight: hover at `hover`, then at step.time the setpoint steps.
@@ -183,6 +202,21 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   sp.faults.rotor_fault.start_time = o.fault_time;
   sp.faults.dropout.start_time = o.dropout_start;
   sp.faults.dropout.end_time = o.dropout_end;
+  sp.faults.gyro_burst.sigma = o.burst_sigma;
+  sp.faults.gyro_burst.start_time = o.burst_start;
+  sp.faults.gyro_burst.end_time = o.burst_end;
+  sp.faults.gyro_spike.axis = o.spike_axis;
+  sp.faults.gyro_spike.value = o.spike_value;
+  sp.faults.gyro_spike.time = o.spike_time;
+  sp.faults.gyro_spike.samples = o.spike_samples;
+  sp.faults.stuck.channel = static_cast<SensorChannel>(o.stuck_channel);
+  sp.faults.stuck.start_time = o.stuck_start;
+  sp.faults.stuck.end_time = o.stuck_end;
+  sp.faults.nan.channel = static_cast<SensorChannel>(o.nan_channel);
+  sp.faults.nan.start_time = o.nan_start;
+  sp.faults.nan.end_time = o.nan_end;
+  sp.faults.bias_step.bias = detail::vec(o.bias_step);
+  sp.faults.bias_step.time = o.bias_step_time;
 
   const bool stepping = !o.step.axis.empty();
   AutopilotParams<Scalar> ap;
@@ -209,6 +243,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   auto mission = std::make_unique<MissionT>();
   Vec3<double> hover(0.0, 0.0, -o.altitude);
   double planned = 0.0;
+  bool lands = false;  // step flights hover
   if (stepping) {
     if (!(o.altitude > 0.0) || !std::isfinite(o.altitude))
       throw FlightError("altitude", "must be finite and > 0");
@@ -232,10 +267,18 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     MissionParams<double> mp;
     mp.cruise_speed = o.speed;
     check(mission->configure(mp, Vec3<double>::Zero(), wp.data(), n));
+    if (o.duration > mission->duration()) {
+      // Longer than the mission: hover at the last waypoint instead of landing (a landed vehicle
+      // would take off again whenever the ground noise lifts it, restarting RCAC each time).
+      mp.land = false;
+      check(mission->configure(mp, Vec3<double>::Zero(), wp.data(), n));
+    }
+    lands = mp.land;
     planned = mission->duration();
     sim->reset();  // at rest on the ground at home
   }
 
+  if (o.log_every < 1) throw FlightError("log_every", "must be >= 1");
   const double duration = o.duration > 0.0 ? o.duration : planned;
   if (!(std::isfinite(duration) && duration > 0.0))
     throw FlightError("duration", "must be finite and > 0");
@@ -249,7 +292,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   std::vector<double> values;
   if (sink != nullptr) {
     std::vector<std::string> names;
-    detail::visit_row(SimulationRecord<Scalar>{}, detail::Theta{}, max_thrust,
+    detail::visit_row(SimulationRecord<Scalar>{}, detail::Theta{}, detail::Health{}, max_thrust,
                       [&](const char* name, double) { names.emplace_back(name); });
     values.reserve(names.size());
     sink->begin(names);
@@ -262,6 +305,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   std::vector<double> moment;  // tau_y, N m, per step: hf_moment_ratio
   moment.reserve(std::size_t(steps));
   PitchGainDrift drift(steps);
+  bool airborne = !sim->plant().landed(), took_off = airborne;
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
     const double t = sim->time();
@@ -274,12 +318,25 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     sum_w += e_w * e_w;
     s.max_position_error_m = std::max(s.max_position_error_m, std::sqrt(e_r));
     if (!r.command.allFinite()) ++s.non_finite_commands;
+    const bool landed_now = sim->plant().landed();
+    if (airborne && landed_now && took_off) {  // a touchdown during this period
+      ++s.touchdowns;
+      s.max_impact_speed_mps =
+          std::max(s.max_impact_speed_mps, sim->plant().touchdown_velocity().z());
+      if (!(-r.setpoint.position.z() < kPlannedTouchdownM)) {
+        if (s.unplanned_touchdowns == 0) s.first_unplanned_touchdown_s = t;
+        ++s.unplanned_touchdowns;
+      }
+    }
+    airborne = !landed_now;
+    took_off = took_off || airborne;
     moment.push_back(double(r.log.moment_nm[1]));
     const detail::Theta theta = detail::adapted_gains(sim->autopilot());
     drift.add(k, theta[kThetaRatePitch], theta[kThetaRatePitch + 1]);
-    if (sink != nullptr) {
+    if (sink != nullptr && k % o.log_every == 0) {
       values.clear();
-      detail::visit_row(r, theta, max_thrust, [&](const char*, double v) { values.push_back(v); });
+      detail::visit_row(r, theta, detail::covariance_health(sim->autopilot()), max_thrust,
+                        [&](const char*, double v) { values.push_back(v); });
       sink->row(values);
     }
   }
@@ -295,7 +352,9 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   const Vec3<double> end =
       stepping ? detail::step_setpoint(o.step, hover, gravity, 1e300).position : mission->end();
   s.final_position_error_m = (sim->plant().state().position - end).norm();
+  s.lands = lands;
   s.completed = !(s.duration_s < planned - 0.5 * period) && s.non_finite_commands == 0 &&
+                s.unplanned_touchdowns == 0 &&
                 (detail::attitude_step(o.step) || s.final_position_error_m < 0.2);
   s.wall_time_s = std::chrono::duration<double>(t1 - t0).count();
   s.realtime_factor = s.wall_time_s > 0.0 ? s.duration_s / s.wall_time_s : 0.0;

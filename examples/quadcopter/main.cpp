@@ -40,8 +40,9 @@ struct Cli {
   std::string log_path, summary_path;
   bool quiet = false, no_noise = false;
   double alpha = 1.0;
-  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout;
-  std::string step;
+  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout, gyro_burst, bias_step;
+  std::vector<std::string> gyro_spike, sensor_stuck, sensor_nan;
+  std::string step, gate = "on";
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);
@@ -67,6 +68,12 @@ void add_flight_options(CLI::App& app, Cli& c) {
   add("--dz-s1", o.dz_s1, "n2/n3 half-width s1, rad/s")->capture_default_str();
   add("--dz-a", o.dz_a, "n2 curvature a")->capture_default_str();
   add("--dz-s2", o.dz_s2, "n3 end of the transition s2, rad/s")->capture_default_str();
+  c.opt["--gate"] = app.add_option("--gate", c.gate,
+                                   "plausibility gate on the rate loop's adaptation (adaptive): on, off")
+                        ->check(CLI::IsMember({"on", "off"}))
+                        ->capture_default_str();
+  add("--dz-att", o.dz_att,
+      "hard deadzone on G_q's adaptive part (every axis), rad; 0: none (default: the library's)");
   add("--preset", o.preset, "plant: x500 (Holybro X500, PX4 Gazebo), sih (PX4 SIH), jmavsim")
       ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
       ->capture_default_str();
@@ -112,6 +119,25 @@ void add_flight_options(CLI::App& app, Cli& c) {
   add("--dropout", c.dropout, "every estimate is NaN during [T0, T1) s")
       ->delimiter(',')
       ->type_name("T0,T1");
+  add("--gyro-burst", c.gyro_burst,
+      "extra gyro white noise of SIGMA rad/s (per axis) during [T0, T1) s")
+      ->delimiter(',')
+      ->type_name("SIGMA,T0,T1");
+  add("--gyro-spike", c.gyro_spike,
+      "N (default 1) gyro samples of AXIS (roll|pitch|yaw) read VALUE rad/s, from T s on")
+      ->delimiter(',')
+      ->type_name("AXIS,VALUE,T[,N]");
+  add("--sensor-stuck", c.sensor_stuck,
+      "CHANNEL repeats its value of T0 during [T0, T1) s; CHANNEL: gyro-p|gyro-q|gyro-r, "
+      "pos-x|y|z, vel-x|y|z, acc-x|y|z, attitude")
+      ->delimiter(',')
+      ->type_name("CHANNEL,T0,T1");
+  add("--sensor-nan", c.sensor_nan, "CHANNEL (as --sensor-stuck) is NaN during [T0, T1) s")
+      ->delimiter(',')
+      ->type_name("CHANNEL,T0,T1");
+  add("--gyro-bias-step", c.bias_step, "from T s on, gyro bias P,Q,R rad/s is added")
+      ->delimiter(',')
+      ->type_name("P,Q,R,T");
   // Mission.
   add("--order", o.order, "Hilbert curve order (1..6; 2: 16 waypoints)")->capture_default_str();
   add("--spacing", o.spacing, "Hilbert grid spacing, m")->capture_default_str();
@@ -127,6 +153,8 @@ void add_flight_options(CLI::App& app, Cli& c) {
       "cutoff of the summary's hf_moment_ratio (share of the pitching moment's energy above it), Hz")
       ->capture_default_str();
   add("--log", c.log_path, "write the per-step CSV log to FILE")->type_name("FILE");
+  add("--log-every", o.log_every, "write every N-th step to the --log CSV (long flights)")
+      ->capture_default_str();
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")
       ->type_name("FILE");
   c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
@@ -157,6 +185,21 @@ std::string flag_for(const std::string& p, const Cli& c) {
       {"rotor_fault.start_time", "--rotor-fault"},
       {"dropout.start_time", "--dropout"},
       {"dropout.end_time", "--dropout"},
+      {"gyro_burst.sigma", "--gyro-burst"},
+      {"gyro_burst.start_time", "--gyro-burst"},
+      {"gyro_burst.end_time", "--gyro-burst"},
+      {"gyro_spike.axis", "--gyro-spike"},
+      {"gyro_spike.value", "--gyro-spike"},
+      {"gyro_spike.time", "--gyro-spike"},
+      {"gyro_spike.samples", "--gyro-spike"},
+      {"stuck.channel", "--sensor-stuck"},
+      {"stuck.start_time", "--sensor-stuck"},
+      {"stuck.end_time", "--sensor-stuck"},
+      {"nan.channel", "--sensor-nan"},
+      {"nan.start_time", "--sensor-nan"},
+      {"nan.end_time", "--sensor-nan"},
+      {"bias_step.bias", "--gyro-bias-step"},
+      {"bias_step.time", "--gyro-bias-step"},
       {"order", "--order"},
       {"spacing", "--spacing"},
       {"altitude", "--altitude"},
@@ -164,6 +207,7 @@ std::string flag_for(const std::string& p, const Cli& c) {
       {"step", "--step"},
       {"step_time", "--step-time"},
       {"step_rate_hz", "--rate"},
+      {"log_every", "--log-every"},
       {"position_rate_hz", "--rate"},
       {"velocity_rate_hz", "--rate"},
       {"attitude_rate_hz", "--rate"},
@@ -186,6 +230,35 @@ std::array<double, 3> three(const std::vector<double>& v, const char* flag, bool
     fail(std::string(flag) + ": expected " + (allow_one ? "1 or 3" : "3") +
          " comma-separated values, got " + std::to_string(v.size()));
   return {{v[0], v[1], v[2]}};
+}
+
+/// A finite number from a flag's field (`what` names the field in the message).
+double number(const std::string& text, const char* flag, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+    fail(std::string(flag) + ": " + what + " '" + text + "' is not a finite number");
+  return v;
+}
+
+/// CHANNEL,T0,T1 of --sensor-stuck / --sensor-nan (nothing when the flag is empty).
+void channel_window(const std::vector<std::string>& v, const char* flag, int& channel,
+                    double& t0, double& t1) {
+  if (v.empty()) return;
+  if (v.size() != 3)
+    fail(std::string(flag) + ": expected CHANNEL,T0,T1, got " + std::to_string(v.size()) +
+         " values");
+  const std::vector<std::string>& names = sensor_channel_names();
+  channel = -1;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (v[0] == names[i]) channel = static_cast<int>(i);
+  if (channel < 0) {
+    std::string all;
+    for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+    fail(std::string(flag) + ": unknown CHANNEL '" + v[0] + "' (" + all + ")");
+  }
+  t0 = number(v[1], flag, "T0");
+  t1 = number(v[2], flag, "T1");
 }
 
 /// Turns the parsed flags into FlightOptions (checks what CLI11 cannot: value counts, formats).
@@ -224,6 +297,44 @@ void finish(Cli& c) {
       fail("--dropout: expected T0,T1, got " + std::to_string(c.dropout.size()) + " values");
     o.dropout_start = c.dropout[0];
     o.dropout_end = c.dropout[1];
+  }
+  o.gate = c.gate == "on";
+  if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
+    fail("--dz-att: must be finite and >= 0");
+  if (c.given("--gyro-burst")) {
+    const auto& b = c.gyro_burst;
+    if (b.size() != 3)
+      fail("--gyro-burst: expected SIGMA,T0,T1, got " + std::to_string(b.size()) + " values");
+    o.burst_sigma = b[0];
+    o.burst_start = b[1];
+    o.burst_end = b[2];
+  }
+  if (c.given("--gyro-spike")) {
+    const auto& k = c.gyro_spike;
+    if (k.size() != 3 && k.size() != 4)
+      fail("--gyro-spike: expected AXIS,VALUE,T[,N], got " + std::to_string(k.size()) + " values");
+    static const char* const axes[] = {"roll", "pitch", "yaw"};
+    o.spike_axis = -1;
+    for (int i = 0; i < 3; ++i)
+      if (k[0] == axes[i]) o.spike_axis = i;
+    if (o.spike_axis < 0) fail("--gyro-spike: AXIS must be roll, pitch or yaw, not '" + k[0] + "'");
+    o.spike_value = number(k[1], "--gyro-spike", "VALUE");
+    o.spike_time = number(k[2], "--gyro-spike", "T");
+    if (k.size() == 4) {
+      const double n = number(k[3], "--gyro-spike", "N");
+      if (!(n >= 1.0 && n <= 1e9) || std::floor(n) < n)
+        fail("--gyro-spike: N must be a whole number >= 1");
+      o.spike_samples = static_cast<int>(n);
+    }
+  }
+  channel_window(c.sensor_stuck, "--sensor-stuck", o.stuck_channel, o.stuck_start, o.stuck_end);
+  channel_window(c.sensor_nan, "--sensor-nan", o.nan_channel, o.nan_start, o.nan_end);
+  if (c.given("--gyro-bias-step")) {
+    const auto& b = c.bias_step;
+    if (b.size() != 4)
+      fail("--gyro-bias-step: expected P,Q,R,T, got " + std::to_string(b.size()) + " values");
+    o.bias_step = {{b[0], b[1], b[2]}};
+    o.bias_step_time = b[3];
   }
   if (c.given("--step")) {
     const auto colon = c.step.find(':');

@@ -9,6 +9,7 @@ namespace quadcopter {
 
 namespace {
 nlohmann::json vec3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+std::string channel(int c) { return c < 0 ? std::string("none") : sensor_channel_names().at(std::size_t(c)); }
 }  // namespace
 
 void write_summary_json(const FlightOptions& o, const FlightSummary& s, const std::string& path) {
@@ -25,6 +26,10 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["steps"] = s.steps;
   j["period_s"] = s.period_s;
   j["completed"] = s.completed;
+  j["touchdowns"] = s.touchdowns;
+  j["unplanned_touchdowns"] = s.unplanned_touchdowns;
+  j["first_unplanned_touchdown_s"] = s.first_unplanned_touchdown_s;
+  j["max_impact_speed_mps"] = s.max_impact_speed_mps;
   j["max_position_error_m"] = s.max_position_error_m;
   j["final_position_error_m"] = s.final_position_error_m;
   j["non_finite_commands"] = s.non_finite_commands;
@@ -45,10 +50,20 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["faults"] = {{"rotor", o.fault_rotor},
                  {"beta", o.fault_beta},
                  {"rotor_fault_time", o.fault_time},
-                 {"dropout", {o.dropout_start, o.dropout_end}}};
+                 {"dropout", {o.dropout_start, o.dropout_end}},
+                 {"gyro_burst", {o.burst_sigma, o.burst_start, o.burst_end}},
+                 {"gyro_spike",
+                  {{"axis", o.spike_axis},
+                   {"value", o.spike_value},
+                   {"time", o.spike_time},
+                   {"samples", o.spike_samples}}},
+                 {"stuck", {{"channel", channel(o.stuck_channel)}, {"window", {o.stuck_start, o.stuck_end}}}},
+                 {"nan", {{"channel", channel(o.nan_channel)}, {"window", {o.nan_start, o.nan_end}}}},
+                 {"gyro_bias_step", {{"bias", vec3(o.bias_step)}, {"time", o.bias_step_time}}}};
   if (o.step.axis.empty()) {
-    j["mission"] = {{"type", "hilbert"},  {"order", o.order},      {"spacing", o.spacing},
-                    {"altitude", o.altitude}, {"cruise_speed", o.speed}};
+    j["mission"] = {{"type", "hilbert"},      {"order", o.order},
+                    {"spacing", o.spacing},   {"altitude", o.altitude},
+                    {"cruise_speed", o.speed}, {"lands", s.lands}};
   } else {
     j["mission"] = {{"type", "step"},         {"axis", o.step.axis}, {"size", o.step.size},
                     {"time", o.step.time},    {"altitude", o.altitude}};
@@ -83,6 +98,16 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, std::FILE* ou
   std::fprintf(out, "  flew %.2f s of %.2f s (%s), max position error %.3f m\n", s.duration_s,
                s.mission_duration_s, s.completed ? "completed" : "not completed",
                s.max_position_error_m);
+  if (s.unplanned_touchdowns > 0)
+    std::fprintf(out,
+                 "  HIT THE GROUND: %ld unplanned touchdown(s), the first at %.2f s; max impact "
+                 "speed %.2f m/s\n",
+                 s.unplanned_touchdowns, s.first_unplanned_touchdown_s, s.max_impact_speed_mps);
+  else if (s.touchdowns > 0)
+    std::fprintf(out, "  landed (%ld touchdown(s), max impact speed %.2f m/s)\n", s.touchdowns,
+                 s.max_impact_speed_mps);
+  else if (!s.lands && s.mission_duration_s < s.duration_s)
+    std::fprintf(out, "  hovered at the last waypoint after the mission (no landing)\n");
   std::fprintf(out, "  wall time %.3f s, %.0fx real time\n", s.wall_time_s, s.realtime_factor);
 }
 

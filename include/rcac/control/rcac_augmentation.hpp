@@ -24,9 +24,22 @@
 //
 // With `enabled == false` step() returns exactly 0 and touches nothing, so the loop is the
 // fixed-gain loop bit for bit (the same arithmetic as NoAugmentation).
+//
+// Plausibility gate (Params::gate, off by default). A sensor outlier is a sample the loop's
+// measurement y_k = r_k - e_k cannot physically take: beyond a magnitude bound, or changed by more
+// than a slew bound times dt since the previous sample (a rigid body's rate cannot jump), or not
+// finite. One such sample (a single 20 rad/s gyro sample) in φ_k is enough for the least-squares
+// update to refit θ to it and flip the sign of the loop's gain. On an implausible sample the gate
+//   * feeds the regressor and the cost the last plausible error instead (so neither the
+//     integrator nor the filtered regressor history carry the outlier, and u_k = φθ does not
+//     amplify it), and
+//   * freezes adaptation (Rcac::freeze) for that sample and the next `hold` samples (a burst of
+//     outliers keeps it frozen; the fixed-gain part of the loop still sees the raw sample).
+// The fixed-gain part and θ's use are untouched; gated() counts the implausible samples.
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "rcac/core/deadzone.hpp"
 #include "rcac/core/error.hpp"
@@ -47,6 +60,14 @@ class RcacAugmentation {
   using Vector = typename Updater::Vector;
   using scalar_type = Scalar;
 
+  /// The plausibility gate (see the header comment). A bound of 0 is not tested.
+  struct GateParams {
+    bool enabled = false;
+    Scalar max_measurement = Scalar(0);  ///< |y_k| above it is implausible (units of y), >= 0
+    Scalar max_slew = Scalar(0);         ///< |y_k - y_{k-1}| / dt above it is implausible, >= 0
+    int hold = 0;                        ///< samples kept frozen after the last implausible one
+  };
+
   struct Params {
     bool enabled = true;                              ///< false: u = 0, the fixed-gain loop
     typename Updater::Config updater{};               ///< P0, theta0, R_z, R_u, lambda, N_i
@@ -55,6 +76,7 @@ class RcacAugmentation {
     bool deadzone_in_cost = true;                     ///< z_k = g(N(e_k)) (rcac.md section 5)
     bool deadzone_in_regressor = true;                ///< phi_k from N(e_k) (Hammerstein)
     typename Normalization<Scalar>::Params normalization{};  ///< g, in the cost only
+    GateParams gate{};                                ///< plausibility gate (off)
   };
 
   /// Validates every part; the error names the rejected parameter as the part calls it (e.g.
@@ -68,6 +90,7 @@ class RcacAugmentation {
     if (auto e = regressor.configure(p.regressor)) return e;
     if (auto e = deadzone.configure(p.deadzone)) return e;
     if (auto e = normalization.configure(p.normalization)) return e;
+    if (auto e = validate_gate(p.gate)) return e;
     params_ = p;
     updater_ = updater;
     regressor_ = regressor;
@@ -84,6 +107,13 @@ class RcacAugmentation {
     output_ = Scalar(0);
     z_ = Scalar(0);
     status_ = StepStatus::not_configured;
+    if (gate_frozen_) updater_.freeze(false);
+    gate_frozen_ = false;
+    hold_left_ = 0;
+    have_previous_ = false;
+    previous_ = Scalar(0);
+    plausible_error_ = Scalar(0);
+    gated_ = 0;
   }
 
   /// One step. error = e_k, setpoint = r_k (feedforward regressor entry only), applied_prev =
@@ -99,6 +129,7 @@ class RcacAugmentation {
     // Before a successful configure() the regressor must not advance either, so not only the
     // updater's own not_configured answer is needed here.
     if (!params_.enabled || !updater_.configured()) return Scalar(0);
+    if (params_.gate.enabled) error = gate(error, setpoint);
     const Scalar dz = deadzone_(error);
     const Scalar e_phi = params_.deadzone_in_regressor ? dz : error;
     z_ = normalization_(params_.deadzone_in_cost ? dz : error);
@@ -126,8 +157,56 @@ class RcacAugmentation {
   const Updater& updater() const noexcept { return updater_; }
   Updater& updater() noexcept { return updater_; }
   const Regressor& regressor() const noexcept { return regressor_; }
+  /// Samples the gate found implausible since the last reset().
+  long gated() const noexcept { return gated_; }
+  /// True while the gate holds adaptation frozen.
+  bool gate_frozen() const noexcept { return gate_frozen_; }
+
+  static ConfigError validate_gate(const GateParams& g) noexcept {
+    if (!g.enabled) return config_ok();
+    if (!all_finite(g.max_measurement))
+      return config_error(ErrorCode::non_finite, "gate.max_measurement", "must be finite");
+    if (!(g.max_measurement >= Scalar(0)))
+      return config_error(ErrorCode::negative, "gate.max_measurement", "must be >= 0");
+    if (!all_finite(g.max_slew))
+      return config_error(ErrorCode::non_finite, "gate.max_slew", "must be finite");
+    if (!(g.max_slew >= Scalar(0)))
+      return config_error(ErrorCode::negative, "gate.max_slew", "must be >= 0");
+    if (g.hold < 0) return config_error(ErrorCode::negative, "gate.hold", "must be >= 0");
+    return config_ok();
+  }
 
  private:
+  // The error the adaptive part uses this step: `error`, or the last plausible one when the
+  // measurement r - e is implausible (then adaptation is frozen for this and `hold` more steps).
+  Scalar gate(Scalar error, Scalar setpoint) noexcept {
+    const GateParams& g = params_.gate;
+    const Scalar y = setpoint - error;
+    const bool finite = all_finite(y);
+    const bool big = g.max_measurement > Scalar(0) && !(std::abs(y) <= g.max_measurement);
+    const bool jump = g.max_slew > Scalar(0) && have_previous_ &&
+                      !(std::abs(y - previous_) <= g.max_slew * params_.regressor.dt);
+    if (finite) {
+      previous_ = y;
+      have_previous_ = true;
+    }
+    if (!finite || big || jump) {
+      ++gated_;
+      hold_left_ = g.hold;
+      if (!gate_frozen_) updater_.freeze(true);
+      gate_frozen_ = true;
+      return plausible_error_;
+    }
+    plausible_error_ = error;
+    if (hold_left_ > 0) {
+      --hold_left_;
+    } else if (gate_frozen_) {
+      updater_.freeze(false);
+      gate_frozen_ = false;
+    }
+    return error;
+  }
+
   Params params_{};
   Updater updater_{};
   Regressor regressor_{};
@@ -136,6 +215,13 @@ class RcacAugmentation {
   Scalar output_ = Scalar(0);
   Scalar z_ = Scalar(0);
   StepStatus status_ = StepStatus::not_configured;
+  // The gate's state.
+  bool gate_frozen_ = false;
+  bool have_previous_ = false;
+  int hold_left_ = 0;
+  Scalar previous_ = Scalar(0);         // y_{k-1}, the last finite measurement
+  Scalar plausible_error_ = Scalar(0);  // the last error that passed
+  long gated_ = 0;
 };
 
 }  // namespace rcac::control

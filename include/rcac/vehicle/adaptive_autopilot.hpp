@@ -80,6 +80,21 @@ void rcac_defaults(P& a, Scalar n, Scalar p0, Scalar ru, Scalar dt, bool erf) no
 }
 }  // namespace detail
 
+/// The rate loop's plausibility gate (RcacAugmentation::GateParams; docs/robustness.md): a gyro
+/// sample is an outlier when it reads more than 10 rad/s (2.6 times PX4's 220 deg/s rate
+/// limit) or moves by more than 400 rad/s^2 times dt from the previous one (the X500's largest
+/// angular acceleration, full thrust on one side and none on the other, is 2 * 8.55 N * 0.174 m /
+/// 0.02167 kg m^2 = 137 rad/s^2; jMAVSim's 187); adaptation then stays frozen for 0.1 s.
+template <class Scalar>
+typename RateRcac<Scalar>::GateParams rate_gate(Scalar dt) noexcept {
+  typename RateRcac<Scalar>::GateParams g;
+  g.enabled = true;
+  g.max_measurement = Scalar(10);
+  g.max_slew = Scalar(400);
+  g.hold = static_cast<int>(Scalar(0.1) / dt + Scalar(0.5));
+  return g;
+}
+
 /// rcac.md section 8 for every axis, with each regressor's dt the period of its loop under `ap`'s
 /// loop rates.
 template <class Scalar>
@@ -90,7 +105,10 @@ AdaptiveParams<Scalar> default_adaptive_params(const AutopilotParams<Scalar>& ap
   for (auto& a : p.position) detail::rcac_defaults(a, Scalar(-1), Scalar(0.01), Scalar(0.01), dr, false);
   for (auto& a : p.velocity) detail::rcac_defaults(a, Scalar(-1), Scalar(0.1), Scalar(0.01), dv, true);
   for (auto& a : p.attitude) detail::rcac_defaults(a, Scalar(-0.1), Scalar(1), Scalar(0.001), dq, false);
-  for (auto& a : p.rate) detail::rcac_defaults(a, Scalar(-10), Scalar(1.1e-3), Scalar(0.1), dw, true);
+  for (auto& a : p.rate) {
+    detail::rcac_defaults(a, Scalar(-10), Scalar(1.1e-3), Scalar(0.1), dw, true);
+    a.gate = rate_gate(dw);
+  }
   return p;
 }
 

@@ -3,13 +3,28 @@
 //     normalised command is limited to beta before the plant, so with the lag the thrust decays
 //     to the cap with the motor's down time constant);
 //   * sensor dropout: during [start_time, end_time) every numeric field of the estimate is NaN
-//     (the `landed` flag, a bool, is passed through). The autopilot must ride this out.
+//     (the `landed` flag, a bool, is passed through). The autopilot must ride this out;
+//   * gyro burst: during [start_time, end_time) extra white noise of sigma (rad/s, per axis) on
+//     the three gyro axes, drawn from the faults' own generator (seed), so the sensor noise of a
+//     flight with a burst is the flight without it, sample for sample;
+//   * gyro spike: `samples` consecutive gyro samples of `axis` (0 roll, 1 pitch, 2 yaw) replaced
+//     by `value` (rad/s), from the first sample at or after `time` (an outlier: a bit flip, a
+//     bus glitch);
+//   * stuck channel: during [start_time, end_time) one channel (SensorChannel) repeats the value
+//     it had at the first sample of the window;
+//   * NaN channel: during [start_time, end_time) one channel is NaN (the others are valid);
+//   * gyro bias step: from `time` on, `bias` (rad/s, body FRD) is added to the gyro.
+// Each is off by default; every parameter is validated with its name (validate()). Fixed size,
+// no heap: one fault of each kind per flight. Order in apply(): bias step, burst, spike, stuck,
+// NaN, dropout (so a stuck channel holds the value with bias and noise, and the NaN wins).
 #pragma once
 
+#include <cstdint>
 #include <limits>
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
+#include "rcac/vehicle/random.hpp"
 #include "rcac/vehicle/types.hpp"
 
 namespace rcac::vehicle {
@@ -25,10 +40,71 @@ struct SensorDropout {
   double end_time = 0.0;    ///< s, exclusive; start_time == end_time: no dropout
 };
 
+struct GyroBurst {
+  double sigma = 0.0;       ///< rad/s per axis, >= 0 (0: no burst)
+  double start_time = 0.0;  ///< s, inclusive
+  double end_time = 0.0;    ///< s, exclusive
+};
+
+struct GyroSpike {
+  int axis = -1;            ///< 0 roll, 1 pitch, 2 yaw; -1 = no spike
+  double value = 0.0;       ///< rad/s, finite (the sample's value, not an offset)
+  double time = 0.0;        ///< s: the first sample at or after it is replaced
+  int samples = 1;          ///< consecutive samples replaced, >= 1
+};
+
+/// One scalar channel of the estimate (Estimate<> field and component).
+enum class SensorChannel : std::int8_t {
+  none = -1,
+  gyro_x, gyro_y, gyro_z,                      ///< body rates p, q, r
+  position_x, position_y, position_z,          ///< world NED
+  velocity_x, velocity_y, velocity_z,          ///< world NED
+  acceleration_x, acceleration_y, acceleration_z,
+  attitude,                                    ///< the quaternion as a whole (4 components)
+};
+inline constexpr int kSensorChannels = 13;
+
+/// Names of SensorChannel 0..12 (the program's flag values).
+inline constexpr const char* kSensorChannelNames[kSensorChannels] = {
+    "gyro-p", "gyro-q", "gyro-r", "pos-x", "pos-y", "pos-z", "vel-x",
+    "vel-y",  "vel-z",  "acc-x",  "acc-y", "acc-z", "attitude"};
+
+struct ChannelWindow {
+  SensorChannel channel = SensorChannel::none;  ///< none: no fault
+  double start_time = 0.0;  ///< s, inclusive
+  double end_time = 0.0;    ///< s, exclusive
+};
+
+struct GyroBiasStep {
+  Vec3<double> bias = Vec3<double>::Zero();  ///< rad/s, body FRD, finite (zero: no step)
+  double time = 0.0;                         ///< s, from then on
+};
+
 struct FaultParams {
   RotorFault rotor_fault;
   SensorDropout dropout;
+  GyroBurst gyro_burst;
+  GyroSpike gyro_spike;
+  ChannelWindow stuck;      ///< the channel repeats its value from the window's first sample
+  ChannelWindow nan;        ///< the channel is NaN
+  GyroBiasStep bias_step;
+  std::uint64_t seed = 0x5EEDFA17ull;  ///< generator of the burst noise
 };
+
+namespace detail {
+inline ConfigError check_window(double t0, double t1, const char* start, const char* end) noexcept {
+  if (!all_finite(t0)) return config_error(ErrorCode::non_finite, start, "must be finite");
+  if (!all_finite(t1)) return config_error(ErrorCode::non_finite, end, "must be finite");
+  if (t1 < t0) return config_error(ErrorCode::inconsistent, end, "must be >= start_time");
+  return config_ok();
+}
+inline ConfigError check_channel(SensorChannel c, const char* name) noexcept {
+  const int i = static_cast<int>(c);
+  if (i < -1 || i >= kSensorChannels)
+    return config_error(ErrorCode::out_of_range, name, "must be none or a SensorChannel");
+  return config_ok();
+}
+}  // namespace detail
 
 inline ConfigError validate(const FaultParams& p) noexcept {
   const RotorFault& r = p.rotor_fault;
@@ -46,6 +122,35 @@ inline ConfigError validate(const FaultParams& p) noexcept {
     return config_error(ErrorCode::non_finite, "dropout.end_time", "must be finite");
   if (p.dropout.end_time < p.dropout.start_time)
     return config_error(ErrorCode::inconsistent, "dropout.end_time", "must be >= start_time");
+  const GyroBurst& b = p.gyro_burst;
+  if (!all_finite(b.sigma))
+    return config_error(ErrorCode::non_finite, "gyro_burst.sigma", "must be finite");
+  if (!(b.sigma >= 0.0))
+    return config_error(ErrorCode::negative, "gyro_burst.sigma", "must be >= 0");
+  if (auto e = detail::check_window(b.start_time, b.end_time, "gyro_burst.start_time",
+                                    "gyro_burst.end_time"))
+    return e;
+  const GyroSpike& k = p.gyro_spike;
+  if (k.axis < -1 || k.axis > 2)
+    return config_error(ErrorCode::out_of_range, "gyro_spike.axis", "must be -1 (none) or 0..2");
+  if (!all_finite(k.value))
+    return config_error(ErrorCode::non_finite, "gyro_spike.value", "must be finite");
+  if (!all_finite(k.time))
+    return config_error(ErrorCode::non_finite, "gyro_spike.time", "must be finite");
+  if (k.samples < 1)
+    return config_error(ErrorCode::out_of_range, "gyro_spike.samples", "must be >= 1");
+  if (auto e = detail::check_channel(p.stuck.channel, "stuck.channel")) return e;
+  if (auto e = detail::check_window(p.stuck.start_time, p.stuck.end_time, "stuck.start_time",
+                                    "stuck.end_time"))
+    return e;
+  if (auto e = detail::check_channel(p.nan.channel, "nan.channel")) return e;
+  if (auto e = detail::check_window(p.nan.start_time, p.nan.end_time, "nan.start_time",
+                                    "nan.end_time"))
+    return e;
+  if (!all_finite(p.bias_step.bias))
+    return config_error(ErrorCode::non_finite, "bias_step.bias", "must be finite");
+  if (!all_finite(p.bias_step.time))
+    return config_error(ErrorCode::non_finite, "bias_step.time", "must be finite");
   return config_ok();
 }
 
@@ -55,9 +160,18 @@ class Faults {
   ConfigError configure(const FaultParams& params) noexcept {
     if (auto e = validate(params)) return e;
     p_ = params;
+    reset();
     return config_ok();
   }
   const FaultParams& params() const noexcept { return p_; }
+
+  /// A new flight: the burst generator restarts from its seed, the spike and the stuck value are
+  /// re-armed.
+  void reset() noexcept {
+    rng_.seed(p_.seed);
+    spike_left_ = p_.gyro_spike.samples;
+    stuck_armed_ = false;
+  }
 
   bool rotor_fault_active(double t) const noexcept {
     return p_.rotor_fault.rotor >= 0 && t >= p_.rotor_fault.start_time;
@@ -77,8 +191,37 @@ class Faults {
     return out;
   }
 
-  /// The estimate the autopilot receives at time t.
-  void apply(Estimate<double>& e, double t) const noexcept {
+  bool burst_active(double t) const noexcept {
+    return p_.gyro_burst.sigma > 0.0 && t >= p_.gyro_burst.start_time &&
+           t < p_.gyro_burst.end_time;
+  }
+  static bool in_window(const ChannelWindow& w, double t) noexcept {
+    return w.channel != SensorChannel::none && t >= w.start_time && t < w.end_time;
+  }
+
+  /// The estimate the autopilot receives at time t (called once per autopilot period, in time
+  /// order: the spike and the stuck value count samples).
+  void apply(Estimate<double>& e, double t) noexcept {
+    if (t >= p_.bias_step.time) e.rates += p_.bias_step.bias;
+    if (burst_active(t)) {
+      // Separate statements: the evaluation order of constructor arguments is unspecified.
+      const double a = rng_.normal();
+      const double b = rng_.normal();
+      const double c = rng_.normal();
+      e.rates += p_.gyro_burst.sigma * Vec3<double>(a, b, c);
+    }
+    if (p_.gyro_spike.axis >= 0 && spike_left_ > 0 && t >= p_.gyro_spike.time) {
+      e.rates[p_.gyro_spike.axis] = p_.gyro_spike.value;
+      --spike_left_;
+    }
+    if (in_window(p_.stuck, t)) {
+      if (!stuck_armed_) {
+        stuck_ = e;
+        stuck_armed_ = true;
+      }
+      copy_channel(stuck_, e, p_.stuck.channel);
+    }
+    if (in_window(p_.nan, t)) set_nan(e, p_.nan.channel);
     if (!dropout_active(t)) return;
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     e.position.setConstant(nan);
@@ -89,7 +232,32 @@ class Faults {
   }
 
  private:
+  // The channel's value(s) of `from` into `to`.
+  static void copy_channel(const Estimate<double>& from, Estimate<double>& to,
+                           SensorChannel c) noexcept {
+    const int i = static_cast<int>(c);
+    if (c == SensorChannel::attitude) to.attitude = from.attitude;
+    else if (i >= 0 && i < 3) to.rates[i] = from.rates[i];
+    else if (i >= 3 && i < 6) to.position[i - 3] = from.position[i - 3];
+    else if (i >= 6 && i < 9) to.velocity[i - 6] = from.velocity[i - 6];
+    else if (i >= 9 && i < 12) to.acceleration[i - 9] = from.acceleration[i - 9];
+  }
+  static void set_nan(Estimate<double>& e, SensorChannel c) noexcept {
+    Estimate<double> n;
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    n.position.setConstant(nan);
+    n.velocity.setConstant(nan);
+    n.acceleration.setConstant(nan);
+    n.attitude.coeffs().setConstant(nan);
+    n.rates.setConstant(nan);
+    copy_channel(n, e, c);
+  }
+
   FaultParams p_;
+  Rng rng_{};
+  int spike_left_ = 1;
+  bool stuck_armed_ = false;
+  Estimate<double> stuck_{};
 };
 
 }  // namespace rcac::vehicle

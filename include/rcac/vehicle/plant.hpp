@@ -63,6 +63,7 @@ class Plant {
     time_ = 0.0;
     nan_commands_ = 0;
     command_.setZero();
+    touchdown_velocity_.setZero();
     landed_ = !(s_.position.z() < 0.0);
     if (landed_) rest_on_ground(s_);
     acceleration_.setZero();
@@ -132,6 +133,7 @@ class Plant {
       }
     } else if (s_.position.z() > 0.0) {
       landed_ = true;
+      touchdown_velocity_ = s_.velocity;
       rest_on_ground(s_);
     }
     acceleration_ = (s_.velocity - v0) / h;
@@ -142,6 +144,9 @@ class Plant {
   double time() const noexcept { return time_; }
   /// True while the vehicle rests on the ground (z = 0, held by the contact constraint).
   bool landed() const noexcept { return landed_; }
+  /// Velocity (world NED, m/s) at the end of the step of the last touchdown, before the ground
+  /// stopped the vehicle (zero before any touchdown): its z is the impact speed.
+  const Vec3<double>& touchdown_velocity() const noexcept { return touchdown_velocity_; }
 
   /// True acceleration over the last step, world NED, m/s^2: (v(t) - v(t - dt)) / dt, which is
   /// RK4's weighted mean of the stage accelerations and includes the ground reaction (0 at rest;
@@ -275,6 +280,7 @@ class Plant {
   double time_ = 0.0;
   std::uint64_t nan_commands_ = 0;
   bool landed_ = true;
+  Vec3<double> touchdown_velocity_ = Vec3<double>::Zero();
 };
 
 }  // namespace rcac::vehicle

@@ -83,6 +83,7 @@ class Simulation {
     plant_.reset(s);
     sensors_.reseed(params_.sensors.seed);
     wind_.reset(params_.wind.seed);
+    faults_.reset();
     autopilot_.reset();
     time_ = 0.0;
   }
