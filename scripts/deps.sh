@@ -10,12 +10,13 @@ for what in "$@"; do
     test)     pkgs+=(cmake make g++ libeigen3-dev catch2 libcli11-dev nlohmann-json3-dev) ;;
     run)      pkgs+=(cmake make g++ libeigen3-dev libcli11-dev nlohmann-json3-dev) ;;
     plots)    pkgs+=(python3 python3-matplotlib python3-numpy) ;;
+    robustness) pkgs+=(python3) ;;  # scripts/robustness.py (faults.sh, soak.sh)
     bench)    pkgs+=(libbenchmark-dev valgrind) ;;
     embedded) pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm) ;;
     model)    pkgs+=(llvm) ;;  # llvm-mca: the Cortex-M7 cycle model of profile.sh
     tune)     pkgs+=(python3 python3-optuna python3-cmaes python3-matplotlib python3-numpy) ;;  # scripts/tune.py
     postgres) pkgs+=(postgresql python3-psycopg2) ;;  # tune.py --storage postgresql://, scripts/ci_postgres.sh
-    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded, model, tune, postgres)" >&2; exit 2 ;;
+    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, robustness, bench, embedded, model, tune, postgres)" >&2; exit 2 ;;
   esac
 done
 

@@ -368,4 +368,108 @@ TEST_CASE("quadcopter program: a 60 s flight reports its duration and real-time 
         Approx(60.0 / s.at("wall_time_s").get<double>()).epsilon(1e-6));
 }
 
+TEST_CASE("quadcopter program: a single gyro outlier at 30 s is ridden out by the default adaptive "
+          "autopilot (and brings the ungated one down)", "[quadcopter_program][robustness]") {
+  // 20 rad/s on the pitch gyro for one 2.5 ms sample, mid-leg of the order-2 mission.
+  const std::string common = "--controller adaptive --gyro-spike pitch,20,30 --duration 34";
+  REQUIRE(run(common + " -q --summary '" + path("sp.json") + "'", "sp").status == 0);
+  const nlohmann::json on = read_json(path("sp.json"));
+  INFO(on.dump());
+  CHECK(on.at("unplanned_touchdowns").get<long>() == 0);
+  CHECK(on.at("max_position_error_m").get<double>() < 0.3);
+  // The same flight without the gate: the refit of theta to the outlier flips the rate loop's
+  // gain and the vehicle hits the ground; the summary must say so.
+  REQUIRE(run(common + " -q --gate off --summary '" + path("sq.json") + "'", "sq").status == 0);
+  const nlohmann::json off = read_json(path("sq.json"));
+  INFO(off.dump());
+  CHECK(off.at("unplanned_touchdowns").get<long>() >= 1);
+  CHECK(off.at("first_unplanned_touchdown_s").get<double>() > 30.0);
+  CHECK(off.at("max_impact_speed_mps").get<double>() > 5.0);
+  CHECK_FALSE(off.at("completed").get<bool>());
+  const Result human = run(common + " --gate off", "sh");
+  CHECK(human.out.find("HIT THE GROUND") != std::string::npos);
+}
+
+TEST_CASE("quadcopter program: touchdowns are reported; a longer --duration hovers at the end",
+          "[quadcopter_program][robustness]") {
+  {  // Rotor 0 cut at 20 s (at 10 m): the vehicle falls and the flight is not completed.
+    REQUIRE(run("--rotor-fault 0,0,20 --duration 30 --summary '" + path("rf.json") + "' -q", "rf")
+                .status == 0);
+    const nlohmann::json s = read_json(path("rf.json"));
+    INFO(s.dump());
+    CHECK(s.at("unplanned_touchdowns").get<long>() >= 1);
+    CHECK(s.at("touchdowns").get<long>() >= s.at("unplanned_touchdowns").get<long>());
+    CHECK(s.at("first_unplanned_touchdown_s").get<double>() > 20.0);
+    CHECK(s.at("max_impact_speed_mps").get<double>() > 5.0);
+    CHECK_FALSE(s.at("completed").get<bool>());
+  }
+  {  // The whole mission (it ends on the landing's last metres): no unplanned touchdown.
+    REQUIRE(run("--summary '" + path("ms.json") + "' -q", "ms").status == 0);
+    const nlohmann::json s = read_json(path("ms.json"));
+    INFO(s.dump());
+    CHECK(s.at("unplanned_touchdowns").get<long>() == 0);
+    CHECK(s.at("max_impact_speed_mps").get<double>() < 1.5);
+    CHECK(s.at("mission").at("lands").get<bool>());
+    CHECK(s.at("completed").get<bool>());
+  }
+  for (const char* controller : {"fixed", "adaptive"}) {
+    // 40 s past the mission: the vehicle hovers at the last waypoint (no landing, no re-take-off
+    // and so no restart of the adaptation), and the flight is completed there.
+    INFO(controller);
+    REQUIRE(run(std::string("--controller ") + controller + " --duration 120 --summary '" +
+                    path("lg.json") + "' --log '" + path("lg.csv") + "' --log-every 40 -q",
+                "lg")
+                .status == 0);
+    const nlohmann::json s = read_json(path("lg.json"));
+    INFO(s.dump());
+    CHECK(s.at("touchdowns").get<long>() == 0);
+    CHECK_FALSE(s.at("mission").at("lands").get<bool>());
+    CHECK(s.at("completed").get<bool>());
+    CHECK(s.at("mission_duration_s").get<double>() < 120.0);
+    const Csv csv = read_csv(path("lg.csv"));
+    REQUIRE(csv.rows.size() == 1200);  // every 40th of 48000 steps
+    for (std::size_t k = 0; k < csv.rows.size(); ++k)
+      if (csv.at(k, "t") > 10.0) REQUIRE(csv.at(k, "z") < -9.0);  // in the air at 10 m
+  }
+}
+
+TEST_CASE("quadcopter program: fault flags are validated, named, and listed in --help",
+          "[quadcopter_program][robustness]") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"--gyro-burst 1,2", "--gyro-burst"},                  // value count
+      {"--gyro-burst -1,1,2", "--gyro-burst"},               // FaultParams: sigma >= 0
+      {"--gyro-burst 1,3,2", "--gyro-burst"},                // FaultParams: end >= start
+      {"--gyro-spike pitch,20", "--gyro-spike"},             // value count
+      {"--gyro-spike up,20,1", "--gyro-spike"},              // axis name
+      {"--gyro-spike pitch,x,1", "--gyro-spike"},            // not a number
+      {"--gyro-spike pitch,inf,1", "--gyro-spike"},          // not finite
+      {"--gyro-spike pitch,20,1,0", "--gyro-spike"},         // N >= 1
+      {"--gyro-spike pitch,20,1,1.5", "--gyro-spike"},       // N whole
+      {"--sensor-stuck gyro-w,1,2", "--sensor-stuck"},       // channel name
+      {"--sensor-stuck gyro-q,2,1", "--sensor-stuck"},       // FaultParams: end >= start
+      {"--sensor-nan gyro-q,1", "--sensor-nan"},             // value count
+      {"--sensor-nan pos-x,nan,2", "--sensor-nan"},          // not finite
+      {"--gyro-bias-step 0,0.1,0", "--gyro-bias-step"},      // value count
+      {"--gyro-bias-step 0,1e999,0,1", "--gyro-bias-step"},  // not finite (CLI11 or FaultParams)
+      {"--gate maybe", "--gate"},
+      {"--dz-att -0.1", "--dz-att"},
+      {"--log-every 0", "--log-every"},
+  };
+  for (const auto& c : cases) {
+    INFO("arguments: " << c.first);
+    const Result r = run(std::string(c.first) + " --duration 1", "badf");
+    CHECK(r.status == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err.rfind("quadcopter: ", 0) == 0);
+    CHECK(r.err.find(c.second) != std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+  const Result h = run("--help", "helpf");
+  for (const char* flag : {"--gyro-burst", "--gyro-spike", "--sensor-stuck", "--sensor-nan",
+                           "--gyro-bias-step", "--gate", "--dz-att", "--log-every"}) {
+    INFO(flag);
+    CHECK(h.out.find(flag) != std::string::npos);
+  }
+}
+
 #endif

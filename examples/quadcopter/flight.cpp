@@ -25,7 +25,8 @@ using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
 
 namespace {
 // The adaptive autopilot's augmentations: the hyperparameter file if given, else rcac.md
-// section 8 defaults with the pitch deadzone as asked.
+// section 8 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
+// deadzone as asked and the attitude deadzone (--dz-att, default kAttitudeDeadzone).
 template <class AP>
 void setup_adaptive(AP& ap, const FlightOptions& o) {
   using S = typename AP::scalar_type;
@@ -48,13 +49,8 @@ void setup_adaptive(AP& ap, const FlightOptions& o) {
   rcac::vehicle::deadzone_on_pitch(p, dz);
   if (!o.gate)
     for (auto& a : p.rate) a.gate.enabled = false;
-  if (o.dz_att >= 0.0) {
-    for (auto& a : p.attitude) {
-      a.deadzone = typename rcac::Deadzone<S>::Params{};
-      a.deadzone.kind = o.dz_att > 0.0 ? rcac::DeadzoneKind::hard : rcac::DeadzoneKind::none;
-      if (o.dz_att > 0.0) a.deadzone.hard.s = S(o.dz_att);
-    }
-  }
+  rcac::vehicle::attitude_deadzone(
+      p, S(o.dz_att >= 0.0 ? o.dz_att : rcac::vehicle::kAttitudeDeadzone));
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
 }
 }  // namespace

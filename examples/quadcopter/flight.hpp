@@ -56,7 +56,7 @@ struct FlightOptions {
   /// The rate loop's plausibility gate (adaptive only; rcac::vehicle::rate_gate()): on by default.
   bool gate = true;
   /// Hard deadzone half-width on G_q's three axes (adaptive only), rad; < 0: the library's
-  /// default (rcac::vehicle::default_adaptive_params), 0: none.
+  /// rcac::vehicle::kAttitudeDeadzone, 0: none.
   double dz_att = -1.0;
   bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
   double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)

@@ -119,6 +119,23 @@ void deadzone_on_pitch(AdaptiveParams<Scalar>& p,
   p.rate[1].deadzone = dz;
 }
 
+/// Half-width (rad) of the hard deadzone on G_q that bounds its noise-driven drift over long
+/// flights (docs/robustness.md "Drift over an hour": in a one-hour hover with gyro sigma 0.05
+/// rad/s, G_q pitch's theta grows linearly to 1.38 without it and to 0.0006 with it; the attitude
+/// error's RMS there is 0.005 rad). Not in default_adaptive_params(), which stay the paper's
+/// configuration for the experiment; the quadcopter program flies with it (attitude_deadzone()).
+inline constexpr double kAttitudeDeadzone = 0.02;
+
+/// A hard deadzone of half-width s (rad) on every axis of G_q's adaptive part (s = 0: none).
+template <class Scalar>
+void attitude_deadzone(AdaptiveParams<Scalar>& p, Scalar s) noexcept {
+  for (auto& a : p.attitude) {
+    a.deadzone = typename Deadzone<Scalar>::Params{};
+    a.deadzone.kind = s > Scalar(0) ? DeadzoneKind::hard : DeadzoneKind::none;
+    a.deadzone.hard.s = s > Scalar(0) ? s : a.deadzone.hard.s;
+  }
+}
+
 /// alpha of all four loops' fixed-gain outputs.
 template <class Scalar>
 void set_alpha(AutopilotParams<Scalar>& ap, Scalar alpha) noexcept {

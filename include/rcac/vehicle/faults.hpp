@@ -169,6 +169,7 @@ class Faults {
   /// re-armed.
   void reset() noexcept {
     rng_.seed(p_.seed);
+    bias_step_ = !p_.bias_step.bias.isZero(0.0);  // a zero bias leaves -0 as it is
     spike_left_ = p_.gyro_spike.samples;
     stuck_armed_ = false;
   }
@@ -202,7 +203,7 @@ class Faults {
   /// The estimate the autopilot receives at time t (called once per autopilot period, in time
   /// order: the spike and the stuck value count samples).
   void apply(Estimate<double>& e, double t) noexcept {
-    if (t >= p_.bias_step.time) e.rates += p_.bias_step.bias;
+    if (bias_step_ && t >= p_.bias_step.time) e.rates += p_.bias_step.bias;
     if (burst_active(t)) {
       // Separate statements: the evaluation order of constructor arguments is unspecified.
       const double a = rng_.normal();
@@ -255,6 +256,7 @@ class Faults {
 
   FaultParams p_;
   Rng rng_{};
+  bool bias_step_ = false;
   int spike_left_ = 1;
   bool stuck_armed_ = false;
   Estimate<double> stuck_{};

@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""Fault table and one-hour soak of the quadcopter program (docs/robustness.md).
+
+    robustness.py faults PROGRAM OUT_DIR    fault table: faults.md, faults.json
+    robustness.py soak PROGRAM OUT_DIR [--duration S]   soak: soak.md, soak.json
+
+PROGRAM is the built quadcopter program (scripts/faults.sh and scripts/soak.sh build it). Every
+number in the output comes from the program's own JSON summary or decimated CSV log; nothing here
+simulates. Flights run two at a time.
+"""
+import argparse
+import concurrent.futures as cf
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+# Columns of the fault table: the configurations compared (program flags).
+CONFIGS = [
+    ("fixed", ["--controller", "fixed"]),
+    ("adaptive (paper)", ["--controller", "adaptive", "--gate", "off", "--dz-att", "0"]),
+    ("adaptive + gate", ["--controller", "adaptive", "--gate", "on", "--dz-att", "0"]),
+    ("adaptive (default: gate + G_q deadzone)", ["--controller", "adaptive"]),
+]
+
+# Rows: the faults (order-2 mission, fault at t = 30 s, mid-leg).
+FAULTS = [
+    ("none", []),
+    ("pitch gyro spike 20 rad/s, 1 sample", ["--gyro-spike", "pitch,20,30"]),
+    ("pitch gyro spike 1000 rad/s, 1 sample", ["--gyro-spike", "pitch,1000,30"]),
+    ("pitch gyro spike 20 rad/s, 10 samples", ["--gyro-spike", "pitch,20,30,10"]),
+    ("gyro burst sigma 2 rad/s, 2 s", ["--gyro-burst", "2,30,32"]),
+    ("pitch gyro NaN, 1 s", ["--sensor-nan", "gyro-q,30,31"]),
+    ("pitch gyro stuck, 1 s", ["--sensor-stuck", "gyro-q,30,31"]),
+    ("attitude stuck, 1 s", ["--sensor-stuck", "attitude,30,31"]),
+    ("gyro bias step 0.1 rad/s pitch", ["--gyro-bias-step", "0,0.1,0,30"]),
+]
+
+# The rotor cap sweep: rotor 0 capped at beta from t = 30 s.
+BETAS = [0.7, 0.65, 0.6, 0.575, 0.55, 0.525, 0.5, 0.45, 0.4]
+
+
+def fly(program, args):
+    out = subprocess.run([program, *args, "--summary", "-", "-q"], capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit("robustness.py: %s %s failed: %s" % (program, " ".join(args), out.stderr.strip()))
+    return json.loads(out.stdout)
+
+
+def cell(s):
+    keep = ("J_r", "J_omega", "max_position_error_m", "unplanned_touchdowns",
+            "first_unplanned_touchdown_s", "max_impact_speed_mps", "completed")
+    return {k: s[k] for k in keep}
+
+
+def survived(c):
+    return c["unplanned_touchdowns"] == 0
+
+
+def text(c):
+    if not survived(c):
+        return "**crash** %.1f s, %.1f m/s" % (c["first_unplanned_touchdown_s"], c["max_impact_speed_mps"])
+    return "%.3f / %.2f" % (c["J_r"], c["max_position_error_m"])
+
+
+def faults(program, out_dir):
+    jobs = {}
+    with cf.ThreadPoolExecutor(max_workers=2) as ex:
+        for fname, fargs in FAULTS:
+            for cname, cargs in CONFIGS:
+                jobs[(fname, cname)] = ex.submit(fly, program, cargs + fargs)
+        for beta in BETAS:
+            for cname, cargs in CONFIGS:
+                jobs[("beta %g" % beta, cname)] = ex.submit(
+                    fly, program, cargs + ["--rotor-fault", "0,%g,30" % beta])
+    res = {k: cell(v.result()) for k, v in jobs.items()}
+    names = [c for c, _ in CONFIGS]
+    md = ["Order-2 Hilbert mission (X500, double, seed 1, gyro sigma 0.01 rad/s), fault at t = 30 s.",
+          "Cell: J_r (m) / max position error (m) when the vehicle stayed in the air; **crash**: first",
+          "unplanned touchdown time and the largest impact speed.", "",
+          "| fault | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for fname, _ in FAULTS:
+        md.append("| %s | %s |" % (fname, " | ".join(text(res[(fname, c)]) for c in names)))
+    md += ["", "Rotor 0 capped at beta x max thrust from t = 30 s (commands peak at 0.69 without a fault):",
+           "", "| beta | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for beta in BETAS:
+        md.append("| %g | %s |" % (beta, " | ".join(text(res[("beta %g" % beta, c)]) for c in names)))
+    md += ["", "Largest cap at which each configuration is lost (crash, or max error above 5 m):", ""]
+    lost = {}
+    for c in names:
+        bad = [b for b in BETAS if not survived(res[("beta %g" % b, c)])
+               or res[("beta %g" % b, c)]["max_position_error_m"] > 5.0]
+        lost[c] = max(bad) if bad else None
+        md.append("- %s: %s" % (c, "beta = %g" % lost[c] if bad else "not lost down to %g" % BETAS[-1]))
+    os.makedirs(out_dir, exist_ok=True)
+    with open(os.path.join(out_dir, "faults.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    table = {"configs": dict(CONFIGS), "faults": dict(FAULTS), "betas": BETAS, "lost_at_beta": lost,
+             "cells": [{"fault": k[0], "config": k[1], **v} for k, v in res.items()]}
+    with open(os.path.join(out_dir, "faults.json"), "w") as f:
+        json.dump(table, f, indent=2)
+    print("\n".join(md))
+
+
+# The soak: a long hover (step flight of size 0: hover at 10 m) and the order-6 mission.
+SOAK_CONFIGS = [
+    ("fixed", ["--controller", "fixed"]),
+    ("adaptive (paper)", ["--controller", "adaptive", "--gate", "off", "--dz-att", "0"]),
+    ("adaptive (default)", ["--controller", "adaptive"]),
+    ("adaptive (default) + n1 on pitch rate", ["--controller", "adaptive", "--deadzone", "n1"]),
+]
+SOAK_FLIGHTS = [("hover", ["--step", "x:0"]), ("order-6 mission", ["--order", "6"])]
+SOAK_COLUMNS = ["th_att_pitch", "th_rate_pitch_p", "th_rate_pitch_i", "th_vel_x_p", "th_vel_x_i",
+                "th_pos_x", "P_rate_pitch_trace", "P_rate_pitch_min_eig", "P_att_pitch"]
+
+
+def soak_one(program, args, log, duration):
+    s = fly(program, args + ["--duration", str(duration), "--gyro-noise", "0.05", "--log", log,
+                             "--log-every", "400"])
+    rows = list(csv.DictReader(open(log)))
+    windows = 6
+    span = duration / windows
+    out = {"summary": cell(s), "windows": []}
+    for w in range(windows):
+        sel = [r for r in rows if w * span <= float(r["t"]) < (w + 1) * span]
+        e = [float(r["wy_sp"]) - float(r["wy"]) for r in sel]
+        last = sel[-1]
+        out["windows"].append({"t_end": (w + 1) * span,
+                               "pitch_rate_error_rms": math.sqrt(sum(x * x for x in e) / len(e)),
+                               **{c: float(last[c]) for c in SOAK_COLUMNS}})
+    os.remove(log)
+    return out
+
+
+def soak(program, out_dir, duration):
+    os.makedirs(out_dir, exist_ok=True)
+    jobs = {}
+    with cf.ThreadPoolExecutor(max_workers=2) as ex:
+        for fname, fargs in SOAK_FLIGHTS:
+            for cname, cargs in SOAK_CONFIGS:
+                log = os.path.join(out_dir, "soak_%d_%d.csv" % (len(jobs), os.getpid()))
+                jobs[(fname, cname)] = ex.submit(soak_one, program, cargs + fargs, log, duration)
+    res = {k: v.result() for k, v in jobs.items()}
+    md = ["%g s, gyro sigma 0.05 rad/s, X500, double, seed 1. Values at the end of each sixth of the"
+          " flight (the log keeps one sample per second); pitch-rate error RMS over that sixth (true"
+          " rates, rad/s)." % duration, ""]
+    for fname, _ in SOAK_FLIGHTS:
+        for cname, _ in SOAK_CONFIGS:
+            r = res[(fname, cname)]
+            s = r["summary"]
+            md += ["### %s, %s" % (fname, cname), "",
+                   "J_r %.4f m, max error %.3f m, unplanned touchdowns %d." % (
+                       s["J_r"], s["max_position_error_m"], s["unplanned_touchdowns"]), "",
+                   "| t (s) | rate err RMS | " + " | ".join(SOAK_COLUMNS) + " |",
+                   "|---|---|" + "---|" * len(SOAK_COLUMNS)]
+            for w in r["windows"]:
+                md.append("| %g | %.3f | %s |" % (w["t_end"], w["pitch_rate_error_rms"],
+                                                  " | ".join("%.4g" % w[c] for c in SOAK_COLUMNS)))
+            md.append("")
+    with open(os.path.join(out_dir, "soak.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    with open(os.path.join(out_dir, "soak.json"), "w") as f:
+        json.dump({"duration_s": duration,
+                   "runs": [{"flight": k[0], "config": k[1], **v} for k, v in res.items()]}, f, indent=2)
+    print("\n".join(md))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=["faults", "soak"])
+    ap.add_argument("program")
+    ap.add_argument("out_dir")
+    ap.add_argument("--duration", type=float, default=3600.0, help="soak length, s (default 3600)")
+    a = ap.parse_args()
+    if not (a.duration >= 60.0 and math.isfinite(a.duration)):
+        sys.exit("robustness.py: --duration: must be at least 60 s")
+    if a.what == "faults":
+        faults(a.program, a.out_dir)
+    else:
+        soak(a.program, a.out_dir, a.duration)
+
+
+if __name__ == "__main__":
+    main()
