@@ -1,13 +1,4 @@
 #!/usr/bin/env bash
-# The one-hour soak of docs/robustness.md: builds the quadcopter program (Release, in
-# ${BUILD_DIR:-build}) and runs scripts/robustness.py soak, which writes soak.md and soak.json.
-#   scripts/soak.sh [OUT_DIR] [--duration S]     default OUT_DIR: build/robustness
-set -euo pipefail
-cd "$(dirname "$0")/.."
-out=${1:-build/robustness}
-shift || true
-scripts/deps.sh run robustness
-BUILD=${BUILD_DIR:-build}
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_EXAMPLES=ON >/dev/null
-cmake --build "$BUILD" --target quadcopter -j2 >/dev/null
-"${PYTHON:-/usr/bin/python3}" scripts/robustness.py soak "$BUILD/examples/quadcopter/quadcopter" "$out" "$@"
+# The one-hour soak of docs/robustness.md (scripts/robustness.sh soak).
+#   scripts/soak.sh [OUT_DIR] [--duration S]      default OUT_DIR: build/robustness
+exec "$(dirname "$0")/robustness.sh" soak "$@"

@@ -103,6 +103,20 @@ Csv read_csv(const std::string& file) {
 
 nlohmann::json read_json(const std::string& file) { return nlohmann::json::parse(slurp(file)); }
 
+// Each (arguments, flag) case exits 2 with one line `quadcopter: ...` naming the flag.
+template <std::size_t N>
+void check_bad_flags(const std::pair<const char*, const char*> (&cases)[N]) {
+  for (const auto& c : cases) {
+    INFO("arguments: " << c.first);
+    const Result r = run(std::string(c.first) + " --duration 1", "bad");
+    CHECK(r.status == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err.rfind("quadcopter: ", 0) == 0);
+    CHECK(r.err.find(c.second) != std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("quadcopter program: the same seed gives the same log bit for bit, another seed differs",
@@ -149,15 +163,7 @@ TEST_CASE("quadcopter program: bad flags and values exit 2 with a one-line error
       {"--step pitch:2", "--step"},
       {"--hf-cutoff -1", "--hf-cutoff"},           // program check
   };
-  for (const auto& c : cases) {
-    INFO("arguments: " << c.first);
-    const Result r = run(std::string(c.first) + " --duration 1", "bad");
-    CHECK(r.status == 2);
-    CHECK(r.out.empty());
-    CHECK(r.err.rfind("quadcopter: ", 0) == 0);
-    CHECK(r.err.find(c.second) != std::string::npos);
-    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  }
+  check_bad_flags(cases);
 }
 
 TEST_CASE("quadcopter program: --help lists every option", "[quadcopter_program]") {
@@ -253,8 +259,10 @@ TEST_CASE("quadcopter program: the adaptive run logs theta, and its HF ratio and
           "[quadcopter_program]") {
   for (const std::string precision : {"", "--float"}) {
     INFO("precision flag '" << precision << "'");
-    const Result r = run(precision + " --controller adaptive --duration 10 --gyro-noise 0.05 "
-                                     "--seed 4 --log '" + path("ad.csv") + "' --summary '" +
+    // --dz-att 0: without the G_q deadzone, so that G_q's roll and yaw axes (errors below
+    // its 0.02 rad in a vertical take-off) adapt too.
+    const Result r = run(precision + " --controller adaptive --dz-att 0 --duration 10 "
+                                     "--gyro-noise 0.05 --seed 4 --log '" + path("ad.csv") + "' --summary '" +
                              path("ad.json") + "' -q",
                          "ad");
     REQUIRE(r.status == 0);
@@ -455,15 +463,7 @@ TEST_CASE("quadcopter program: fault flags are validated, named, and listed in -
       {"--dz-att -0.1", "--dz-att"},
       {"--log-every 0", "--log-every"},
   };
-  for (const auto& c : cases) {
-    INFO("arguments: " << c.first);
-    const Result r = run(std::string(c.first) + " --duration 1", "badf");
-    CHECK(r.status == 2);
-    CHECK(r.out.empty());
-    CHECK(r.err.rfind("quadcopter: ", 0) == 0);
-    CHECK(r.err.find(c.second) != std::string::npos);
-    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  }
+  check_bad_flags(cases);
   const Result h = run("--help", "helpf");
   for (const char* flag : {"--gyro-burst", "--gyro-spike", "--sensor-stuck", "--sensor-nan",
                            "--gyro-bias-step", "--gate", "--dz-att", "--log-every"}) {

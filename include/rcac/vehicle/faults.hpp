@@ -223,13 +223,7 @@ class Faults {
       copy_channel(stuck_, e, p_.stuck.channel);
     }
     if (in_window(p_.nan, t)) set_nan(e, p_.nan.channel);
-    if (!dropout_active(t)) return;
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    e.position.setConstant(nan);
-    e.velocity.setConstant(nan);
-    e.acceleration.setConstant(nan);
-    e.attitude.coeffs().setConstant(nan);
-    e.rates.setConstant(nan);
+    if (dropout_active(t)) all_nan(e);
   }
 
  private:
@@ -243,14 +237,18 @@ class Faults {
     else if (i >= 6 && i < 9) to.velocity[i - 6] = from.velocity[i - 6];
     else if (i >= 9 && i < 12) to.acceleration[i - 9] = from.acceleration[i - 9];
   }
+  // Every numeric field NaN (`landed` is kept).
+  static void all_nan(Estimate<double>& e) noexcept {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    e.position.setConstant(nan);
+    e.velocity.setConstant(nan);
+    e.acceleration.setConstant(nan);
+    e.attitude.coeffs().setConstant(nan);
+    e.rates.setConstant(nan);
+  }
   static void set_nan(Estimate<double>& e, SensorChannel c) noexcept {
     Estimate<double> n;
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    n.position.setConstant(nan);
-    n.velocity.setConstant(nan);
-    n.acceleration.setConstant(nan);
-    n.attitude.coeffs().setConstant(nan);
-    n.rates.setConstant(nan);
+    all_nan(n);
     copy_channel(n, e, c);
   }
 
