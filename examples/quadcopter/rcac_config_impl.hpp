@@ -44,6 +44,26 @@ void cast_augmentation(To& out, const From& in) {
   out.normalization.kind = in.normalization.kind;
   out.normalization.mu = S(in.normalization.mu);
   out.normalization.nu = S(in.normalization.nu);
+  const auto& pi = in.protection;
+  auto& po = out.protection;
+  po.sigma_mod = pi.sigma_mod;
+  po.leakage.sigma = S(pi.leakage.sigma);
+  po.e_mod = pi.e_mod;
+  po.e_modification.sigma = S(pi.e_modification.sigma);
+  po.projection = pi.projection;
+  po.box.lower = pi.box.lower.template cast<S>();
+  po.box.upper = pi.box.upper.template cast<S>();
+  po.covariance_bound = pi.covariance_bound;
+  po.covariance.max = S(pi.covariance.max);
+  po.covariance.min = S(pi.covariance.min);
+  po.covariance.measure = pi.covariance.measure;
+  po.covariance.action = pi.covariance.action;
+  // The plausibility gate is not in the file format (a file's flight has it off); copied so
+  // that the in-memory defaults keep it.
+  out.gate.enabled = in.gate.enabled;
+  out.gate.max_measurement = S(in.gate.max_measurement);
+  out.gate.max_slew = S(in.gate.max_slew);
+  out.gate.hold = in.gate.hold;
 }
 }  // namespace detail
 
