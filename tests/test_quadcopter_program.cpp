@@ -472,6 +472,8 @@ TEST_CASE("quadcopter program: fault flags are validated, named, and listed in -
     INFO(flag);
     CHECK(h.out.find(flag) != std::string::npos);
   }
+}
+
 TEST_CASE("quadcopter program: the summary's oscillation measure is the one of the log's pitch-rate error",
           "[quadcopter_program]") {
   const Result r = run("--controller adaptive --duration 30 --seed 4 --gyro-noise 0.05 --log '" + path("o.csv") +
