@@ -80,6 +80,21 @@ void rcac_defaults(P& a, Scalar n, Scalar p0, Scalar ru, Scalar dt, bool erf) no
 }
 }  // namespace detail
 
+/// The rate loop's plausibility gate (RcacAugmentation::GateParams; docs/robustness.md): a gyro
+/// sample is an outlier when it reads more than 10 rad/s (2.6 times PX4's 220 deg/s rate
+/// limit) or moves by more than 400 rad/s^2 times dt from the previous one (the X500's largest
+/// angular acceleration, full thrust on one side and none on the other, is 2 * 8.55 N * 0.174 m /
+/// 0.02167 kg m^2 = 137 rad/s^2; jMAVSim's 187); adaptation then stays frozen for 0.1 s.
+template <class Scalar>
+typename RateRcac<Scalar>::GateParams rate_gate(Scalar dt) noexcept {
+  typename RateRcac<Scalar>::GateParams g;
+  g.enabled = true;
+  g.max_measurement = Scalar(10);
+  g.max_slew = Scalar(400);
+  g.hold = static_cast<int>(Scalar(0.1) / dt + Scalar(0.5));
+  return g;
+}
+
 /// rcac.md section 8 for every axis, with each regressor's dt the period of its loop under `ap`'s
 /// loop rates.
 template <class Scalar>
@@ -90,7 +105,10 @@ AdaptiveParams<Scalar> default_adaptive_params(const AutopilotParams<Scalar>& ap
   for (auto& a : p.position) detail::rcac_defaults(a, Scalar(-1), Scalar(0.01), Scalar(0.01), dr, false);
   for (auto& a : p.velocity) detail::rcac_defaults(a, Scalar(-1), Scalar(0.1), Scalar(0.01), dv, true);
   for (auto& a : p.attitude) detail::rcac_defaults(a, Scalar(-0.1), Scalar(1), Scalar(0.001), dq, false);
-  for (auto& a : p.rate) detail::rcac_defaults(a, Scalar(-10), Scalar(1.1e-3), Scalar(0.1), dw, true);
+  for (auto& a : p.rate) {
+    detail::rcac_defaults(a, Scalar(-10), Scalar(1.1e-3), Scalar(0.1), dw, true);
+    a.gate = rate_gate(dw);
+  }
   return p;
 }
 
@@ -99,6 +117,23 @@ template <class Scalar>
 void deadzone_on_pitch(AdaptiveParams<Scalar>& p,
                        const typename Deadzone<Scalar>::Params& dz) noexcept {
   p.rate[1].deadzone = dz;
+}
+
+/// Half-width (rad) of the hard deadzone on G_q that bounds its noise-driven drift over long
+/// flights (docs/robustness.md "Drift over an hour": in a one-hour hover with gyro sigma 0.05
+/// rad/s, G_q pitch's theta grows linearly to 1.38 without it and to 0.0006 with it; the attitude
+/// error's RMS there is 0.005 rad). Not in default_adaptive_params(), which stay the paper's
+/// configuration for the experiment; the quadcopter program flies with it (attitude_deadzone()).
+inline constexpr double kAttitudeDeadzone = 0.02;
+
+/// A hard deadzone of half-width s (rad) on every axis of G_q's adaptive part (s = 0: none).
+template <class Scalar>
+void attitude_deadzone(AdaptiveParams<Scalar>& p, Scalar s) noexcept {
+  for (auto& a : p.attitude) {
+    a.deadzone = typename Deadzone<Scalar>::Params{};
+    a.deadzone.kind = s > Scalar(0) ? DeadzoneKind::hard : DeadzoneKind::none;
+    a.deadzone.hard.s = s > Scalar(0) ? s : a.deadzone.hard.s;
+  }
 }
 
 /// alpha of all four loops' fixed-gain outputs.
