@@ -1,12 +1,14 @@
 // rcac-replay: command line of the log-replay tool (replay_core.hpp holds the replay itself).
 #include <CLI/CLI.hpp>
 
+#include "mimo_format.hpp"
 #include "replay_core.hpp"
 
 using namespace rcac_replay;
 
 int main(int argc, char** argv) {
   Options o;
+  MimoOptions m;
   CLI::App app{"Replays the RCAC updater over a CSV log of steps (z, phi_0..phi_{n-1}, u_prev) and prints u "
                "and theta after every step."};
   app.add_option("input", o.input, "CSV log: header, then z, phi_0 .. phi_{n-1}, u_prev per row")->required();
@@ -15,10 +17,25 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--theta0", o.theta0, "initial gains theta0, n comma-separated values (default 0)")->delimiter(',');
-  app.add_option("--rz", o.rz, "R_z > 0, weight of the retrospective performance")->capture_default_str();
-  app.add_option("--ru", o.ru, "R_u >= 0, weight of the control (0: one-row form)")->capture_default_str();
+  app.add_option("--rz", m.rz,
+                 "R_z > 0, weight of the retrospective performance (with --lz/--lu: one value times I, or the "
+                 "LZ*LZ matrix row-major)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--ru", m.ru,
+                 "R_u >= 0, weight of the control (0: one-row form; with --lz/--lu: one value times I, or the "
+                 "LU*LU matrix row-major)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--lz", m.lz,
+                 "MIMO format: number of performance variables; the log is z_0.., phi_<row>_<col>.. (row-major, "
+                 "LU x ltheta), u_prev_0..; output u_0.., theta_0.., status")
+      ->check(CLI::Range(1, 3));
+  app.add_option("--lu", m.lu, "MIMO format: number of controls (with --lz)")->check(CLI::Range(1, 3));
   app.add_option("--lambda", o.lambda, "forgetting factor in (0, 1]")->capture_default_str();
-  app.add_option("--filter", o.filter, "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10")
+  app.add_option("--filter", o.filter,
+                 "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10; with --lz/--lu n_f*LZ*LU values, tap by tap, "
+                 "each row-major")
       ->delimiter(',')
       ->required();
   app.add_option("--warmup", o.warmup, "steps without update after start (default: n_f)");
@@ -47,17 +64,36 @@ int main(int argc, char** argv) {
       if (ch == '\n') ch = ' ';
     fail(what);
   }
-  if (o.filter.empty() || static_cast<int>(o.filter.size()) > kMaxFilter)
-    fail("--filter: expected 1 to 4 taps, got " + std::to_string(o.filter.size()));
+  const bool mimo = m.lz > 0 || m.lu > 0;
+  if (mimo && (m.lz == 0 || m.lu == 0)) fail(m.lz == 0 ? "--lz: needed with --lu" : "--lu: needed with --lz");
+  if (!mimo) {
+    if (o.filter.empty() || static_cast<int>(o.filter.size()) > kMaxFilter)
+      fail("--filter: expected 1 to 4 taps, got " + std::to_string(o.filter.size()));
+    if (m.rz.size() != 1) fail("--rz: expected one value (a matrix needs --lz/--lu)");
+    if (m.ru.size() != 1) fail("--ru: expected one value (a matrix needs --lz/--lu)");
+    o.rz = m.rz[0];
+    o.ru = m.ru[0];
+  }
 
-  const Log log = read_log(o.input);
   std::ofstream file;
   std::ostream* out = &std::cout;
-  if (!o.output.empty()) {
-    file.open(o.output);
-    if (!file) fail("--output: cannot write " + o.output);
-    out = &file;
+  const auto open_output = [&] {
+    if (!o.output.empty()) {
+      file.open(o.output);
+      if (!file) fail("--output: cannot write " + o.output);
+      out = &file;
+    }
+  };
+  if (mimo) {
+    open_output();
+    if (o.single) replay_mimo_float(o, m, *out);
+    else replay_mimo_double(o, m, *out);
+    out->flush();
+    if (!*out) fail("write error");
+    return 0;
   }
+  const Log log = read_log(o.input);
+  open_output();
   if (o.single) {
     replay_float(o, log, *out);
   } else {

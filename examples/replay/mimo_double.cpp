@@ -1,0 +1,6 @@
+// The double instantiations of the MIMO format (one translation unit per scalar, built in parallel).
+#include "mimo_format.hpp"
+
+namespace rcac_replay {
+void replay_mimo_double(const Options& o, const MimoOptions& m, std::ostream& out) { replay_mimo_any<double>(o, m, out); }
+}  // namespace rcac_replay
