@@ -13,36 +13,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "replay/run_replay.hpp"
 #include "batch_reference.hpp"
 
 namespace {
 
-struct Run {
-  int status;
-  std::string out;
-  std::string err;
-};
-
-std::string temp_path(const std::string& name) {
-  return "/tmp/rcac_replay_test_" + std::to_string(getpid()) + "_" + name;
-}
-
-Run run(const std::string& args) {
-  const std::string out = temp_path("out.txt");
-  const std::string err = temp_path("err.txt");
-  const std::string cmd = std::string(RCAC_REPLAY_PATH) + " " + args + " >" + out + " 2>" + err;
-  const int raw = std::system(cmd.c_str());
-  Run r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, "", ""};
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
+using rcac_test::Run;
+using rcac_test::run;
+using rcac_test::temp_path;
 
 std::vector<std::vector<double>> parse_csv(const std::string& text, std::string& header) {
   std::istringstream in(text);
