@@ -23,6 +23,7 @@
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
+#include <streambuf>
 #include <string>
 
 namespace rcac_examples {
@@ -157,6 +158,26 @@ class OutputFile {
   std::string path_, temp_;
   std::FILE* file_ = nullptr;
   int slot_ = -1;
+};
+
+/// A std::streambuf writing straight to a FILE* (an OutputFile's, or stdout), for code that
+/// writes to a std::ostream.
+class FileStreamBuf : public std::streambuf {
+ public:
+  explicit FileStreamBuf(std::FILE* f) : f_(f) {}
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (traits_type::eq_int_type(c, traits_type::eof())) return traits_type::not_eof(c);
+    return std::fputc(c, f_) == EOF ? traits_type::eof() : c;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    return static_cast<std::streamsize>(std::fwrite(s, 1, static_cast<std::size_t>(n), f_));
+  }
+  int sync() override { return std::fflush(f_) == 0 ? 0 : -1; }
+
+ private:
+  std::FILE* f_;
 };
 
 /// Writes `text` to `path` through an OutputFile (all or nothing).
