@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages a task needs, only those that are missing.
-#   scripts/deps.sh build|test|run|plots|bench|embedded|model ...
+#   scripts/deps.sh build|test|run|plots|bench|embedded|model|clang|docs ...
 set -euo pipefail
 
 pkgs=()
@@ -13,7 +13,9 @@ for what in "$@"; do
     bench)    pkgs+=(libbenchmark-dev valgrind) ;;
     embedded) pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm) ;;
     model)    pkgs+=(llvm) ;;  # llvm-mca: the Cortex-M7 cycle model of profile.sh
-    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded, model)" >&2; exit 2 ;;
+    clang)    pkgs+=(clang libclang-rt-14-dev) ;;  # scripts/check.sh clang, scripts/fuzz.sh (libFuzzer, sanitizers)
+    docs)     pkgs+=(doxygen) ;;  # scripts/docs.sh: the API reference
+    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded, model, clang, docs)" >&2; exit 2 ;;
   esac
 done
 

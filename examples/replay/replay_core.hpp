@@ -50,7 +50,16 @@ struct Log {
   std::vector<std::vector<double>> rows;  // z, phi…, u_prev
 };
 
+/// Called by fail() instead of exiting when set (the fuzz target of tests/fuzz throws from it); it
+/// must not return.
+using FailHandler = void (*)(const std::string&);
+inline FailHandler& fail_handler() {
+  static FailHandler handler = nullptr;
+  return handler;
+}
+
 [[noreturn]] inline void fail(const std::string& msg) {
+  if (fail_handler() != nullptr) fail_handler()(msg);
   std::cerr << "rcac-replay: " << msg << "\n";
   std::exit(2);
 }
@@ -77,7 +86,8 @@ inline bool parse_number(const std::string& text, double& out) {
   errno = 0;
   char* end = nullptr;
   out = std::strtod(t.c_str(), &end);
-  return end == t.c_str() + t.size() && errno != ERANGE;
+  // ERANGE is also set for a subnormal (underflowing) value, which is a number: only overflow fails.
+  return end == t.c_str() + t.size() && !(errno == ERANGE && std::isinf(out));
 }
 
 inline Log read_log(const std::string& path) {
@@ -109,6 +119,28 @@ inline Log read_log(const std::string& path) {
   }
   if (log.rows.empty()) fail(path + ": no data rows after the header");
   return log;
+}
+
+// v in Scalar, out-of-range values as ±inf (what the conversion instruction gives; in C++ converting
+// a double beyond the float range is undefined, and the sanitizer build reports it).
+template <class Scalar>
+Scalar to_scalar(double v) {
+  if (!(std::abs(v) > static_cast<double>(std::numeric_limits<Scalar>::max()))) return static_cast<Scalar>(v);
+  return v > 0 ? std::numeric_limits<Scalar>::infinity() : -std::numeric_limits<Scalar>::infinity();
+}
+
+// A flag's value in Scalar: a nonzero value that rounds to 0 there (e.g. --ru 1e-46 with --float) is
+// an error rather than a silent change of meaning (R_u = 0 is the one-row form).
+template <class Scalar>
+Scalar narrow(double v, const char* flag) {
+  const Scalar s = to_scalar<Scalar>(v);
+  if (std::fpclassify(v) != FP_ZERO && std::fpclassify(s) == FP_ZERO) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    fail(std::string(flag) + ": " + buf + " is nonzero but rounds to 0 in " +
+         (sizeof(Scalar) == sizeof(float) ? "float" : "double"));
+  }
+  return s;
 }
 
 // Maps a rejected parameter of the library to the flag that set it.
@@ -148,11 +180,11 @@ ErrorMap<Scalar> make_error_map(const Options& o) {
   else if (o.deadzone == "hard") dz.kind = rcac::DeadzoneKind::hard;
   else if (o.deadzone == "cubic") dz.kind = rcac::DeadzoneKind::cubic;
   else if (o.deadzone == "smooth") dz.kind = rcac::DeadzoneKind::smooth;
-  dz.hard.s = static_cast<Scalar>(o.dz_s);
-  dz.cubic.s1 = static_cast<Scalar>(o.dz_s1);
-  dz.cubic.a = static_cast<Scalar>(o.dz_a);
-  dz.smooth.s1 = static_cast<Scalar>(o.dz_s1);
-  dz.smooth.s2 = static_cast<Scalar>(o.dz_s2);
+  dz.hard.s = narrow<Scalar>(o.dz_s, "--dz-s");
+  dz.cubic.s1 = narrow<Scalar>(o.dz_s1, "--dz-s1");
+  dz.cubic.a = narrow<Scalar>(o.dz_a, "--dz-a");
+  dz.smooth.s1 = narrow<Scalar>(o.dz_s1, "--dz-s1");
+  dz.smooth.s2 = narrow<Scalar>(o.dz_s2, "--dz-s2");
   check(m.deadzone.configure(dz));
   typename rcac::Normalization<Scalar>::Params np;
   if (o.normalize == "none") np.kind = rcac::NormalizationKind::none;
@@ -161,8 +193,8 @@ ErrorMap<Scalar> make_error_map(const Options& o) {
   else if (o.normalize == "algebraic") np.kind = rcac::NormalizationKind::algebraic;
   else if (o.normalize == "tanh") np.kind = rcac::NormalizationKind::tanh;
   else if (o.normalize == "erf") np.kind = rcac::NormalizationKind::erf;
-  np.mu = static_cast<Scalar>(o.mu);
-  np.nu = static_cast<Scalar>(o.nu);
+  np.mu = narrow<Scalar>(o.mu, "--mu");
+  np.nu = narrow<Scalar>(o.nu, "--nu");
   check(m.normalization.configure(np));
   return m;
 }
@@ -175,13 +207,13 @@ typename rcac::Rcac<Scalar, L, NF>::Config make_config(const Options& o) {
   typename rcac::Rcac<Scalar, L, NF>::Config c;
   const auto n = static_cast<size_t>(L);
   if (o.p0.size() == 1) {
-    c.set_p0(static_cast<Scalar>(o.p0[0]));
+    c.set_p0(narrow<Scalar>(o.p0[0], "--p0"));
   } else if (o.p0.size() == n) {
     c.p0.setZero();
-    for (int i = 0; i < L; ++i) c.p0(i, i) = static_cast<Scalar>(o.p0[static_cast<size_t>(i)]);
+    for (int i = 0; i < L; ++i) c.p0(i, i) = narrow<Scalar>(o.p0[static_cast<size_t>(i)], "--p0");
   } else if (o.p0.size() == n * n) {
     for (int i = 0; i < L; ++i)
-      for (int j = 0; j < L; ++j) c.p0(i, j) = static_cast<Scalar>(o.p0[static_cast<size_t>(i * L + j)]);
+      for (int j = 0; j < L; ++j) c.p0(i, j) = narrow<Scalar>(o.p0[static_cast<size_t>(i * L + j)], "--p0");
   } else {
     fail("--p0: expected 1, " + std::to_string(n) + " (diagonal) or " + std::to_string(n * n) +
          " (row-major matrix) values for " + std::to_string(L) + " gains, got " + std::to_string(o.p0.size()));
@@ -189,14 +221,14 @@ typename rcac::Rcac<Scalar, L, NF>::Config make_config(const Options& o) {
   if (!o.theta0.empty()) {
     if (o.theta0.size() != n)
       fail("--theta0: expected " + std::to_string(n) + " values, got " + std::to_string(o.theta0.size()));
-    for (int i = 0; i < L; ++i) c.theta0(i) = static_cast<Scalar>(o.theta0[static_cast<size_t>(i)]);
+    for (int i = 0; i < L; ++i) c.theta0(i) = narrow<Scalar>(o.theta0[static_cast<size_t>(i)], "--theta0");
   }
-  c.rz = static_cast<Scalar>(o.rz);
-  c.ru = static_cast<Scalar>(o.ru);
-  c.lambda = static_cast<Scalar>(o.lambda);
+  c.rz = narrow<Scalar>(o.rz, "--rz");
+  c.ru = narrow<Scalar>(o.ru, "--ru");
+  c.lambda = narrow<Scalar>(o.lambda, "--lambda");
   const int nf = static_cast<int>(o.filter.size());
   c.filter.setZero();
-  for (int i = 0; i < nf; ++i) c.filter(i) = static_cast<Scalar>(o.filter[static_cast<size_t>(i)]);
+  for (int i = 0; i < nf; ++i) c.filter(i) = narrow<Scalar>(o.filter[static_cast<size_t>(i)], "--filter");
   c.warmup = o.warmup < 0 ? nf : o.warmup;
   return c;
 }
@@ -217,9 +249,9 @@ void run(const Options& o, const Log& log, std::ostream& out) {
   };
   for (const auto& row : log.rows) {
     Eigen::Matrix<Scalar, 1, L> phi;
-    for (int i = 0; i < L; ++i) phi(i) = static_cast<Scalar>(row[static_cast<size_t>(i + 1)]);
-    const Scalar z = error_map(static_cast<Scalar>(row[0]));
-    const auto res = updater.step(z, phi, static_cast<Scalar>(row.back()));
+    for (int i = 0; i < L; ++i) phi(i) = to_scalar<Scalar>(row[static_cast<size_t>(i + 1)]);
+    const Scalar z = error_map(to_scalar<Scalar>(row[0]));
+    const auto res = updater.step(z, phi, to_scalar<Scalar>(row.back()));
     put(res.u);
     for (int i = 0; i < L; ++i) {
       out << ",";

@@ -182,3 +182,25 @@ TEST_CASE("rcac-replay passes a sensor dropout to the updater, which holds the g
   CHECK(std::fabs(rows[5][1] - rows[4][1]) > 1e-6);
   std::remove(path.c_str());
 }
+
+TEST_CASE("rcac-replay: subnormal data are numbers, configurations that cannot work are refused", "[replay]") {
+  const std::string path = temp_path("ranges.csv");
+  std::ofstream(path) << "z,p,u\n1e-310,1,0\n0.4,4.9e-324,0.1\n0.3,1,0.2\n";
+  CHECK(run("--filter=-1 " + path).status == 0);  // was "is not a number"
+  struct Bad {
+    const char* args;
+    const char* flag;
+  };
+  for (const Bad& b : {Bad{"--ru 1e-46 --float", "--ru"},   // rounded to 0: silently the one-row form
+                       Bad{"--ru 1e-45 --float", "--ru"},   // was reported as --rz
+                       Bad{"--p0 1e308", "--p0"},           // overflowed on symmetrisation
+                       Bad{"--p0 1e30 --float", "--p0"},
+                       Bad{"--lambda 4.9e-324", "--lambda"},
+                       Bad{"--rz 1e300", "--rz"}}) {
+    INFO(b.args);
+    const auto r = run(std::string("--filter=-1 ") + b.args + " " + path);
+    CHECK(r.status == 2);
+    CHECK(r.err.rfind(std::string("rcac-replay: ") + b.flag, 0) == 0);
+  }
+  std::remove(path.c_str());
+}

@@ -148,7 +148,7 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
     if (ax <= params_.s1) return Scalar(0);
     if (ax <= s2_) {
       const Scalar t = ax - params_.s1;
-      return Scalar(3) * params_.a * t * t;
+      return Scalar(3) * (params_.a * t * t);  // a t² ≤ a d² = 1/3: 3a itself may overflow
     }
     return Scalar(1);
   }
@@ -161,10 +161,15 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
 };
 
 /// 𝒩₃: zero band, cubic S from (s₁, 0) to (s₂, s₂), then exactly the identity (rcac.md §5). The cubic
-/// p_u has p(s₁) = 0, p′(s₁) = 0, p(s₂) = s₂, p′(s₂) = 1; with t = x − s₁ and d = s₂ − s₁ it is
-///     p_u = (s₁ + 2s₂) t²/d² − (s₁ + s₂) t³/d³ = t²(c₂ − c₃ t),
+/// p_u has p(s₁) = 0, p′(s₁) = 0, p(s₂) = s₂, p′(s₂) = 1; with t = x − s₁, d = s₂ − s₁ and τ = t/d ∈ [0, 1)
+/// it is
+///     p_u = (s₁ + 2s₂) τ² − (s₁ + s₂) τ³ = τ²(A − Bτ),   A = s₁ + 2s₂,  B = s₁ + s₂,
 /// and p_l(x) = −p_u(−x). The paper's coefficient matrix has 3s₁³ where 3s₁² belongs; that typo would give
 /// a slope of ≈9.9 at −s₁ for s₁ = 0.02, s₂ = 0.05 instead of 0.
+///
+/// Evaluated in τ rather than t (t²·(A/d² − B t/d³)): t² overflows once t exceeds √max (≈ 1.8e19 in
+/// float), while τ ≤ 1 keeps every intermediate below A. configure() accepts only parameters for which
+/// A, 2A, 3B and 1/d are finite, so the map and its derivative are finite for every finite input.
 template <class Scalar>
 class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Scalar> {
  public:
@@ -177,21 +182,25 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
 
   SmoothDeadzone() noexcept { (void)configure(Params{}); }
 
+  /// s₁ > 0 and s₂ > s₁, both finite, with s₂ ≤ max/6 (so that 3(s₁ + s₂) is finite) and
+  /// s₂ − s₁ ≥ 1/max (so that 1/d is finite); on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (auto e = check_positive(p.s1, "s1")) return e;
     if (auto e = check_finite(p.s2, "s2")) return e;
     if (!(p.s2 > p.s1)) return config_error(ErrorCode::inconsistent, "s2", "must be > s1");
     const Scalar d = p.s2 - p.s1;
     const Scalar inv_d = Scalar(1) / d;
-    const Scalar c2 = (p.s1 + Scalar(2) * p.s2) * inv_d * inv_d;
-    const Scalar c3 = (p.s1 + p.s2) * inv_d * inv_d * inv_d;
-    if (!all_finite(c2) || !all_finite(c3)) {
-      return config_error(ErrorCode::out_of_range, "s2",
-                          "is too close to s1: the cubic's coefficients overflow");
+    const Scalar a = p.s1 + Scalar(2) * p.s2, b = p.s1 + p.s2;
+    if (!all_finite(Scalar(2) * a) || !all_finite(Scalar(3) * b)) {
+      return config_error(ErrorCode::out_of_range, "s2", "is too large: 3 (s1 + s2) overflows");
+    }
+    if (!all_finite(inv_d)) {
+      return config_error(ErrorCode::out_of_range, "s2", "is too close to s1: 1/(s2 - s1) overflows");
     }
     params_ = p;
-    c2_ = c2;
-    c3_ = c3;
+    inv_d_ = inv_d;
+    a_ = a;
+    b_ = b;
     return config_ok();
   }
   const Params& params() const noexcept { return params_; }
@@ -200,27 +209,30 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
     const Scalar ax = std::abs(x);
     if (ax <= params_.s1) return Scalar(0);
     if (ax < params_.s2) {
-      const Scalar t = ax - params_.s1;
-      const Scalar y = t * t * (c2_ - c3_ * t);
+      const Scalar tau = (ax - params_.s1) * inv_d_;
+      const Scalar y = tau * tau * (a_ - b_ * tau);
       return x < Scalar(0) ? -y : y;
     }
     return x;  // exactly the identity (and NaN/inf pass through)
   }
 
+  /// p′ = τ(2A − 3Bτ)/d inside the band: at most ≈ A/(2d) ≤ 1.5 (s₁ + s₂)/d, finite because d is at
+  /// least an ulp of s₂.
   Scalar derivative(Scalar x) const noexcept {
     const Scalar ax = std::abs(x);
     if (ax <= params_.s1) return Scalar(0);
     if (ax < params_.s2) {
-      const Scalar t = ax - params_.s1;
-      return t * (Scalar(2) * c2_ - Scalar(3) * c3_ * t);
+      const Scalar tau = (ax - params_.s1) * inv_d_;
+      return tau * (Scalar(2) * a_ - Scalar(3) * b_ * tau) * inv_d_;
     }
     return Scalar(1);
   }
 
  private:
   Params params_{};
-  Scalar c2_{};  ///< (s₁ + 2s₂)/d²
-  Scalar c3_{};  ///< (s₁ + s₂)/d³
+  Scalar inv_d_{};  ///< 1/(s₂ − s₁)
+  Scalar a_{};      ///< A = s₁ + 2s₂
+  Scalar b_{};      ///< B = s₁ + s₂
 };
 
 /// Which deadzone a run-time-configured loop uses (an experiment runner compares them without

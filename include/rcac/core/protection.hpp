@@ -169,6 +169,11 @@ class EllipsoidProjection {
     if (!(p.weights.array() > Scalar(0)).all()) {
       return config_error(ErrorCode::not_positive, "weights", "must all be > 0");
     }
+    // Bounded so that the level of a direction scaled to |θ − c|∞ = 1 is finite (operator()).
+    if (!(p.weights.maxCoeff() <= weight_max())) {
+      return config_error(ErrorCode::out_of_range, "weights",
+                          "must not exceed 1.8e19 (float) / 1.3e154 (double)");
+    }
     if (std::isnan(p.radius)) return config_error(ErrorCode::non_finite, "radius", "must not be NaN");
     if (!(p.radius > Scalar(0))) return config_error(ErrorCode::not_positive, "radius", "must be > 0");
     params_ = p;
@@ -194,8 +199,24 @@ class EllipsoidProjection {
     const Scalar q = level(theta);
     if (q > radius_sq_) {  // false for NaN: a NaN θ stays NaN and adjust() rejects it
       const Scalar shrink = Scalar(1) - Scalar(4) * std::numeric_limits<Scalar>::epsilon();
-      theta = params_.center + (shrink * params_.radius / std::sqrt(q)) * (theta - params_.center);
+      const Vector dir = theta - params_.center;  // non-finite only if θ is far beyond max: rejected
+      Scalar factor;
+      if (std::isinf(q)) {
+        // The level overflowed for a finite θ: measure dir/s, s = |dir|∞, whose level is at most
+        // N·weight_max(), and divide by s separately (√q = s·√q_s would overflow again).
+        const Scalar s = dir.cwiseAbs().maxCoeff();
+        const Scalar qs = ((dir / s).array().square() * params_.weights.array()).sum();
+        factor = shrink * params_.radius / s / std::sqrt(qs);
+      } else {
+        factor = shrink * params_.radius / std::sqrt(q);
+      }
+      theta = params_.center + factor * dir;
     }
+  }
+
+  /// The largest weight configure() accepts: 2^e, e = half the exponent range (float ≈ 1.8e19).
+  static Scalar weight_max() noexcept {
+    return std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 2);
   }
 
  private:
@@ -262,7 +283,15 @@ class CovarianceBound {
         P = p0;
         m = measure(P);
       }
-      if (m > params_.max) P *= params_.max / m;
+      if (m > params_.max) {
+        if (std::isinf(m)) {
+          // tr P overflowed (finite entries, each below max): scale with tr(P)/n, which cannot.
+          constexpr Scalar inv_n = Scalar(1) / Scalar(Mat::RowsAtCompileTime);
+          P *= (params_.max * inv_n) / (P.diagonal() * inv_n).sum();
+        } else {
+          P *= params_.max / m;
+        }
+      }
     } else if (m < params_.min) {
       // tr(P + δI) = tr P + nδ;  max_i (P + δI)_ii = max_i P_ii + δ.
       const Scalar gap = params_.min - m;

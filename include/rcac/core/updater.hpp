@@ -19,7 +19,9 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include "rcac/core/error.hpp"
@@ -106,7 +108,7 @@ struct RcacConfig {
   Vector theta0 = Vector::Zero();   ///< θ₀, the initial gains (and the regularisation centre)
   Scalar rz = Scalar(1);            ///< R_z > 0, weight of the retrospective performance ẑ
   Scalar ru = Scalar(0);            ///< R_u ≥ 0, weight of the control φθ (0: one-row form)
-  Scalar lambda = Scalar(1);        ///< λ ∈ (0, 1], forgetting factor
+  Scalar lambda = Scalar(1);        ///< λ ∈ [0.5, 1], forgetting factor
   Filter filter = Filter::Zero();   ///< N_1 … N_nf of G_f(q) = Σ N_i q^{−i}; at least one ≠ 0
   int warmup = NF;                  ///< steps without update after (re)start; ≥ 0
 
@@ -143,7 +145,16 @@ class Rcac {
 
   Rcac() = default;
   /// Validates and applies a configuration; on error the updater keeps its previous configuration.
+  /// Accepted: everything finite; P₀ symmetric positive definite; R_z > 0, R_u = 0 or > 0; λ ∈ [0.5, 1];
+  /// some N_i ≠ 0; warmup ≥ 0; and every magnitude within [1/config_max(), config_max()] (P₀'s and
+  /// θ₀'s entries at most config_max(), nonzero R_z, R_u, N_i at least its inverse). See
+  /// docs/algorithm.md §4.
   ConfigError configure(const Config& config) noexcept;
+  /// 2^e, e = half the exponent range of Scalar (float 2^64 ≈ 1.8e19, double 2^512 ≈ 1.3e154): the
+  /// largest parameter magnitude configure() accepts, so that the product of two parameters is finite.
+  static Scalar config_max() noexcept {
+    return std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 2);
+  }
 
   /// One RCAC step (docs/algorithm.md §3): z = z_k (performance variable, possibly deadzoned),
   /// phi = φ_k, u_prev = u_{k−1}, the control that was actually applied at the previous step
@@ -160,8 +171,8 @@ class Rcac {
   }
   bool frozen() const noexcept { return frozen_; }
 
-  /// Applies f(θ, P) to copies of θ and P, and keeps the result only if it is finite with a
-  /// positive diagonal of P (the drift protections of protection.hpp go through this).
+  /// Applies f(θ, P) to copies of θ and P, and keeps the result only if θ and P are finite and P,
+  /// symmetrised, is positive definite (the drift protections of protection.hpp go through this).
   template <class F>
   bool adjust(F&& f) noexcept;
 
@@ -188,8 +199,11 @@ class Rcac {
   // Rows of the stored P and filter state: the sse kernel pads lθ to its four lanes with zeros.
   static constexpr int NS = packed ? 4 : NTheta;
   using Stored = Eigen::Matrix<Scalar, NS, NS>;
-  // The sse kernel's aligned loads need 16-byte alignment; the scalar kernel's members keep their own.
-  static constexpr std::size_t kAlign = packed ? 16 : alignof(Scalar);
+  // The sse kernel's aligned loads need 16-byte alignment; the scalar kernel's members keep their own
+  // (alignas may not lower a type's alignment: an Eigen member Eigen over-aligns for its own
+  // vectorisation, e.g. Matrix<double, 2, 1>, keeps that alignment).
+  template <class T>
+  static constexpr std::size_t align_for = packed && alignof(T) < 16 ? 16 : alignof(T);
 
   // The target filter runs in transposed direct form (docs/algorithm.md §2): instead of a history
   // of past φ and u to be shifted and filtered each step, partial sums of the filtered signals.
@@ -230,20 +244,23 @@ class Rcac {
   Scalar* acc_col(int j) noexcept { return phi_acc_.data() + NS * j; }
   void set_mode() noexcept;
   void clear_history() noexcept;
-  static bool healthy(const Vector& theta, const Matrix& P) noexcept;
+  template <class Theta, class Upper>
+  static RCAC_ALWAYS_INLINE bool accept_update(Theta&& th, Upper&& upper) noexcept;
+  template <class Upper>
+  static RCAC_ALWAYS_INLINE bool positive_definite_upper(Upper&& upper) noexcept;
   static bool positive_definite(const Matrix& A) noexcept;
 
   Config config_{};
-  alignas(kAlign) Eigen::Matrix<Scalar, NS, 1> theta_ = Eigen::Matrix<Scalar, NS, 1>::Zero();
+  alignas(align_for<Eigen::Matrix<Scalar, NS, 1>>) Eigen::Matrix<Scalar, NS, 1> theta_ = Eigen::Matrix<Scalar, NS, 1>::Zero();
   // scalar kernel: the upper triangle is authoritative (the step writes only that); sse kernel: the
   // whole matrix, its lower triangle mirrored from the upper after every update.
-  alignas(kAlign) Stored P_ = padded(Matrix::Identity());
-  alignas(kAlign) PhiAcc phi_acc_ = PhiAcc::Zero();
+  alignas(align_for<Stored>) Stored P_ = padded(Matrix::Identity());
+  alignas(align_for<PhiAcc>) PhiAcc phi_acc_ = PhiAcc::Zero();
   UAcc u_acc_ = UAcc::Zero();
   Scalar residual_ = Scalar(0);
   // (λ/R_z, 0, λ/R_u, 0): the diagonal of λR̄⁻¹ in S (λ/R_u only in the two-row form), laid out
   // to be added to the sse kernel's lane sums in one instruction.
-  alignas(kAlign) Scalar lambda_over_r_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
+  alignas(align_for<Scalar>) Scalar lambda_over_r_[4] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0)};
   Scalar lambda_inv_ = Scalar(1);                // 1 / λ
   int samples_ = 0;
   bool frozen_ = false;
@@ -254,8 +271,14 @@ class Rcac {
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
+// The ranges of docs/algorithm.md §4 ("Accepted configurations"): every magnitude within
+// [2^−e, 2^e], e = half the exponent range (float: 2^±64 ≈ 5.4e−20 … 1.8e19; double: 2^±512), so
+// that any product or quotient of two parameters (λ/R_z, λ/R_u, N_i·θ₀, P₀ entries squared) is a
+// finite normal number, and λ ≥ 1/2.
 template <class Scalar, int NTheta, int NF, Kernel K>
 ConfigError Rcac<Scalar, NTheta, NF, K>::configure(const Config& c) noexcept {
+  const Scalar hi = config_max(), lo = Scalar(1) / hi;
+  const auto too_large = [hi](const auto& m) { return !(m.cwiseAbs().maxCoeff() <= hi); };
   if (!all_finite(c.p0)) return config_error(ErrorCode::non_finite, "p0", "P0 has a non-finite entry");
   if (!all_finite(c.theta0))
     return config_error(ErrorCode::non_finite, "theta0", "theta0 has a non-finite entry");
@@ -265,27 +288,41 @@ ConfigError Rcac<Scalar, NTheta, NF, K>::configure(const Config& c) noexcept {
   if (!all_finite(c.filter))
     return config_error(ErrorCode::non_finite, "filter", "the target filter has a non-finite N_i");
   if (!(c.rz > Scalar(0))) return config_error(ErrorCode::not_positive, "rz", "R_z must be > 0");
+  if (c.rz < lo || c.rz > hi)
+    return config_error(ErrorCode::out_of_range, "rz", "R_z is out of range (float: 5.4e-20 to 1.8e19, double: 7.5e-155 to 1.3e154)");
   if (c.ru < Scalar(0)) return config_error(ErrorCode::negative, "ru", "R_u must be >= 0");
-  if (!(c.lambda > Scalar(0)) || c.lambda > Scalar(1))
-    return config_error(ErrorCode::out_of_range, "lambda", "lambda must lie in (0, 1]");
+  if (c.ru > Scalar(0) && (c.ru < lo || c.ru > hi))
+    return config_error(ErrorCode::out_of_range, "ru",
+                        "R_u must be 0 or in range (float: 5.4e-20 to 1.8e19, double: 7.5e-155 to 1.3e154)");
+  if (!(c.lambda >= Scalar(0.5)) || c.lambda > Scalar(1))
+    return config_error(ErrorCode::out_of_range, "lambda", "lambda must lie in [0.5, 1]");
   if (!(c.filter.cwiseAbs().maxCoeff() > Scalar(0)))
     return config_error(ErrorCode::all_zero, "filter", "all N_i of the target filter are zero");
+  for (int i = 0; i < NF; ++i) {
+    const Scalar a = std::abs(c.filter(i));
+    if (a > hi || (a > Scalar(0) && a < lo))
+      return config_error(ErrorCode::out_of_range, "filter",
+                          "each |N_i| must be 0 or in range (float: 5.4e-20 to 1.8e19, double: 7.5e-155 to 1.3e154)");
+  }
+  if (too_large(c.theta0))
+    return config_error(ErrorCode::out_of_range, "theta0",
+                        "theta0 entries must not exceed 1.8e19 (float) / 1.3e154 (double) in magnitude");
+  if (too_large(c.p0))
+    return config_error(ErrorCode::out_of_range, "p0",
+                        "P0 entries must not exceed 1.8e19 (float) / 1.3e154 (double) in magnitude");
   if (c.warmup < 0) return config_error(ErrorCode::negative, "warmup", "warmup must be >= 0");
   // P0 must be symmetric (to rounding) and positive definite: a Cholesky factorisation succeeds.
   const Scalar asym = (c.p0 - c.p0.transpose()).cwiseAbs().maxCoeff();
   if (asym > Scalar(64) * Eigen::NumTraits<Scalar>::epsilon() * c.p0.cwiseAbs().maxCoeff())
     return config_error(ErrorCode::not_positive_definite, "p0", "P0 must be symmetric");
-  if (!positive_definite(c.p0))
+  const Matrix p0 = Scalar(0.5) * c.p0 + Scalar(0.5) * c.p0.transpose();
+  if (!positive_definite(p0))
     return config_error(ErrorCode::not_positive_definite, "p0", "P0 must be positive definite");
-  const Scalar l_rz = c.lambda / c.rz;
-  const Scalar l_ru = c.ru > Scalar(0) ? c.lambda / c.ru : Scalar(0);
-  if (!all_finite(l_rz) || !all_finite(l_ru))
-    return config_error(ErrorCode::out_of_range, "rz", "lambda/R_z or lambda/R_u overflows");
 
   config_ = c;
-  config_.p0 = Scalar(0.5) * (c.p0 + c.p0.transpose());
-  lambda_over_r_[0] = l_rz;
-  lambda_over_r_[2] = l_ru;
+  config_.p0 = p0;
+  lambda_over_r_[0] = c.lambda / c.rz;
+  lambda_over_r_[2] = c.ru > Scalar(0) ? c.lambda / c.ru : Scalar(0);
   lambda_inv_ = Scalar(1) / c.lambda;
   configured_ = true;
   reset();
@@ -518,33 +555,24 @@ bool Rcac<Scalar, NTheta, NF, K>::update(Scalar z, Scalar uf, const Regressor& b
       th(i) = t(i) - k1(i) * zhat;
     }
   }
-  // The new diagonal first: the update is kept only if it is finite and positive and θ finite, so P
-  // can then be written in place, without a temporary copy.
-  Vector diag;
-  Scalar probe = th(0) * Scalar(0);
-  bool positive = true;
-  RCAC_UNROLL
-  for (int i = 0; i < n; ++i) {
-    Scalar d = TwoRow ? P(i, i) - k1(i) * Pa(i) - k2(i) * Pb(i) : P(i, i) - k1(i) * Pa(i);
-    if (Forgetting) d *= lambda_inv_;
-    diag(i) = d;
-    positive = positive && d > Scalar(0);  // false for NaN
-    // With λ = 1, P_k ⪯ P_{k−1}: a positive diagonal cannot have overflowed; with λ < 1 it can.
-    if (Forgetting) probe += d * Scalar(0);
-    if (i > 0) probe += th(i) * Scalar(0);
-  }
-  if (!positive || std::isnan(probe)) return false;
-
-  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ on the upper triangle; the lower one is never read.
+  // The new upper triangle into locals, then the acceptance test (accept_update(): θ and P's
+  // diagonal finite, P positive definite), and only then the write: a refused step leaves θ and P
+  // bit for bit as they were.
+  Matrix Pn;  // upper triangle only
   RCAC_UNROLL
   for (int j = 0; j < n; ++j) {
     RCAC_UNROLL
-    for (int i = 0; i < j; ++i) {
+    for (int i = 0; i <= j; ++i) {
       Scalar v = TwoRow ? P(i, j) - k1(i) * Pa(j) - k2(i) * Pb(j) : P(i, j) - k1(i) * Pa(j);
       if (Forgetting) v *= lambda_inv_;
-      P_(i, j) = v;  // the upper triangle only: covariance() mirrors it
+      Pn(i, j) = v;
     }
-    P_(j, j) = diag(j);
+  }
+  if (!accept_update(th, [&](int i, int j) { return Pn(i, j); })) return false;
+  RCAC_UNROLL
+  for (int j = 0; j < n; ++j) {
+    RCAC_UNROLL
+    for (int i = 0; i <= j; ++i) P_(i, j) = Pn(i, j);  // the upper triangle only: covariance() mirrors it
     theta_(j) = th(j);
   }
   residual_ = zhat;
@@ -595,20 +623,22 @@ bool Rcac<Scalar, NTheta, NF, K>::update_packed(float z, float uf, simd::f4 b) n
     k1 = mul(pa, splat(1.0f / saa));
     th = neg_mul_add(k1, splat(zhat), t);
   }
-  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ, column j at once; kept only if its diagonal is positive and θ
-  // (and, with λ < 1, the diagonal) finite, as in the scalar kernel.
+  // P_k = (P − k1 Paᵀ − k2 Pbᵀ)/λ, column j at once; kept only if accept_update() takes it, as in
+  // the scalar kernel.
   for_each<0, n>([&](auto j) {
     f4 c = neg_mul_add(k1, lane<j>(pa), col[j.value]);
     if constexpr (TwoRow) c = neg_mul_add(k2, lane<j>(pb), c);
     if constexpr (Forgetting) c = mul(c, splat(lambda_inv_));
     col[j.value] = c;
   });
-  const f4 diag = diagonal<n>(col);
-  f4 probe = mul(th, zero());
-  if constexpr (Forgetting) probe = mul_add(diag, zero(), probe);
-  if (!all_positive<n>(diag) || any_nan(probe)) return false;
-
   mirror_upper<n>(col);
+  alignas(16) float upper[static_cast<std::size_t>(n)][4];
+  for_each<0, n>([&](auto j) { _mm_store_ps(upper[j.value], col[j.value]); });
+  alignas(16) float thv[4];
+  _mm_store_ps(thv, th);
+  const auto at = [](int i) { return static_cast<std::size_t>(i); };
+  if (!accept_update([&](int i) { return thv[at(i)]; }, [&](int i, int j) { return upper[at(j)][at(i)]; }))
+    return false;
   for_each<0, n>([&](auto j) { _mm_store_ps(P_col(j), col[j.value]); });
   _mm_store_ps(theta_.data(), th);
   residual_ = zhat;
@@ -616,10 +646,60 @@ bool Rcac<Scalar, NTheta, NF, K>::update_packed(float z, float uf, simd::f4 b) n
 }
 #endif
 
+// The acceptance test of an update (docs/algorithm.md §3, "What a committed state satisfies"): θ_k and
+// the diagonal of P_k finite (one NaN test: x·0 is NaN exactly for a non-finite x) and P_k positive
+// definite, tested on the computed entries themselves, so nothing the rounding did is assumed away.
+// With a finite diagonal, a passed positive-definiteness test also implies finite off-diagonal
+// entries (an infinite or NaN P_ij makes a later pivot −inf or NaN). th(i) reads θ_k and upper(i, j),
+// i ≤ j, P_k.
 template <class Scalar, int NTheta, int NF, Kernel K>
-bool Rcac<Scalar, NTheta, NF, K>::healthy(const Vector& theta, const Matrix& P) noexcept {
-  // The diagonal of a positive definite P is positive; a finite trace and θ rule out overflow.
-  return all_finite(theta) && all_finite(P.diagonal()) && P.diagonal().minCoeff() > Scalar(0);
+template <class Theta, class Upper>
+bool Rcac<Scalar, NTheta, NF, K>::accept_update(Theta&& th, Upper&& upper) noexcept {
+  Scalar probe = th(0) * Scalar(0) + upper(0, 0) * Scalar(0);
+  RCAC_UNROLL
+  for (int i = 1; i < NTheta; ++i) probe += th(i) * Scalar(0) + upper(i, i) * Scalar(0);
+  return !std::isnan(probe) && positive_definite_upper(upper);
+}
+
+// Whether the symmetric matrix with upper triangle upper(i, j), i ≤ j, and a finite diagonal is
+// positive definite, by the cheapest test that is exact for its size:
+//   lθ = 1: P_00 > 0;
+//   lθ = 2: P_00 > 0 and P_00 P_11 > P_01² (two products compared, not subtracted: rounding is
+//           monotone, so fl(P_00 P_11) > fl(P_01²) implies P_00 P_11 > P_01², and an expression
+//           without a subtraction cannot be contracted into a fused multiply-add);
+//   lθ ≥ 3: the pivots of the root-free Cholesky factorisation L D Lᵀ of P − c·diag(P) all > 0,
+//           c = 2(lθ + 1)ε. The factorisation is backward stable (it is exact for a matrix within
+//           about (lθ + 1)ε·√(P_ii P_jj) of P entry by entry), and the shift makes its success imply
+//           that of the exact P in practice (the randomised test of tests/test_robustness.cpp checks
+//           every committed P in long double); without it, float P at the edge were accepted.
+template <class Scalar, int NTheta, int NF, Kernel K>
+template <class Upper>
+bool Rcac<Scalar, NTheta, NF, K>::positive_definite_upper(Upper&& upper) noexcept {
+  if constexpr (NTheta == 1) {
+    return upper(0, 0) > Scalar(0);
+  } else if constexpr (NTheta == 2) {
+    const Scalar p00 = upper(0, 0), p01 = upper(0, 1), p11 = upper(1, 1);
+    return p00 > Scalar(0) && p00 * p11 > p01 * p01;
+  } else {
+    // Row j of L D (w) and of L (l) from the rows above: w_jk = P_kj − Σ_{m<k} w_jm l_km,
+    // l_jk = w_jk / d_k, d_j = P_jj − Σ_{k<j} w_jk l_jk.
+    Matrix w, l;
+    Vector dinv;
+    constexpr Scalar keep = Scalar(1) - Scalar(2 * (NTheta + 1)) * std::numeric_limits<Scalar>::epsilon();
+    for (int j = 0; j < NTheta; ++j) {
+      Scalar d = keep * upper(j, j);
+      for (int k = 0; k < j; ++k) {
+        Scalar v = upper(k, j);
+        for (int m = 0; m < k; ++m) v -= w(j, m) * l(k, m);
+        w(j, k) = v;
+        l(j, k) = v * dinv(k);
+        d -= v * l(j, k);
+      }
+      if (!(d > Scalar(0))) return false;  // also rejects NaN
+      dinv(j) = Scalar(1) / d;
+    }
+    return true;
+  }
 }
 
 // Cholesky factorisation A = L Lᵀ by columns; it succeeds (every pivot > 0) iff the symmetric A is
@@ -649,9 +729,11 @@ bool Rcac<Scalar, NTheta, NF, K>::adjust(F&& f) noexcept {
   Vector theta = this->theta();
   Matrix P = covariance();
   f(theta, P);
-  if (!healthy(theta, P) || !all_finite(P)) return false;
+  if (!all_finite(theta) || !all_finite(P)) return false;
+  P = Scalar(0.5) * P + Scalar(0.5) * P.transpose();  // no overflow for any finite P
+  if (!positive_definite(P)) return false;
   theta_.template head<NTheta>() = theta;
-  P_ = padded(Scalar(0.5) * (P + P.transpose()));
+  P_ = padded(P);
   return true;
 }
 

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The test suite in another build: the same CTest run as scripts/test.sh, every test executable.
+#   scripts/check.sh sanitize   GCC, -fsanitize=address,undefined (any report fails the test), -O1
+#   scripts/check.sh clang      clang++ (Debian clang), Release
+# Build directories build-sanitize/ and build-clang/ (BUILD_DIR overrides); extra arguments go to ctest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=${1:?usage: scripts/check.sh sanitize|clang [ctest args]}
+shift
+JOBS=${JOBS:-$(nproc)}
+case "$mode" in
+  sanitize)
+    scripts/deps.sh test
+    BUILD=${BUILD_DIR:-build-sanitize}
+    # -O1: the sanitizers' cost is in the run time; -fno-sanitize-recover: a UBSan report aborts.
+    flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
+    cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=g++ -DCMAKE_CXX_FLAGS="$flags" \
+      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DRCAC_BUILD_TESTS=ON -DRCAC_BUILD_EXAMPLES=ON \
+      -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+    export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+    ;;
+  clang)
+    scripts/deps.sh test clang
+    BUILD=${BUILD_DIR:-build-clang}
+    cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DRCAC_BUILD_TESTS=ON \
+      -DRCAC_BUILD_EXAMPLES=ON -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null
+    ;;
+  *) echo "check.sh: unknown mode '$mode' (sanitize, clang)" >&2; exit 2 ;;
+esac
+cmake --build "$BUILD" -j "$JOBS"
+ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "$JOBS" "$@"

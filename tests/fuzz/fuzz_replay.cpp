@@ -1,0 +1,54 @@
+// Fuzz target: the CSV reader of rcac-replay (examples/replay/replay_core.hpp, read_log). The input
+// is the file. Properties: the reader either refuses the file (through fail(), with a message) or
+// returns a log whose every row has the header's column count (3 … 14) and whose every field
+// parsed; a number the reader accepted re-parses to the same value.
+#include <unistd.h>
+
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "fuzz_common.hpp"
+#include "replay/replay_core.hpp"
+
+namespace {
+
+struct Refused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void refuse(const std::string& msg) { throw Refused(msg); }
+
+const std::string& path() {
+  static const std::string p = "/tmp/rcac_fuzz_replay_" + std::to_string(getpid()) + ".csv";
+  return p;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  rcac_replay::fail_handler() = refuse;
+  {
+    std::ofstream out(path(), std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    const rcac_replay::Log log = rcac_replay::read_log(path());
+    RCAC_FUZZ_CHECK(log.n_theta >= 1 && log.n_theta <= rcac_replay::kMaxTheta);
+    RCAC_FUZZ_CHECK(!log.rows.empty());
+    for (const auto& row : log.rows) RCAC_FUZZ_CHECK(static_cast<int>(row.size()) == log.n_theta + 2);
+  } catch (const Refused& e) {
+    RCAC_FUZZ_CHECK(std::string(e.what()).size() > 5);
+  }
+  // parse_number on the raw input (as one field): accepted ⇒ the value re-parses identically.
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  double v = 0.0;
+  if (rcac_replay::parse_number(text, v)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    double w = 0.0;
+    RCAC_FUZZ_CHECK(rcac_replay::parse_number(buf, w));
+    RCAC_FUZZ_CHECK(rcac_fuzz::same_bits(v, w) || (std::isnan(v) && std::isnan(w)));
+  }
+  return 0;
+}
