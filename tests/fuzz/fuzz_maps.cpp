@@ -3,7 +3,7 @@
 //   - a rejected configure() leaves the object as it was (same outputs as before);
 //   - a configured map gives a finite value and a finite derivative for every finite input, and
 //     passes a non-finite input through as non-finite (so that the updater can reject the step);
-//   - odd maps are odd bit for bit;
+//   - odd maps are odd bit for bit (up to the sign of a zero);
 //   - a protection given a finite θ, a finite positive definite P and θ₀, P₀ within the updater's
 //     accepted ranges returns a finite θ and P (Leakage and EModification: when |θ| ≤ max/4); the
 //     covariance bound keeps P positive definite; the projections land inside their sets.
@@ -30,7 +30,8 @@ void check_map(const Map& m, Bytes& in, bool odd) {
       if (odd) {
         const Scalar ym = m(-x);
         const Scalar neg = -y;
-        RCAC_FUZZ_CHECK(same_bits(ym, neg));
+        // Odd bit for bit, except that 0 may come out as +0 for both ±x.
+        RCAC_FUZZ_CHECK(same_bits(ym, neg) || (std::fpclassify(ym) == FP_ZERO && std::fpclassify(neg) == FP_ZERO));
       }
     } else {
       RCAC_FUZZ_CHECK(!std::isfinite(y));

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     for (const auto& entry : fs::directory_iterator(argv[a])) {
-      if (!entry.is_regular_file()) continue;
+      if (!entry.is_regular_file() || entry.path().filename().string()[0] == '.') continue;  // .gitkeep
       std::ifstream in(entry.path(), std::ios::binary);
       const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       std::printf("%s\n", entry.path().c_str());

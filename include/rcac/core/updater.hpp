@@ -686,10 +686,13 @@ bool Rcac<Scalar, NTheta, NF, K>::positive_definite_upper(Upper&& upper) noexcep
     Matrix w, l;
     Vector dinv;
     constexpr Scalar keep = Scalar(1) - Scalar(2 * (NTheta + 1)) * std::numeric_limits<Scalar>::epsilon();
+    RCAC_UNROLL
     for (int j = 0; j < NTheta; ++j) {
       Scalar d = keep * upper(j, j);
+      RCAC_UNROLL
       for (int k = 0; k < j; ++k) {
         Scalar v = upper(k, j);
+        RCAC_UNROLL
         for (int m = 0; m < k; ++m) v -= w(j, m) * l(k, m);
         w(j, k) = v;
         l(j, k) = v * dinv(k);
@@ -730,7 +733,7 @@ bool Rcac<Scalar, NTheta, NF, K>::adjust(F&& f) noexcept {
   Matrix P = covariance();
   f(theta, P);
   if (!all_finite(theta) || !all_finite(P)) return false;
-  P = Scalar(0.5) * P + Scalar(0.5) * P.transpose();  // no overflow for any finite P
+  P = (Scalar(0.5) * P + Scalar(0.5) * P.transpose()).eval();  // no overflow for any finite P
   if (!positive_definite(P)) return false;
   theta_.template head<NTheta>() = theta;
   P_ = padded(P);
