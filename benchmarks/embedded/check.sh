@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI gate (issue 5): builds the Cortex-M4F/M7 images, runs the QEMU instruction counts, and fails if
+# CI gate: builds the Cortex-M4F/M7 images, runs the QEMU instruction counts, and fails if
 #   - any kernel's instructions per call grew more than 10% over benchmarks/embedded/baseline.json,
 #   - a kernel of the baseline is missing or failed its own check (status not `updated`),
 #   - an image references the heap (malloc/free/new/delete/sbrk), or the harness failed.
