@@ -45,7 +45,7 @@ inline std::vector<std::string> mimo_split(const std::string& line) {
   std::vector<std::string> out;
   std::string field;
   std::istringstream ss(line);
-  while (std::getline(ss, field, ',')) out.push_back(trim(field));
+  while (std::getline(ss, field, ',')) out.push_back(std::string(trim(field)));  // trim may return a view
   if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
 }
