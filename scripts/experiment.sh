@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The paper's experiment on the reference plant, as reported in docs/results.md: builds the
-# quadcopter program, flies the five configurations for alpha 1 and 0.5 and three seeds, and
-# makes the figures.
+# quadcopter program, flies the nine configurations (fixed, the paper's four adaptive ones, and
+# the adaptive autopilot without deadzone plus each drift protection) for alpha 1 and 0.5 and
+# seeds 1-5, 400 s each on the default signal path, and makes the figures (logs of seed 1 only).
 #   scripts/experiment.sh [RESULTS_DIR [FIG_DIR]]
 # Defaults: RESULTS_DIR=build/experiment (logs, summary.json, summary.md),
 #           FIG_DIR=docs/figures/results.
@@ -14,8 +15,8 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_TESTS=OFF -DRCAC_BUI
 cmake --build build --target quadcopter -j2
 # The settings of docs/results.md.
 build/examples/quadcopter/quadcopter experiment --out "$results" \
-  --alpha 1,0.5 --seeds 3 --duration 300 --gyro-noise 0.05 \
-  --n1-s 0.15 --n2-s1 0.15 --n2-a 1000 --n3-s1 0.15 --n3-s2 0.3 --log-every 8
+  --alpha 1,0.5 --seeds 1-5 --duration 400 --gyro-noise 0.05 \
+  --n1-s 0.15 --n2-s1 0.15 --n2-a 1000 --n3-s1 0.15 --n3-s2 0.3 --log-every 8 --log-seeds 1
 # Debian's python3 (where python3-matplotlib is), not one earlier on PATH.
 "${PYTHON:-/usr/bin/python3}" scripts/plot_experiment.py "$results" --out "$figs"
 echo "experiment.sh: results in $results, figures in $figs"

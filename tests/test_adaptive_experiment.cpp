@@ -154,3 +154,36 @@ TEST_CASE("experiment: a signal path other than off is refused while the plant h
   CHECK_FALSE(r.finite);
   CHECK(err.find("--latency") != std::string::npos);
 }
+
+TEST_CASE("experiment: on the default signal path the no-deadzone adaptive autopilot oscillates and N1 "
+          "does not", "[experiment]") {
+  // The paper's central claim at the conditions of docs/results.md (gyro noise 0.05 rad/s, alpha 1,
+  // 300 s, N1 s = 0.15 rad/s = 3 sigma, the default gyro low-pass and command latency), on seeds
+  // that docs/results.md does not use. The oscillation is the measure of oscillation.hpp; N1 must
+  // also keep the tracking (J_r within 5 % of the run without deadzone).
+  FlightSpec s;
+  if (!(s.signal.gyro_cutoff_hz > 0) && s.signal.latency == 0) {
+    WARN("the default signal path is off in this build: the claim is not testable here");
+    return;
+  }
+  s.adaptive = true;
+  s.gyro_noise = 0.05;
+  s.duration = 300;
+  for (const std::uint64_t seed : {21u, 22u}) {
+    s.seed = seed;
+    s.deadzone.kind = DeadzoneKind::none;
+    const FlightResult none = fly(s, false);
+    s.deadzone.kind = DeadzoneKind::hard;
+    s.deadzone.hard.s = 0.15f;
+    const FlightResult n1 = fly(s, false);
+    REQUIRE(none.finite);
+    REQUIRE(n1.finite);
+    INFO("seed " << seed << ": none " << none.oscillation.detected << " at " << none.oscillation.frequency_hz
+                 << " Hz from " << none.oscillation.onset_s << " s, J_r " << none.J_r << "; N1 "
+                 << n1.oscillation.detected << " (peak/floor " << n1.oscillation.peak_to_floor << "), J_r "
+                 << n1.J_r);
+    CHECK(none.oscillation.detected);
+    CHECK_FALSE(n1.oscillation.detected);
+    CHECK(std::abs(n1.J_r - none.J_r) <= 0.05 * none.J_r);
+  }
+}

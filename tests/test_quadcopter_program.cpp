@@ -397,7 +397,7 @@ TEST_CASE("quadcopter program: experiment flags, seed lists, named log columns a
       {"--seeds x", "--seeds"},           {"--gyro-notch 50", "--gyro-notch"},
       {"--gyro-notch 50,0", "--gyro-notch"}, {"--latency 1.5", "--latency"}, {"--latency -1", "--latency"},
       {"--gyro-cutoff -3", "--gyro-cutoff"}, {"--sigma-mod 2", "--sigma-mod"}, {"--e-mod 0", "--e-mod"},
-      {"--box 0", "--box"},               {"--cov-max 0", "--cov-max"},
+      {"--box 0", "--box"},               {"--cov-max 0", "--cov-max"},     {"--log-seeds 0", "--log-seeds"},
   };
   for (const auto& c : bad) {
     INFO("arguments: " << c.first);
@@ -407,7 +407,7 @@ TEST_CASE("quadcopter program: experiment flags, seed lists, named log columns a
     CHECK_FALSE(fs::exists(path("xbad") + "/summary.json"));
   }
   const std::string out = path("x");
-  const std::string args = "experiment --out '" + out + "' --seeds 2,5 --alpha 1 --duration 15 --log-every 4";
+  const std::string args = "experiment --out '" + out + "' --seeds 2,5 --log-seeds 5 --alpha 1 --duration 15 --log-every 4";
   const Result r = run(args, "x");
   REQUIRE(r.status == 0);
   const nlohmann::json s = read_json(out + "/summary.json");
@@ -440,6 +440,8 @@ TEST_CASE("quadcopter program: experiment flags, seed lists, named log columns a
     CHECK(csv.column.count(c) == 1);
   for (std::size_t k = 0; k < csv.rows.size(); k += 97)
     CHECK(csv.at(k, "e_w_pitch_true") == Approx(csv.at(k, "wy_sp") - csv.at(k, "wy")).margin(1e-6));
+  CHECK_FALSE(fs::exists(out + "/adaptive_a1.00_s2.csv"));  // --log-seeds 5
+  CHECK(fs::exists(out + "/adaptive_a1.00_s5.spectrum.csv"));
   // Determinism: the same command gives the same summary.
   const std::string first = slurp(out + "/summary.json");
   REQUIRE(run(args, "x2").status == 0);

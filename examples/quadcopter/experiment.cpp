@@ -358,12 +358,14 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
       if (i >= runs.size()) return;
       RunRecord& rr = runs[i];
       std::string err;
-      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), !o.out.empty(), &err);
+      const bool logged = !o.out.empty() && (o.log_seeds.empty() || std::find(o.log_seeds.begin(), o.log_seeds.end(),
+                                                                              rr.seed) != o.log_seeds.end());
+      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), logged, &err);
       if (!err.empty()) {
         std::lock_guard<std::mutex> lock(mu);
         if (first_error.empty()) first_error = err;
       }
-      if (!o.out.empty()) {
+      if (logged) {
         const std::string base = o.out + "/" + run_name(rr.config, rr.alpha, rr.seed);
         write_log(base + ".csv", fr);
         write_spectrum(base + ".spectrum.csv", fr);
@@ -525,12 +527,14 @@ void usage(std::ostream& os) {
         "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
         "                             [--sigma-mod S] [--e-mod S] [--box B] [--cov-max F]\n"
         "                             [--gyro-cutoff HZ] [--gyro-notch HZ,BW] [--latency N]\n"
-        "                             [--log-every N] [--rate-p0 P] [--rcac-config FILE]\n"
+        "                             [--log-every N] [--log-seeds LIST] [--rate-p0 P]\n"
+        "                             [--rcac-config FILE]\n"
         "  Flies fixed, adaptive, adaptive-n1/-n2/-n3 (deadzone on G_omega pitch) and adaptive\n"
         "  without deadzone plus one drift protection on G_omega: -sigma (sigma-modification,\n"
         "  --sigma-mod, default 2.5e-5 per update), -emod (e-modification, --e-mod, 6e-4),\n"
         "  -projection (|K_p|, |K_i| <= --box, 0.3), -covbound (tr P <= --cov-max * tr P0, 0.1).\n"
-        "  --seeds LIST: e.g. 1,2,3 or 4-9 or 1-3,7 (default 1-3).\n"
+        "  --seeds LIST: e.g. 1,2,3 or 4-9 or 1-3,7 (default 1-3). --log-seeds LIST: only these\n"
+        "                      seeds' runs write their CSV logs (default: every seed).\n"
         "  --gyro-cutoff, --gyro-notch, --latency: the gyro low-pass, notch and command latency\n"
         "                      (0 = off, the default).\n"
         "  --rcac-config FILE: every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
@@ -589,6 +593,13 @@ int experiment_main(int argc, char** argv) {
       std::string why;
       if (!parse_seeds(v, o.seeds, why)) {
         std::cerr << "experiment: --seeds: " << why << "\n";
+        return 2;
+      }
+    } else if (a == "--log-seeds") {
+      const char* v = value();
+      std::string why;
+      if (!parse_seeds(v, o.log_seeds, why)) {
+        std::cerr << "experiment: --log-seeds: " << why << "\n";
         return 2;
       }
     } else if (a == "--sigma-mod") {

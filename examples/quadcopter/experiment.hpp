@@ -143,6 +143,7 @@ struct ExperimentOptions {
   std::string out;                  ///< results folder ("" : keep nothing on disk)
   std::vector<double> alphas{1.0, 0.5};
   std::vector<std::uint64_t> seeds{1, 2, 3};  ///< --seeds LIST (e.g. 1,2,3 or 4-9)
+  std::vector<std::uint64_t> log_seeds;       ///< seeds whose runs write logs (empty: all)
   double duration = 0.0;            ///< s; <= 0: mission + 5 s
   double gyro_noise = 0.01;         ///< rad/s
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
