@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages a task needs, only those that are missing.
-#   scripts/deps.sh build|test|run|plots|bench|embedded|model|tune|postgres|clang|docs ...
+#   scripts/deps.sh build|test|run|plots|robustness|bench|embedded|model|tune|postgres|clang|docs ...
 set -euo pipefail
 
 pkgs=()
@@ -10,6 +10,7 @@ for what in "$@"; do
     test)     pkgs+=(cmake make g++ libeigen3-dev catch2 libcli11-dev nlohmann-json3-dev) ;;
     run)      pkgs+=(cmake make g++ libeigen3-dev libcli11-dev nlohmann-json3-dev) ;;
     plots)    pkgs+=(python3 python3-matplotlib python3-numpy) ;;
+    robustness) pkgs+=(python3) ;;  # scripts/robustness.py (faults.sh, soak.sh)
     bench)    pkgs+=(libbenchmark-dev valgrind) ;;
     embedded) pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm) ;;
     model)    pkgs+=(llvm) ;;  # llvm-mca: the Cortex-M7 cycle model of profile.sh
@@ -17,7 +18,7 @@ for what in "$@"; do
     postgres) pkgs+=(postgresql python3-psycopg2) ;;  # tune.py --storage postgresql://, scripts/ci_postgres.sh
     clang)    pkgs+=(clang libclang-rt-14-dev) ;;  # scripts/check.sh clang, scripts/fuzz.sh (libFuzzer, sanitizers)
     docs)     pkgs+=(doxygen) ;;  # scripts/docs.sh: the API reference
-    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, bench, embedded, model, tune, postgres, clang, docs)" >&2; exit 2 ;;
+    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, robustness, bench, embedded, model, tune, postgres, clang, docs)" >&2; exit 2 ;;
   esac
 done
 

@@ -3,6 +3,7 @@
 #include "flight.hpp"
 
 #include <charconv>
+#include <iterator>
 #include <system_error>
 
 #include "flight_impl.hpp"
@@ -24,7 +25,8 @@ using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
 
 namespace {
 // The adaptive autopilot's augmentations: the hyperparameter file if given, else rcac.md
-// section 8 defaults with the pitch deadzone as asked.
+// section 8 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
+// deadzone as asked and the attitude deadzone (--dz-att, default kAttitudeDeadzone).
 template <class AP>
 void setup_adaptive(AP& ap, const FlightOptions& o) {
   using S = typename AP::scalar_type;
@@ -45,6 +47,10 @@ void setup_adaptive(AP& ap, const FlightOptions& o) {
   dz.smooth.s1 = S(o.dz_s1);
   dz.smooth.s2 = S(o.dz_s2);
   rcac::vehicle::deadzone_on_pitch(p, dz);
+  if (!o.gate)
+    for (auto& a : p.rate) a.gate.enabled = false;
+  rcac::vehicle::attitude_deadzone(
+      p, S(o.dz_att >= 0.0 ? o.dz_att : rcac::vehicle::kAttitudeDeadzone));
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
 }
 }  // namespace
@@ -70,9 +76,15 @@ FlightSummary fly(const FlightOptions& options, RowSink* sink) {
                     "unknown controller '" + options.controller + "' (fixed, adaptive)");
 }
 
+const std::vector<std::string>& sensor_channel_names() {
+  static const std::vector<std::string> names(std::begin(rcac::vehicle::kSensorChannelNames),
+                                              std::end(rcac::vehicle::kSensorChannelNames));
+  return names;
+}
+
 std::vector<std::string> log_columns() {
   std::vector<std::string> names;
-  detail::visit_row(rcac::vehicle::SimulationRecord<double>{}, detail::Theta{}, 1.0,
+  detail::visit_row(rcac::vehicle::SimulationRecord<double>{}, detail::Theta{}, detail::Health{}, 1.0,
                     [&](const char* name, double) { names.emplace_back(name); });
   return names;
 }
