@@ -11,6 +11,25 @@
 using namespace rcac;
 using namespace rcac::experiment;
 
+namespace {
+/// The adaptive autopilot at gyro noise 0.05 rad/s for 300 s (docs/results.md), without deadzone
+/// and with N1 at s = 0.15 rad/s = 3 sigma: the two flights of `seed`.
+std::pair<FlightResult, FlightResult> none_and_n1(std::uint64_t seed) {
+  FlightSpec s;
+  s.adaptive = true;
+  s.gyro_noise = 0.05;
+  s.duration = 300;
+  s.seed = seed;
+  FlightResult none = fly(s, false);
+  s.deadzone.kind = DeadzoneKind::hard;
+  s.deadzone.hard.s = 0.15f;
+  FlightResult n1 = fly(s, false);
+  REQUIRE(none.finite);
+  REQUIRE(n1.finite);
+  return {none, n1};
+}
+}  // namespace
+
 TEST_CASE("experiment: with detuned fixed gains the adaptive autopilot tracks better",
           "[experiment]") {
   // alpha = 0.5, the Hilbert mission (~86 s) + 5 s of hover, default gyro noise.
@@ -37,17 +56,7 @@ TEST_CASE("experiment: with gyro noise the pitch-rate gains drift less with N1",
   // flight (hover) theta_pitch keeps growing without a deadzone; over 4 seeds the growth was
   // 0.0222 +- 0.0002 without and 0.0084 +- 0.0004 with N1 (ratio 2.5-2.8). A factor 2 is the
   // margin; both must grow for the comparison to mean anything.
-  FlightSpec s;
-  s.adaptive = true;
-  s.gyro_noise = 0.05;
-  s.duration = 300;
-  s.seed = 5;  // not one of the seeds the numbers above came from
-  const FlightResult none = fly(s, false);
-  s.deadzone.kind = DeadzoneKind::hard;
-  s.deadzone.hard.s = 0.15f;
-  const FlightResult n1 = fly(s, false);
-  REQUIRE(none.finite);
-  REQUIRE(n1.finite);
+  const auto [none, n1] = none_and_n1(5);  // 5: not one of the seeds the numbers above came from
   INFO("growth none " << none.pitch_gain_growth << ", N1 " << n1.pitch_gain_growth);
   CHECK(none.pitch_gain_growth > 0.01);
   CHECK(none.pitch_gain_growth > 2.0 * n1.pitch_gain_growth);
@@ -166,18 +175,8 @@ TEST_CASE("experiment: on the default signal path the no-deadzone adaptive autop
     WARN("the default signal path is off in this build: the claim is not testable here");
     return;
   }
-  s.adaptive = true;
-  s.gyro_noise = 0.05;
-  s.duration = 300;
   for (const std::uint64_t seed : {21u, 22u}) {
-    s.seed = seed;
-    s.deadzone.kind = DeadzoneKind::none;
-    const FlightResult none = fly(s, false);
-    s.deadzone.kind = DeadzoneKind::hard;
-    s.deadzone.hard.s = 0.15f;
-    const FlightResult n1 = fly(s, false);
-    REQUIRE(none.finite);
-    REQUIRE(n1.finite);
+    const auto [none, n1] = none_and_n1(seed);
     INFO("seed " << seed << ": none " << none.oscillation.detected << " at " << none.oscillation.frequency_hz
                  << " Hz from " << none.oscillation.onset_s << " s, J_r " << none.J_r << "; N1 "
                  << n1.oscillation.detected << " (peak/floor " << n1.oscillation.peak_to_floor << "), J_r "

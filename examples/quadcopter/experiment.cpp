@@ -588,18 +588,11 @@ int experiment_main(int argc, char** argv) {
         o.alphas.push_back(x);
       }
       if (o.alphas.empty()) return 2;
-    } else if (a == "--seeds") {
+    } else if (a == "--seeds" || a == "--log-seeds") {
       const char* v = value();
       std::string why;
-      if (!parse_seeds(v, o.seeds, why)) {
-        std::cerr << "experiment: --seeds: " << why << "\n";
-        return 2;
-      }
-    } else if (a == "--log-seeds") {
-      const char* v = value();
-      std::string why;
-      if (!parse_seeds(v, o.log_seeds, why)) {
-        std::cerr << "experiment: --log-seeds: " << why << "\n";
+      if (!parse_seeds(v, a == "--seeds" ? o.seeds : o.log_seeds, why)) {
+        std::cerr << "experiment: " << a << ": " << why << "\n";
         return 2;
       }
     } else if (a == "--sigma-mod") {
