@@ -408,12 +408,14 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
       if (i >= runs.size()) return;
       RunRecord& rr = runs[i];
       std::string err;
-      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), !o.out.empty(), &err);
+      const bool logged = !o.out.empty() && (o.log_seeds.empty() || std::find(o.log_seeds.begin(), o.log_seeds.end(),
+                                                                              rr.seed) != o.log_seeds.end());
+      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), logged, &err);
       if (!err.empty()) {
         std::lock_guard<std::mutex> lock(mu);
         if (first_error.empty()) first_error = err;
       }
-      if (!o.out.empty()) {
+      if (logged) {
         const std::string base = o.out + "/" + run_name(rr.config, rr.alpha, rr.seed);
         try {
           write_log(base + ".csv", fr);
@@ -610,6 +612,7 @@ void usage(std::ostream& os) {
         "  --gyro-noise S     gyro white-noise sigma, rad/s, >= 0 [" << d.gyro_noise << "]\n"
         "  --hf-cutoff HZ     cutoff of hf_moment_ratio, Hz, >= 0 [" << d.hf_cutoff_hz << "]\n"
         "  --threads N        flights in parallel, 1 to 256 [" << d.threads << "]\n"
+        "  --log-seeds LIST   only these seeds' runs write their CSV logs [every seed]\n"
         "  --log-every N      keep every N-th 400 Hz step in the CSV logs, 1 to 1000000 [" << d.log_every << "]\n"
         "  --rate-p0 P        P0 of G_omega's augmentation, >= 0 (0: the library default) [" << d.rate_p0 << "]\n"
         "  --n1-s S           N1 (hard deadzone) half-width s, rad/s [" << dz.hard.s << "]\n"
@@ -681,10 +684,10 @@ int experiment_main(int argc, char** argv) {
         o.alphas.push_back(x);
       }
       if (o.alphas.empty()) usage_error("--alpha: no value");
-    } else if (a == "--seeds") {
+    } else if (a == "--seeds" || a == "--log-seeds") {
       const char* v = value();
       std::string why;
-      if (!parse_seeds(v, o.seeds, why)) usage_error("--seeds: " + why);
+      if (!parse_seeds(v, a == "--seeds" ? o.seeds : o.log_seeds, why)) usage_error(a + ": " + why);
     } else if (a == "--sigma-mod") {
       o.protection.sigma = positive(1.0);
     } else if (a == "--e-mod") {
