@@ -8,7 +8,7 @@ find_package(Threads REQUIRED)
 # a library of its own so that the test suite links the same object instead of compiling it again.
 # rcac_config.cpp: the RCAC hyperparameter file (JSON) and its PX4 parameter export, used by both
 # subcommands.
-add_library(quadcopter_experiment STATIC experiment.cpp rcac_config.cpp)
+add_library(quadcopter_experiment STATIC experiment.cpp experiment_shard.cpp rcac_config.cpp)
 target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadcopter_experiment PUBLIC rcac::rcac Threads::Threads
                       PRIVATE rcac_warnings nlohmann_json::nlohmann_json)

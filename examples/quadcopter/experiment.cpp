@@ -233,17 +233,25 @@ Stat stat(const std::vector<double>& v) {
 
 }  // namespace
 
-std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
+std::vector<RunRecord> run_list(const ExperimentOptions& o) {
   std::vector<RunRecord> runs;
   for (double a : o.alphas)
     for (int s = 1; s <= o.seeds; ++s)
       for (int c = 0; c < 5; ++c) {
         RunRecord r;
+        r.index = runs.size();
         r.config = c;
         r.alpha = a;
         r.seed = std::uint64_t(s);
         runs.push_back(r);
       }
+  return runs;
+}
+
+std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
+  std::vector<RunRecord> runs;
+  for (const RunRecord& r : run_list(o))
+    if (int(r.index % std::size_t(o.shards)) == o.shard - 1) runs.push_back(r);
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::string first_error;
@@ -369,6 +377,9 @@ void usage(std::ostream& os) {
         "                             [--gyro-noise S] [--hf-cutoff HZ] [--threads N]\n"
         "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
         "                             [--log-every N] [--rate-p0 P] [--rcac-config FILE]\n"
+        "                             [--shard I/N | --merge SHARD_DIR ...]\n"
+        "  --shard I/N: fly only the I-th of N disjoint parts of the run list (runs.json, no summary);\n"
+        "               quadcopter experiment-merge DIR... --out DIR combines all N into the summary\n"
         "  --rcac-config FILE: every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
         "                      configuration still sets the pitch-rate deadzone kind, whose\n"
         "                      widths then come from the file (not with --n1-s ... --n3-s2)\n";
@@ -435,6 +446,14 @@ int experiment_main(int argc, char** argv) {
       o.deadzone.dz.smooth.s1 = Scalar(dbl(0));
     } else if (a == "--n3-s2") {
       o.deadzone.dz.smooth.s2 = Scalar(dbl(0));
+    } else if (a == "--shard") {
+      const char* v = value();
+      if (!parse_shard(v, o.shard, o.shards)) {
+        std::cerr << "experiment: bad value for --shard: " << v << " (I/N with 1 <= I <= N)\n";
+        return 2;
+      }
+    } else if (a == "--merge") {
+      o.merge.push_back(value());
     } else if (a == "--rcac-config") {
       o.rcac_config = value();
     } else if (a == "-h" || a == "--help") {
@@ -483,13 +502,38 @@ int experiment_main(int argc, char** argv) {
     std::cerr << "experiment: cannot create " << o.out << ": " << std::strerror(errno) << "\n";
     return 1;
   }
-  std::cerr << "experiment: " << o.alphas.size() * std::size_t(o.seeds) * 5 << " runs on " << o.threads
-            << " threads\n";
-  std::string err;
-  const auto runs = run_experiment(o, &err);
-  if (!err.empty()) {
-    std::cerr << "experiment: " << err << "\n";
-    return 1;
+  const auto key = shard_key(argc, argv);
+  const std::size_t total = run_list(o).size();
+  std::vector<RunRecord> runs;
+  if (!o.merge.empty()) {
+    if (o.shards > 1) {
+      std::cerr << "experiment: --merge and --shard exclude each other\n";
+      return 2;
+    }
+    try {
+      runs = load_shards(o.merge, key, run_list(o), o.out);
+    } catch (const std::exception& e) {
+      std::cerr << "experiment: --merge: " << e.what() << "\n";
+      return 2;
+    }
+  } else {
+    std::cerr << "experiment: " << total << " runs";
+    if (o.shards > 1) std::cerr << ", shard " << o.shard << "/" << o.shards;
+    std::cerr << " on " << o.threads << " threads\n";
+    std::string err;
+    runs = run_experiment(o, &err);
+    if (!err.empty()) {
+      std::cerr << "experiment: " << err << "\n";
+      return 1;
+    }
+  }
+  std::ofstream(o.out + "/runs.json") << runs_json(runs, total, o, key);
+  if (o.shards > 1) {
+    bool finite_shard = true;
+    for (const auto& r : runs) finite_shard = finite_shard && r.result.finite;
+    std::cerr << "experiment: shard " << o.shard << "/" << o.shards << ": " << runs.size()
+              << " runs in " << o.out << "/runs.json (quadcopter experiment-merge combines the shards)\n";
+    return finite_shard ? 0 : 3;
   }
   std::ofstream(o.out + "/summary.json") << summary_json(runs, o);
   std::ofstream(o.out + "/summary.md") << summary_md(runs, o);

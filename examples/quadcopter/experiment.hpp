@@ -116,11 +116,14 @@ struct ExperimentOptions {
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
   DeadzoneParams deadzone{};
+  int shard = 1, shards = 1;        ///< --shard I/N: fly run k only if k mod N = I - 1
+  std::vector<std::string> merge;   ///< --merge DIR (repeated): combine these shards, fly nothing
   std::string rcac_config;          ///< --rcac-config FILE ("" : the library's defaults)
   std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;  ///< its contents
 };
 
 struct RunRecord {
+  std::size_t index = 0;  ///< place in the whole run list (run_list())
   int config = 0;
   double alpha = 1.0;
   std::uint64_t seed = 1;
@@ -129,11 +132,28 @@ struct RunRecord {
 
 FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const ExperimentOptions& o);
 std::string run_name(int config, double alpha, std::uint64_t seed);
-/// Flies every (alpha, seed, config) on o.threads threads; writes logs into o.out if set.
+/// Every (alpha, seed, config) of the experiment, in its fixed order (index = position).
+std::vector<RunRecord> run_list(const ExperimentOptions& o);
+/// Flies the runs of o's shard of run_list() on o.threads threads; writes logs into o.out if set.
 std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error = nullptr);
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
 std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
 /// The subcommand; argv holds the arguments after "experiment".
 int experiment_main(int argc, char** argv);
+
+// experiment_shard.cpp: --shard I/N, --merge, `quadcopter experiment-merge`.
+bool parse_shard(const std::string& s, int& index, int& count);
+/// The arguments that define the run list and its flights (all but --out, --threads, --shard,
+/// --merge and their values): shards merged together must have the same.
+std::vector<std::string> shard_key(int argc, char** argv);
+/// OUT/runs.json: the key, the shard, the list size and every run's results exactly.
+std::string runs_json(const std::vector<RunRecord>& runs, std::size_t total, const ExperimentOptions& o,
+                      const std::vector<std::string>& key);
+/// The whole list with every run's results from the shards' runs.json (each run exactly once,
+/// same key, one split); copies each run's log files into `out`. Throws std::runtime_error.
+std::vector<RunRecord> load_shards(const std::vector<std::string>& dirs, const std::vector<std::string>& key,
+                                   std::vector<RunRecord> list, const std::string& out);
+/// `quadcopter experiment-merge DIR... --out DIR`.
+int experiment_merge_main(int argc, char** argv);
 
 }  // namespace rcac::experiment

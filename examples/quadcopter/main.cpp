@@ -4,7 +4,8 @@
 //
 //   quadcopter [fly] [options]      fly one flight (the default action)
 //   quadcopter experiment --out DIR [...]   the paper's five-configuration experiment
-//                                   (experiment.cpp; docs/results.md)
+//                                   (experiment.cpp; docs/results.md; --shard I/N flies a part)
+//   quadcopter experiment-merge DIR... --out DIR   combines the shards (experiment_shard.cpp)
 //
 // Errors: one line `quadcopter: --flag: what is wrong` on stderr, exit status 2.
 #include <CLI/CLI.hpp>
@@ -21,7 +22,8 @@
 using namespace quadcopter;
 
 namespace rcac::experiment {
-int experiment_main(int argc, char** argv);  // experiment.cpp
+int experiment_main(int argc, char** argv);        // experiment.cpp
+int experiment_merge_main(int argc, char** argv);  // experiment_shard.cpp
 }
 
 namespace {
@@ -300,6 +302,8 @@ void finish(Cli& c) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "experiment")
     return rcac::experiment::experiment_main(argc - 2, argv + 2);
+  if (argc > 1 && std::string(argv[1]) == "experiment-merge")
+    return rcac::experiment::experiment_merge_main(argc - 2, argv + 2);
   Cli c;
   CLI::App app{
       "Flies the reference quadcopter with the cascaded PX4-style autopilot through the Hilbert "
