@@ -5,6 +5,8 @@
 // Every experiment run writes OUT/runs.json: its arguments (without --out, --threads, --shard,
 // --merge), its shard, the size of the whole run list, and every run's results as exact doubles
 // (shortest round-trip form), so that the merge recomputes the aggregates from the same numbers.
+// A result field that summary_json()/summary_md() reads must be written and read here too
+// (tests/shard/test_shard.sh compares the merged summaries with an unsharded run's).
 // Run k of the list belongs to shard (k mod N) + 1, so shards are disjoint and cover the list.
 #include <cstdio>
 #include <cstring>
@@ -80,6 +82,10 @@ std::string runs_json(const std::vector<RunRecord>& runs, std::size_t total, con
     j["J_r"] = f.J_r;
     j["J_omega"] = f.J_omega;
     j["hf_moment_ratio"] = f.hf_moment_ratio;
+    j["oscillation"] = Json{{"detected", f.oscillation.detected},
+                            {"frequency_hz", f.oscillation.frequency_hz},
+                            {"onset_s", f.oscillation.onset_s},
+                            {"peak_to_floor", f.oscillation.peak_to_floor}};
     j["pitch_gain_drift"] = f.pitch_gain_drift;
     j["pitch_gain_growth"] = f.pitch_gain_growth;
     j["pitch_theta_final"] = Json::array({f.pitch_theta_final[0], f.pitch_theta_final[1]});
@@ -136,6 +142,11 @@ std::vector<RunRecord> load_shards(const std::vector<std::string>& dirs, const s
       f.J_r = number_or_nan(j["J_r"]);
       f.J_omega = number_or_nan(j["J_omega"]);
       f.hf_moment_ratio = number_or_nan(j["hf_moment_ratio"]);
+      const Json& osc = j["oscillation"];
+      f.oscillation.detected = osc["detected"].get<bool>();
+      f.oscillation.frequency_hz = number_or_nan(osc["frequency_hz"]);
+      f.oscillation.onset_s = number_or_nan(osc["onset_s"]);
+      f.oscillation.peak_to_floor = number_or_nan(osc["peak_to_floor"]);
       f.pitch_gain_drift = number_or_nan(j["pitch_gain_drift"]);
       f.pitch_gain_growth = number_or_nan(j["pitch_gain_growth"]);
       f.pitch_theta_final = {number_or_nan(j["pitch_theta_final"][0]), number_or_nan(j["pitch_theta_final"][1])};
