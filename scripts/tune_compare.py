@@ -30,14 +30,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=os.path.join(tune.ROOT, "docs", "tuning"))
     ap.add_argument("--program", default="")
-    ap.add_argument("--experiment-seeds", default="3")
+    ap.add_argument("--experiment-seeds", default="1-3", help="the experiment's seed list")
     a = ap.parse_args()
     files = {"paper": os.path.join(a.out, "paper.json"), "tuned": os.path.join(a.out, "best.json")}
     base = tune.parser().parse_args(["score", "x", "--program", a.program])
     q = tune.program_path(base)
     subprocess.run([q, "--write-rcac-config", files["paper"]], check=True)
-    lines = ["| condition | set | mean J_r [m] | mean J_omega [rad/s] | objective | failed flights |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| condition | set | mean J_r [m] | mean J_omega [rad/s] | mean abs pitch_gain_growth | "
+             "oscillations | objective | failed flights |", "|---|---|---|---|---|---|---|---|"]
     for name, flags in CONDITIONS:
         for label, path in files.items():
             args = tune.parser().parse_args(
@@ -48,7 +48,10 @@ def main():
             jr = sum(f["J_r"] for f in flights) / len(flights)
             jw = sum(f["J_omega"] for f in flights) / len(flights)
             nf = sum(1 for f in flights if f["failed"])
-            lines.append("| %s | %s | %.4f | %.4f | %.4f | %d of %d |" % (name, label, jr, jw, value, nf, len(flights)))
+            growth = sum(abs(f["pitch_gain_growth"] or 0.0) for f in flights) / len(flights)
+            osc = sum(1 for f in flights if isinstance(f["oscillation"], dict) and f["oscillation"].get("detected"))
+            lines.append("| %s | %s | %.4f | %.4f | %.4f | %d | %.4f | %d of %d |" % (
+                name, label, jr, jw, growth, osc, value, nf, len(flights)))
             print(lines[-1], flush=True)
     with open(os.path.join(a.out, "generalisation.md"), "w") as f:
         f.write("Whole mission, alpha 1 and 0.5, seeds %s, float autopilot; objective as in the search "
