@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages a task needs, only those that are missing.
-#   scripts/deps.sh build|test|run|plots|bench|embedded|model|tune|postgres ...
+#   scripts/deps.sh build|test|run|plots|robustness|bench|embedded|model|tune|postgres|clang|docs ...
 set -euo pipefail
 
 pkgs=()
@@ -16,7 +16,9 @@ for what in "$@"; do
     model)    pkgs+=(llvm) ;;  # llvm-mca: the Cortex-M7 cycle model of profile.sh
     tune)     pkgs+=(python3 python3-optuna python3-cmaes python3-matplotlib python3-numpy python3-sklearn) ;;  # scripts/tune.py (sklearn: Optuna's fANOVA importances)
     postgres) pkgs+=(postgresql python3-psycopg2) ;;  # tune.py --storage postgresql://, scripts/ci_postgres.sh
-    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, robustness, bench, embedded, model, tune, postgres)" >&2; exit 2 ;;
+    clang)    pkgs+=(clang libclang-rt-14-dev) ;;  # scripts/check.sh clang, scripts/fuzz.sh (libFuzzer, sanitizers)
+    docs)     pkgs+=(doxygen) ;;  # scripts/docs.sh: the API reference
+    *) echo "deps.sh: unknown set '$what' (build, test, run, plots, robustness, bench, embedded, model, tune, postgres, clang, docs)" >&2; exit 2 ;;
   esac
 done
 
