@@ -386,17 +386,25 @@ Stat stat(const std::vector<double>& v) {
 
 }  // namespace
 
-std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
+std::vector<RunRecord> run_list(const ExperimentOptions& o) {
   std::vector<RunRecord> runs;
   for (double a : o.alphas)
     for (std::uint64_t s : o.seeds)
       for (int c = 0; c < kNumConfigs; ++c) {
         RunRecord r;
+        r.index = runs.size();
         r.config = c;
         r.alpha = a;
         r.seed = s;
         runs.push_back(r);
       }
+  return runs;
+}
+
+std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
+  std::vector<RunRecord> runs;
+  for (const RunRecord& r : run_list(o))
+    if (int(r.index % std::size_t(o.shards)) == o.shard - 1) runs.push_back(r);
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::string first_error;
@@ -586,6 +594,9 @@ std::string num_text(double x) {
   return os.str();
 }
 
+/// The largest --latency, autopilot periods.
+constexpr int kMaxLatency = 1000;
+
 /// Every option with its meaning, unit and default (the defaults are ExperimentOptions').
 void usage(std::ostream& os) {
   const ExperimentOptions d;
@@ -624,12 +635,19 @@ void usage(std::ostream& os) {
         "  --e-mod S          e-modification of -emod, per unit |z|, > 0 [" << d.protection.e_sigma << "]\n"
         "  --box B            projection of -projection: |K_p|, |K_i| <= B, > 0 [" << d.protection.box << "]\n"
         "  --cov-max F        covariance bound of -covbound: tr P <= F tr P0, > 0 [" << d.protection.cov_max << "]\n"
-        "  --gyro-cutoff HZ   gyro low-pass cutoff, Hz, 0 = off [0]\n"
-        "  --gyro-notch HZ,BW gyro notch centre and bandwidth, Hz, 0,0 = off [0,0]\n"
-        "  --latency N        command latency, whole autopilot periods, 0 to 1000 [0]\n"
+        "  --gyro-cutoff HZ   gyro low-pass cutoff of G_omega, Hz, 0 = off [" << num_text(d.signal.gyro_cutoff_hz)
+     << "]\n"
+        "  --gyro-notch HZ,BW gyro notch centre and bandwidth, Hz, HZ 0 = off [" << num_text(d.signal.notch_hz)
+     << "," << num_text(d.signal.notch_bw_hz) << (d.signal.notch_hz > 0 ? "" : " (off)") << "]\n"
+        "  --latency N        command latency, whole autopilot periods, 0 to " << kMaxLatency << " ["
+     << d.signal.latency << "]\n"
         "  --rcac-config FILE every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
         "                     configuration still sets the pitch-rate deadzone kind, whose widths\n"
         "                     then come from the file (not with --n1-s ... --n3-s2) [none]\n"
+        "  --shard I/N        fly only the I-th of N disjoint parts of the run list and write\n"
+        "                     runs.json (no summary); 1 <= I <= N [1/1: every run]\n"
+        "  --merge DIR        (repeated, one per shard) fly nothing: combine the shards' runs.json\n"
+        "                     into the summary, as `quadcopter experiment-merge DIR... --out DIR` [none]\n"
         "  -h, --help         this help\n"
         "\n"
         "Progress goes to stderr (a live line on a terminal, one line per run otherwise). Exit status:\n"
@@ -710,7 +728,8 @@ int experiment_main(int argc, char** argv) {
       o.signal.notch_bw_hz = bw;
     } else if (a == "--latency") {
       const double n = dbl(0);
-      if (std::floor(n) < n || n > 1000) usage_error("--latency: must be a whole number of periods, 0 to 1000");
+      if (std::floor(n) < n || n > kMaxLatency)
+        usage_error("--latency: must be a whole number of periods, 0 to " + std::to_string(kMaxLatency));
       o.signal.latency = int(n);
     } else if (a == "--duration") {
       o.duration = dbl(0, quadcopter::kMaxDurationS);
@@ -735,6 +754,12 @@ int experiment_main(int argc, char** argv) {
       o.deadzone.dz.smooth.s1 = Scalar(dbl(0));
     } else if (a == "--n3-s2") {
       o.deadzone.dz.smooth.s2 = Scalar(dbl(0));
+    } else if (a == "--shard") {
+      const char* v = value();
+      if (!parse_shard(v, o.shard, o.shards))
+        usage_error(std::string("--shard: bad value '") + v + "' (I/N with 1 <= I <= N)");
+    } else if (a == "--merge") {
+      o.merge.push_back(value());
     } else if (a == "--rcac-config") {
       o.rcac_config = value();
     } else if (a == "-h" || a == "--help") {
@@ -786,13 +811,45 @@ int experiment_main(int argc, char** argv) {
     std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
     return 1;
   }
-  std::cerr << "experiment: " << o.alphas.size() * o.seeds.size() * std::size_t(kNumConfigs) << " runs on " << o.threads
-            << " threads\n";
-  std::string err;
-  const auto runs = run_experiment(o, &err);
-  if (!err.empty()) {
-    std::cerr << "quadcopter experiment: " << err << "\n";
+  const auto key = shard_key(argc, argv);
+  const std::size_t total = run_list(o).size();
+  std::vector<RunRecord> runs;
+  if (!o.merge.empty()) {
+    if (o.shards > 1) usage_error("--merge and --shard exclude each other");
+    try {
+      runs = load_shards(o.merge, key, run_list(o), o.out);
+    } catch (const std::exception& e) {
+      std::cerr << "quadcopter experiment: --merge: " << e.what() << "\n";
+      return 2;
+    }
+  } else {
+    std::cerr << "experiment: " << total << " runs";
+    if (o.shards > 1) std::cerr << ", shard " << o.shard << "/" << o.shards;
+    std::cerr << " on " << o.threads << " threads\n";
+    std::string err;
+    runs = run_experiment(o, &err);
+    if (!err.empty()) {
+      std::cerr << "quadcopter experiment: " << err << "\n";
+      return 1;
+    }
+  }
+  try {
+    rcac_examples::OutputFile runs_file(o.out + "/runs.json");
+    const std::string text = runs_json(runs, total, o, key);
+    if (std::fwrite(text.data(), 1, text.size(), runs_file.get()) != text.size())
+      throw std::runtime_error("write error on " + runs_file.path());
+    runs_file.commit();
+  } catch (const std::exception& e) {
+    std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
     return 1;
+  }
+  if (o.shards > 1) {
+    // A shard writes no summary: its temporary summary files are removed (not committed).
+    bool finite_shard = true;
+    for (const auto& r : runs) finite_shard = finite_shard && r.result.finite;
+    std::cerr << "experiment: shard " << o.shard << "/" << o.shards << ": " << runs.size()
+              << " runs in " << o.out << "/runs.json (quadcopter experiment-merge combines the shards)\n";
+    return finite_shard ? 0 : 3;
   }
   const std::string md = summary_md(runs, o), json = summary_json(runs, o);
   try {

@@ -4,7 +4,8 @@
 //
 //   quadcopter [fly] [options]      fly one flight (the default action)
 //   quadcopter experiment --out DIR [...]   the paper's five-configuration experiment
-//                                   (experiment.cpp; docs/results.md)
+//                                   (experiment.cpp; docs/results.md; --shard I/N flies a part)
+//   quadcopter experiment-merge DIR... --out DIR   combines the shards (experiment_shard.cpp)
 //
 // Errors: one line `quadcopter: --flag: what is wrong` on stderr, exit status 2.
 #include <CLI/CLI.hpp>
@@ -22,7 +23,8 @@
 using namespace quadcopter;
 
 namespace rcac::experiment {
-int experiment_main(int argc, char** argv);  // experiment.cpp
+int experiment_main(int argc, char** argv);        // experiment.cpp
+int experiment_merge_main(int argc, char** argv);  // experiment_shard.cpp
 }
 
 namespace {
@@ -424,6 +426,8 @@ void finish(Cli& c) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "experiment")
     return rcac::experiment::experiment_main(argc - 2, argv + 2);
+  if (argc > 1 && std::string(argv[1]) == "experiment-merge")
+    return rcac::experiment::experiment_merge_main(argc - 2, argv + 2);
   Cli c;
   CLI::App app{
       "Flies the reference quadcopter with the cascaded PX4-style autopilot through the Hilbert "
@@ -436,9 +440,14 @@ int main(int argc, char** argv) {
   // parsing, so reaching it here means it was not the first argument.
   CLI::App* experiment_cmd = app.add_subcommand(
       "experiment",
-      "the paper's five configurations over alphas and seeds (must come first; "
+      "the paper's nine configurations over alphas and seeds (must come first; "
       "`quadcopter experiment --help` for its options)");
   experiment_cmd->allow_extras();
+  CLI::App* merge_cmd = app.add_subcommand(
+      "experiment-merge",
+      "combine the runs.json of `quadcopter experiment --shard I/N` into the summary: "
+      "experiment-merge SHARD_DIR... --out DIR (must come first)");
+  merge_cmd->allow_extras();
   app.require_subcommand(0, 1);
   try {
     app.parse(argc, argv);
@@ -449,6 +458,8 @@ int main(int argc, char** argv) {
     fail(e.what());
   }
   if (experiment_cmd->parsed()) fail("experiment: must be the first argument (quadcopter experiment ...)");
+  if (merge_cmd->parsed())
+    fail("experiment-merge: must be the first argument (quadcopter experiment-merge ...)");
   finish(c);
   if (rcac_config_flags(c)) return 0;
 
