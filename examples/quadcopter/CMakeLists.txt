@@ -9,7 +9,7 @@ find_package(Threads REQUIRED)
 add_library(quadcopter_experiment STATIC experiment.cpp)
 target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadcopter_experiment PUBLIC rcac::rcac Threads::Threads PRIVATE rcac_warnings)
-add_executable(quadcopter main.cpp flight.cpp summary.cpp)
+add_executable(quadcopter main.cpp flight.cpp summary.cpp margin.cpp)
 target_link_libraries(quadcopter PRIVATE quadcopter_experiment rcac::rcac CLI11::CLI11
                                          nlohmann_json::nlohmann_json rcac_warnings Threads::Threads)
 install(TARGETS quadcopter)

@@ -82,6 +82,14 @@ struct FlightOptions {
   StepOptions step;
 
   double rate_hz = 400.0;  ///< autopilot step rate (every loop's rate is kept <= it)
+
+  // The gyro path and the command latency (docs/signal_path.md); 0 turns each off.
+  double gyro_cutoff_hz = 30.0;    ///< PX4 IMU_GYRO_CUTOFF: Butterworth low-pass on G_omega's gyro
+  double gyro_notch_hz = 0.0;      ///< PX4 IMU_GYRO_NF0_FRQ: notch centre (0: no notch)
+  double gyro_notch_bw_hz = 20.0;  ///< PX4 IMU_GYRO_NF0_BW: notch width
+  int latency = 2;                 ///< command latency, autopilot periods
+  /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
+  std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
 };
 

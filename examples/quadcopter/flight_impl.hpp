@@ -183,6 +183,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   sp.faults.rotor_fault.start_time = o.fault_time;
   sp.faults.dropout.start_time = o.dropout_start;
   sp.faults.dropout.end_time = o.dropout_end;
+  sp.command_latency = o.latency;
 
   const bool stepping = !o.step.axis.empty();
   AutopilotParams<Scalar> ap;
@@ -195,6 +196,10 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   ap.position.alpha_velocity = Scalar(o.alpha_v);
   ap.attitude.alpha_attitude = Scalar(o.alpha_q);
   ap.attitude.alpha_rate = Scalar(o.alpha_w);
+  ap.attitude.gyro_cutoff_hz = Scalar(o.gyro_cutoff_hz);
+  ap.attitude.gyro_notch_hz = Scalar(o.gyro_notch_hz);
+  ap.attitude.gyro_notch_bandwidth_hz = Scalar(o.gyro_notch_bw_hz);
+  ap.attitude.rate_p = detail::vec(o.rate_p).template cast<Scalar>();
   if (detail::attitude_step(o.step)) {
     ap.position.alpha_position = Scalar(0);
     ap.position.alpha_velocity = Scalar(0);

@@ -23,6 +23,9 @@ using namespace quadcopter;
 namespace rcac::experiment {
 int experiment_main(int argc, char** argv);  // experiment.cpp
 }
+namespace quadcopter {
+int margin_main(int argc, char** argv);  // margin.cpp
+}
 
 namespace {
 
@@ -40,7 +43,7 @@ struct Cli {
   std::string log_path, summary_path;
   bool quiet = false, no_noise = false;
   double alpha = 1.0;
-  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout;
+  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout, gyro_notch, rate_p;
   std::string step;
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
@@ -78,6 +81,23 @@ void add_flight_options(CLI::App& app, Cli& c) {
                                   "run the autopilot in single precision (default double)");
   add("--rate", o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at 100 Hz)")
       ->capture_default_str();
+  // The gyro path G_omega sees and the command latency (docs/signal_path.md).
+  add("--gyro-cutoff", o.gyro_cutoff_hz,
+      "Butterworth low-pass on the rate loop's gyro (PX4 IMU_GYRO_CUTOFF), Hz; 0: off")
+      ->capture_default_str();
+  add("--gyro-notch", c.gyro_notch,
+      "notch on the rate loop's gyro (PX4 IMU_GYRO_NF0_FRQ, IMU_GYRO_NF0_BW), Hz; HZ 0: off "
+      "(default 0,20)")
+      ->delimiter(',')
+      ->type_name("HZ,BW");
+  add("--latency", o.latency,
+      "command latency, autopilot periods (sensor -> controller -> mixer -> ESC); 0: none")
+      ->capture_default_str();
+  add("--rate-p", c.rate_p,
+      "G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P): one value "
+      "(roll and pitch) or ROLL,PITCH,YAW (default 0.15,0.15,0.2)")
+      ->delimiter(',')
+      ->type_name("P|R,P,Y");
   // Sensor noise.
   add("--gyro-noise", o.gyro_noise, "gyro white noise sigma, rad/s")->capture_default_str();
   add("--gyro-bias", c.gyro_bias, "constant gyro bias P,Q,R, rad/s (body FRD)")
@@ -168,6 +188,11 @@ std::string flag_for(const std::string& p, const Cli& c) {
       {"velocity_rate_hz", "--rate"},
       {"attitude_rate_hz", "--rate"},
       {"rate_rate_hz", "--rate"},
+      {"gyro_cutoff_hz", "--gyro-cutoff"},
+      {"gyro_notch_hz", "--gyro-notch"},
+      {"gyro_notch_bandwidth_hz", "--gyro-notch"},
+      {"command_latency", "--latency"},
+      {"rate_p", "--rate-p"},
   };
   const auto it = table.find(p);
   if (it != table.end()) return it->second;
@@ -209,6 +234,16 @@ void finish(Cli& c) {
   if (c.given("--gyro-bias")) o.gyro_bias = three(c.gyro_bias, "--gyro-bias", false);
   if (c.given("--wind")) o.wind = three(c.wind, "--wind", false);
   if (c.given("--gust")) o.gust = three(c.gust, "--gust", true);
+  if (c.given("--gyro-notch")) {
+    if (c.gyro_notch.size() != 2)
+      fail("--gyro-notch: expected HZ,BW, got " + std::to_string(c.gyro_notch.size()) + " values");
+    o.gyro_notch_hz = c.gyro_notch[0];
+    o.gyro_notch_bw_hz = c.gyro_notch[1];
+  }
+  if (c.given("--rate-p")) {
+    if (c.rate_p.size() == 1) c.rate_p = {c.rate_p[0], c.rate_p[0], o.rate_p[2]};
+    o.rate_p = three(c.rate_p, "--rate-p", false);
+  }
   if (c.given("--rotor-fault")) {
     const auto& f = c.rotor_fault;
     if (f.size() != 3)
@@ -247,6 +282,7 @@ void finish(Cli& c) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "experiment")
     return rcac::experiment::experiment_main(argc - 2, argv + 2);
+  if (argc > 1 && std::string(argv[1]) == "margin") return quadcopter::margin_main(argc - 1, argv + 1);
   Cli c;
   CLI::App app{
       "Flies the reference quadcopter with the cascaded PX4-style autopilot through the Hilbert "

@@ -36,6 +36,11 @@ void write_summary_json(const FlightOptions& o, const FlightSummary& s, const st
   j["precision"] = o.single_precision ? "float" : "double";
   j["seed"] = o.seed;
   j["rate_hz"] = o.rate_hz;
+  j["signal_path"] = {{"gyro_cutoff_hz", o.gyro_cutoff_hz},
+                      {"gyro_notch_hz", o.gyro_notch_hz},
+                      {"gyro_notch_bw_hz", o.gyro_notch_bw_hz},
+                      {"latency_periods", o.latency}};
+  j["rate_p"] = vec3(o.rate_p);
   j["alpha"] = {{"r", o.alpha_r}, {"v", o.alpha_v}, {"q", o.alpha_q}, {"omega", o.alpha_w}};
   j["noise"] = {{"gyro", o.gyro_noise},         {"gyro_bias", vec3(o.gyro_bias)},
                 {"attitude", o.attitude_noise}, {"position", o.position_noise},

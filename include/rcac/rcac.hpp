@@ -3,7 +3,8 @@
 //   #include <rcac/rcac.hpp>
 //
 // brings in the RCAC updater, the digital PID regressors, the deadzones and error normalisations,
-// and the other drift protections. Depends on Eigen alone; no heap, no exceptions.
+// the other drift protections, and the measurement-path filters a rate loop runs behind (biquad
+// low-pass and notch, a fixed latency line). Depends on Eigen alone; no heap, no exceptions.
 #pragma once
 
 #include "rcac/core/error.hpp"
@@ -13,3 +14,5 @@
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/protection.hpp"
 #include "rcac/core/regressor.hpp"
+#include "rcac/core/biquad.hpp"
+#include "rcac/core/delay_line.hpp"

@@ -68,7 +68,7 @@ void rcac_defaults(P& a, Scalar n, Scalar p0, Scalar ru, Scalar dt, bool erf) no
   a.updater.lambda = Scalar(1);
   a.updater.filter.setZero();
   a.updater.filter(1) = n;  // flown convention: N1 = 0, N2 = N
-  a.updater.warmup = 2;
+  a.updater.warmup = 4;  // the flown library updates from its fifth step on (its counter must exceed 3)
   a.regressor.dt = dt;
   a.regressor.integrator_limit = Scalar(0.3);
   a.deadzone.kind = DeadzoneKind::none;

@@ -8,8 +8,10 @@
 #pragma once
 
 #include <cmath>
+#include <string_view>
 
 #include "rcac/control/axis_loop.hpp"
+#include "rcac/core/biquad.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/vehicle/types.hpp"
@@ -134,6 +136,14 @@ struct AttitudeControlParams {
   Scalar moment_limit = Scalar(1);  ///< |normalised moment| per axis, in (0, 1]
   /// Low-pass on the differentiated gyro that feeds the D term (PX4 IMU_DGYRO_CUTOFF), Hz.
   Scalar angular_acceleration_cutoff_hz = Scalar(30);
+  /// The gyro path G_omega sees (docs/signal_path.md): a second-order Butterworth low-pass on
+  /// the rate the loop, its RCAC error and its regressor use (PX4 IMU_GYRO_CUTOFF, Hz; 0: off),
+  /// after an optional notch (PX4 IMU_GYRO_NF0_FRQ / IMU_GYRO_NF0_BW, Hz; centre 0: off). The
+  /// D term differentiates the notched, not the low-passed, gyro, as PX4 does. All at the
+  /// rate loop's rate.
+  Scalar gyro_cutoff_hz = Scalar(30);
+  Scalar gyro_notch_hz = Scalar(0);
+  Scalar gyro_notch_bandwidth_hz = Scalar(20);
   Scalar alpha_attitude = Scalar(1);  ///< alpha of G_q
   Scalar alpha_rate = Scalar(1);      ///< alpha of G_omega
   Scalar attitude_dt = Scalar(0.0025);  ///< s (the autopilot sets it from its loop rates)
@@ -171,7 +181,25 @@ class AttitudeControl {
     if (auto e = check_nonnegative(p.alpha_attitude, "alpha_attitude")) return e;
     if (auto e = check_nonnegative(p.alpha_rate, "alpha_rate")) return e;
     if (auto e = check_positive(p.attitude_dt, "attitude_dt")) return e;
-    return check_positive(p.rate_dt, "rate_dt");
+    if (auto e = check_positive(p.rate_dt, "rate_dt")) return e;
+    return validate_gyro_filters(p);
+  }
+
+  /// The gyro path's two filters at the rate loop's rate, each checked with the name of its
+  /// AttitudeControlParams field.
+  static ConfigError validate_gyro_filters(const Params& p) noexcept {
+    const Scalar fs = Scalar(1) / p.rate_dt;
+    if (Gyro::validate(Gyro::lowpass(fs, p.gyro_cutoff_hz)))
+      return config_error(ErrorCode::out_of_range, "gyro_cutoff_hz",
+                          "must be finite, >= 0 and below half the rate loop's rate");
+    const auto n = Gyro::validate(Gyro::notch(fs, p.gyro_notch_hz, p.gyro_notch_bandwidth_hz));
+    if (n && std::string_view(n.parameter) == "bandwidth_hz")
+      return config_error(ErrorCode::out_of_range, "gyro_notch_bandwidth_hz",
+                          "must be finite, > 0 and below half the rate loop's rate");
+    if (n)
+      return config_error(ErrorCode::out_of_range, "gyro_notch_hz",
+                          "must be finite, >= 0 and below half the rate loop's rate");
+    return config_ok();
   }
 
   ConfigError configure(const Params& p) noexcept {
@@ -201,6 +229,9 @@ class AttitudeControl {
     static_cast<void>(rate_loop_.configure(w));
     params_ = p;
     inverse_rate_dt_ = Scalar(1) / p.rate_dt;
+    static_cast<void>(gyro_lowpass_.configure(Gyro::lowpass(Scalar(1) / p.rate_dt, p.gyro_cutoff_hz)));
+    static_cast<void>(gyro_notch_.configure(
+        Gyro::notch(Scalar(1) / p.rate_dt, p.gyro_notch_hz, p.gyro_notch_bandwidth_hz)));
     // First-order low-pass, exact for a constant input over one rate-loop period.
     derivative_gain_ = Scalar(1) - std::exp(-Scalar(2) * Scalar(EIGEN_PI) *
                                             p.angular_acceleration_cutoff_hz * p.rate_dt);
@@ -214,6 +245,9 @@ class AttitudeControl {
     previous_rates_.setZero();
     angular_acceleration_.setZero();
     have_previous_rates_ = false;
+    gyro_lowpass_.reset();
+    gyro_notch_.reset();
+    filtered_rates_.setZero();
     rates_setpoint_.setZero();
     attitude_error_.setZero();
     tracked_setpoint_ = Quat<Scalar>::Identity();
@@ -232,19 +266,24 @@ class AttitudeControl {
     return rates_setpoint_;
   }
 
-  /// G_omega: normalised moment in [-moment_limit, moment_limit]^3. D acts on the low-passed
-  /// derivative of the measured rates, so a setpoint step does not kick the moment.
+  /// G_omega: normalised moment in [-moment_limit, moment_limit]^3, from the measured gyro
+  /// `rates`. The loop (and its augmentation) sees the notched, low-passed gyro; D acts on the
+  /// low-passed derivative of the notched gyro, so a setpoint step does not kick the moment.
+  /// A non-finite gyro sample leaves both filters as they were and the loop holds its output.
   Vec3<Scalar> update_rate(const Vec3<Scalar>& rate_sp, const Vec3<Scalar>& rates,
                            bool landed) noexcept {
-    if (all_finite(rates)) {
+    const Vec3<Scalar> notched = gyro_notch_.apply(rates);
+    filtered_rates_ = gyro_lowpass_.apply(notched);
+    if (all_finite(notched)) {
       if (have_previous_rates_) {
-        const Vec3<Scalar> raw = (rates - previous_rates_) * inverse_rate_dt_;
+        const Vec3<Scalar> raw = (notched - previous_rates_) * inverse_rate_dt_;
         angular_acceleration_ += derivative_gain_ * (raw - angular_acceleration_);
       }
-      previous_rates_ = rates;
+      previous_rates_ = notched;
       have_previous_rates_ = true;
     }
-    return rate_loop_.step(rate_sp, rates, angular_acceleration_, Vec3<Scalar>::Zero(), landed);
+    return rate_loop_.step(rate_sp, filtered_rates_, angular_acceleration_, Vec3<Scalar>::Zero(),
+                           landed);
   }
 
   /// The moment the mixer achieved (anti-windup and the rate augmentation's applied control).
@@ -259,10 +298,17 @@ class AttitudeControl {
   const Params& params() const noexcept { return params_; }
   const Vec3<Scalar>& attitude_error() const noexcept { return attitude_error_; }
   const Vec3<Scalar>& angular_acceleration() const noexcept { return angular_acceleration_; }
+  /// The gyro as G_omega saw it at its last step (notched and low-passed), rad/s.
+  const Vec3<Scalar>& filtered_rates() const noexcept { return filtered_rates_; }
   const Quat<Scalar>& tracked_setpoint() const noexcept { return tracked_setpoint_; }
 
  private:
+  using Gyro = Biquad<Scalar, 3>;
+
   Params params_{};
+  Gyro gyro_lowpass_{};
+  Gyro gyro_notch_{};
+  Vec3<Scalar> filtered_rates_ = Vec3<Scalar>::Zero();
   AttitudeLoop attitude_loop_{};
   RateLoop rate_loop_{};
   Vec3<Scalar> previous_rates_ = Vec3<Scalar>::Zero();

@@ -65,6 +65,7 @@ struct AutopilotLog {
   Vec3<Scalar> moment_applied = Vec3<Scalar>::Zero();  ///< after the mixer, normalised
   Vec3<Scalar> moment_nm = Vec3<Scalar>::Zero();       ///< after the mixer, N m
   Vec3<Scalar> angular_acceleration = Vec3<Scalar>::Zero();  ///< filtered, rad/s^2 (rate D)
+  Vec3<Scalar> rates_filtered = Vec3<Scalar>::Zero();  ///< the gyro G_omega saw, rad/s
   RotorCommand<Scalar> rotors = RotorCommand<Scalar>::Zero();
   bool mixer_saturated = false;
   bool landed = true;
@@ -221,6 +222,7 @@ class Autopilot {
     log.moment_applied = mixed_.moment;
     log.moment_nm = mixed_.moment.cwiseProduct(mixer_.max_moment());
     log.angular_acceleration = attitude_.angular_acceleration();
+    log.rates_filtered = attitude_.filtered_rates();
     log.rotors = mixed_.rotors;
     log.mixer_saturated = mixed_.saturated;
     log.landed = landed;

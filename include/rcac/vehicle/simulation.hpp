@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "rcac/core/delay_line.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/vehicle/autopilot.hpp"
 #include "rcac/vehicle/faults.hpp"
@@ -26,7 +27,15 @@ struct SimulationParams {
   /// Give the autopilot the plant's true hover thrust (PX4 would estimate it in flight); with
   /// false, AutopilotParams::position.hover_thrust is used as given (a model error to adapt to).
   bool use_plant_hover_thrust = true;
+  /// Command latency d, in autopilot periods (docs/signal_path.md §2): the rotor command the
+  /// plant holds during period k is the one the autopilot computed at k - d. 0: the command acts
+  /// at once (the ideal loop). The default, 2 (5 ms at 400 Hz), stands for PX4's sensor ->
+  /// controller -> mixer -> ESC chain.
+  int command_latency = 2;
 };
+
+/// Largest command latency a Simulation accepts, in autopilot periods.
+inline constexpr int kMaxCommandLatency = 16;
 
 /// What happened during one autopilot period (the values at its start, when the command was made).
 template <class Scalar>
@@ -59,6 +68,10 @@ class Simulation {
     if (auto e = sensors_.configure(p.sensors)) return e;
     if (auto e = wind_.configure(p.wind)) return e;
     if (auto e = faults_.configure(p.faults)) return e;
+    if (p.command_latency < 0)
+      return config_error(ErrorCode::negative, "command_latency", "must be >= 0");
+    if (p.command_latency > kMaxCommandLatency)
+      return config_error(ErrorCode::out_of_range, "command_latency", "must be <= 16 periods");
     const RotorGeometry<double> g = plant_.geometry();
     ap.geometry.x = g.x.template cast<Scalar>();
     ap.geometry.y = g.y.template cast<Scalar>();
@@ -68,6 +81,7 @@ class Simulation {
     if (p.use_plant_hover_thrust) ap.position.hover_thrust = Scalar(plant_.hover_command());
     ap.position.gravity = Scalar(pp.gravity);
     if (auto e = autopilot_.configure(ap)) return e;
+    static_cast<void>(latency_.configure(p.command_latency, RotorCommand<double>::Zero()));
     params_ = p;
     period_ = period;
     time_ = 0.0;
@@ -81,13 +95,19 @@ class Simulation {
     if (initial.position.z() < 0.0 && initial.rotors.isZero())
       s.rotors = plant_.rotor_state_for(RotorCommand<double>::Constant(plant_.hover_command()));
     plant_.reset(s);
+    // Commands "in flight" at the start: what holds the initial rotor state (trim in the air,
+    // idle on the ground).
+    RotorCommand<double> trim = RotorCommand<double>::Zero();
+    if (initial.position.z() < 0.0) trim = RotorCommand<double>::Constant(plant_.hover_command());
+    latency_.reset(trim);
     sensors_.reseed(params_.sensors.seed);
     wind_.reset(params_.wind.seed);
     autopilot_.reset();
     time_ = 0.0;
   }
 
-  /// One autopilot period with setpoint `sp`.
+  /// One autopilot period with setpoint `sp`. The command made now reaches the plant
+  /// command_latency periods later; `Record::command` is what the plant holds in this period.
   Record step(const TrajectorySetpoint<double>& sp) noexcept {
     Record r;
     r.time = time_;
@@ -97,7 +117,7 @@ class Simulation {
     faults_.apply(r.estimate, time_);
     const RotorCommand<Scalar> u =
         autopilot_.step(cast(r.estimate), cast(sp), &r.log);
-    r.command = faults_.apply(u.template cast<double>(), time_);
+    r.command = faults_.apply(latency_.push(u.template cast<double>()), time_);
     const double h = plant_.params().dt;
     for (int i = 0; i < substeps_; ++i) {
       plant_.set_wind(wind_.step(h));
@@ -142,6 +162,7 @@ class Simulation {
   Wind wind_{};
   Faults faults_{};
   AutopilotT autopilot_{};
+  DelayLine<RotorCommand<double>, kMaxCommandLatency> latency_{};
   int substeps_ = 1;
   double period_ = 0.0025;
   double time_ = 0.0;
