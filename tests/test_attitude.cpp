@@ -89,6 +89,8 @@ TEMPLATE_TEST_CASE("attitude: G_q and G_omega outputs", "[attitude]", float, dou
   using S = TestType;
   AttitudeControl<S> ac;
   AttitudeControlParams<S> p;
+  // The PID arithmetic on the gyro as measured (the gyro low-pass is tested in test_signal_path).
+  p.gyro_cutoff_hz = S(0);
   REQUIRE(ac.configure(p).ok());
   const Quat<S> I = Quat<S>::Identity();
   // Roll error 0.1 rad -> omega_sp = 6.5 * 2 sin(0.05).

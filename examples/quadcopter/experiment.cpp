@@ -32,8 +32,12 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   sp.sensors.gyro_noise = spec.gyro_noise;
   sp.sensors.seed = spec.seed;
   sp.wind.seed = spec.seed + 1000;
+  sp.command_latency = spec.latency;
   vehicle::AutopilotParams<Scalar> ap;
   vehicle::set_alpha(ap, Scalar(spec.alpha));
+  ap.attitude.gyro_cutoff_hz = Scalar(spec.gyro_cutoff_hz);
+  ap.attitude.gyro_notch_hz = Scalar(spec.gyro_notch_hz);
+  ap.attitude.gyro_notch_bandwidth_hz = Scalar(spec.gyro_notch_bw_hz);
   auto sim = std::make_unique<Sim>();
   if (auto e = sim->configure(sp, ap)) return fail(e);
   vehicle::AdaptiveParams<Scalar> params =
@@ -130,6 +134,10 @@ FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const Experime
   s.hf_cutoff_hz = o.hf_cutoff_hz;
   s.log_every = o.log_every;
   s.rate_p0 = o.rate_p0;
+  s.gyro_cutoff_hz = o.gyro_cutoff_hz;
+  s.gyro_notch_hz = o.gyro_notch_hz;
+  s.gyro_notch_bw_hz = o.gyro_notch_bw_hz;
+  s.latency = o.latency;
   return s;
 }
 
@@ -261,6 +269,8 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
   for (std::size_t i = 0; i < o.alphas.size(); ++i) j << (i ? ", " : "") << num(o.alphas[i]);
   j << "], \"seeds\": " << o.seeds << ", \"duration_s\": " << num(runs.empty() ? o.duration : runs[0].result.duration)
     << ", \"gyro_noise\": " << num(o.gyro_noise) << ", \"hf_cutoff_hz\": " << num(o.hf_cutoff_hz) << ", \"rate_p0\": " << num(o.rate_p0)
+    << ", \"signal_path\": {\"gyro_cutoff_hz\": " << num(o.gyro_cutoff_hz) << ", \"gyro_notch_hz\": " << num(o.gyro_notch_hz)
+    << ", \"gyro_notch_bw_hz\": " << num(o.gyro_notch_bw_hz) << ", \"latency_periods\": " << o.latency << "}"
     << ", \"deadzone\": {\"n1_s\": " << num(double(o.deadzone.dz.hard.s))
     << ", \"n2_s1\": " << num(double(o.deadzone.dz.cubic.s1)) << ", \"n2_a\": " << num(double(o.deadzone.dz.cubic.a))
     << ", \"n3_s1\": " << num(double(o.deadzone.dz.smooth.s1)) << ", \"n3_s2\": " << num(double(o.deadzone.dz.smooth.s2))
@@ -345,7 +355,8 @@ void usage(std::ostream& os) {
   os << "usage: quadcopter experiment --out DIR [--alpha A,B,...] [--seeds K] [--duration T]\n"
         "                             [--gyro-noise S] [--hf-cutoff HZ] [--threads N]\n"
         "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
-        "                             [--log-every N] [--rate-p0 P]\n";
+        "                             [--log-every N] [--rate-p0 P]\n"
+        "                             [--gyro-cutoff HZ] [--gyro-notch HZ,BW] [--latency N]\n";
 }
 
 }  // namespace
@@ -399,6 +410,23 @@ int experiment_main(int argc, char** argv) {
       o.log_every = int(dbl(1));
     } else if (a == "--rate-p0") {
       o.rate_p0 = dbl(0);
+    } else if (a == "--gyro-cutoff") {
+      o.gyro_cutoff_hz = dbl(0);
+    } else if (a == "--gyro-notch") {
+      const std::string v = value();
+      const auto comma = v.find(',');
+      if (comma == std::string::npos || !parse_double(v.substr(0, comma).c_str(), o.gyro_notch_hz) ||
+          !parse_double(v.substr(comma + 1).c_str(), o.gyro_notch_bw_hz) || o.gyro_notch_hz < 0) {
+        std::cerr << "experiment: bad value for --gyro-notch: " << v << " (HZ,BW)\n";
+        return 2;
+      }
+    } else if (a == "--latency") {
+      const double d = dbl(0);
+      if (d > vehicle::kMaxCommandLatency || std::floor(d) < d) {
+        std::cerr << "experiment: bad value for --latency: must be a whole number of periods, 0..16\n";
+        return 2;
+      }
+      o.latency = int(d);
     } else if (a == "--n1-s") {
       o.deadzone.dz.hard.s = Scalar(dbl(0));
     } else if (a == "--n2-s1") {

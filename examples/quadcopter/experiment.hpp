@@ -41,6 +41,11 @@ struct FlightSpec {
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int log_every = 4;                    ///< keep every n-th period in the log (1: 400 Hz)
   double rate_p0 = 0.0;                 ///< P0 of G_omega's augmentation; <= 0: the default
+  // The gyro path and command latency (docs/signal_path.md); the defaults are PX4's.
+  double gyro_cutoff_hz = 30.0;         ///< IMU_GYRO_CUTOFF; 0: off
+  double gyro_notch_hz = 0.0;           ///< IMU_GYRO_NF0_FRQ; 0: off
+  double gyro_notch_bw_hz = 20.0;       ///< IMU_GYRO_NF0_BW
+  int latency = 2;                      ///< periods
   /// Optional overrides of the augmentation parameters (applied to default_adaptive_params).
   bool override_params = false;
   vehicle::AdaptiveParams<Scalar> params{};
@@ -110,6 +115,10 @@ struct ExperimentOptions {
   int threads = 2;
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
+  double gyro_cutoff_hz = 30.0;     ///< the gyro path and latency of every run (FlightSpec)
+  double gyro_notch_hz = 0.0;
+  double gyro_notch_bw_hz = 20.0;
+  int latency = 2;
   DeadzoneParams deadzone{};
 };
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,17 @@ int margin_main(int argc, char** argv) {
       ->type_name("K,...");
   app.add_option("--json", json_path, "write the model, the limit and the table to FILE")
       ->type_name("FILE");
+  std::string along_path, along_out;
+  double along_every = 1.0;
+  app.add_option("--along", along_path,
+                 "a run's CSV log (columns t, th_rate_<axis>_p, th_rate_<axis>_i, as the experiment "
+                 "writes): the limit along the flight, as theta_i moves it")
+      ->type_name("RUN.csv");
+  app.add_option("--along-out", along_out,
+                 "with --along: write t, K_p total, K_i total, K_p limit, its frequency to FILE")
+      ->type_name("FILE");
+  app.add_option("--every", along_every, "with --along: one row every S seconds of the log")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -140,6 +152,55 @@ int margin_main(int argc, char** argv) {
                                   ? nlohmann::json(r.phase_margin_deg)
                                   : nlohmann::json(nullptr);
     rows.push_back(row);
+  }
+  if (!along_path.empty()) {
+    if (along_out.empty()) margin_fail("--along: needs --along-out FILE");
+    if (!(std::isfinite(along_every) && along_every > 0.0)) margin_fail("--every: must be > 0");
+    std::ifstream in(along_path);
+    if (!in) margin_fail("--along: cannot read " + along_path);
+    std::string line;
+    if (!std::getline(in, line)) margin_fail("--along: " + along_path + " is empty");
+    std::vector<std::string> names;
+    {
+      std::stringstream h(line);
+      std::string name;
+      while (std::getline(h, name, ',')) names.push_back(name);
+    }
+    const auto column = [&](const std::string& name) {
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return i;
+      margin_fail("--along: " + along_path + " has no column " + name);
+    };
+    const std::size_t ct = column("t"), cp = column("th_rate_" + axis + "_p"),
+                      ci = column("th_rate_" + axis + "_i");
+    std::ofstream out(along_out);
+    out << "t,kp_total,ki_total,kp_limit,frequency_hz\n";
+    double next = 0.0;
+    long row = 1;
+    while (std::getline(in, line)) {
+      ++row;
+      std::vector<double> v;
+      std::stringstream ss(line);
+      std::string cell;
+      while (std::getline(ss, cell, ',')) {
+        char* end = nullptr;
+        v.push_back(std::strtod(cell.c_str(), &end));
+        if (end == cell.c_str()) margin_fail("--along: row " + std::to_string(row) + ": not a number");
+      }
+      if (v.size() != names.size())
+        margin_fail("--along: row " + std::to_string(row) + " has " + std::to_string(v.size()) +
+                    " values, the header " + std::to_string(names.size()));
+      if (v[ct] < next) continue;
+      next = v[ct] + along_every;
+      const RateLoopModel mk = rate_loop_model(plant, ap, ax, rate_hz, latency, alpha, v[ci],
+                                               limit.found ? limit.frequency_hz : 10.0);
+      const RateKpLimit lk = rate_kp_limit(mk, kp_start);
+      out << v[ct] << ',' << alpha * ap.rate_p[ax] + v[cp] << ',' << mk.ki << ','
+          << (lk.found ? lk.kp : std::numeric_limits<double>::quiet_NaN()) << ','
+          << lk.frequency_hz << '\n';
+    }
+    out.close();
+    if (!out) margin_fail("--along-out: cannot write " + along_out);
   }
   if (!json_path.empty()) {
     nlohmann::json j;
