@@ -18,10 +18,13 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "metrics.hpp"
+#include "oscillation.hpp"
+#include "rcac_config.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
 
@@ -31,8 +34,31 @@ using Scalar = float;
 using AP = vehicle::AdaptiveAutopilot<Scalar>;
 using Sim = vehicle::Simulation<AP>;
 
+/// Drift protections of G_omega (every axis) other than the deadzones (core/protection.hpp).
+enum class RateProtection { none, sigma_mod, e_mod, projection, covariance_bound };
+
+/// The values the experiment flies them with (docs/results.md gives the reasoning).
+struct ProtectionSettings {
+  double sigma = 2.5e-5;      ///< sigma-mod: per 400 Hz update, a 100 s leak time constant
+  double e_sigma = 6e-4;      ///< e-mod: per unit |z|; ~100 s at |z| ~ 0.04 (gyro noise 0.05)
+  double box = 0.3;           ///< projection: |K_p|, |K_i| <= box
+  double cov_max = 0.1;       ///< covariance bound: tr P <= cov_max * tr P0 (rescale)
+};
+
+/// The gyro signal path of G_omega and the command latency (docs/signal_path.md); 0 turns each
+/// off. The defaults are PX4's (IMU_GYRO_CUTOFF 30 Hz, no notch) and 2 periods of latency.
+struct SignalPath {
+  double gyro_cutoff_hz = 30.0;  ///< gyro low-pass (biquad) cutoff, Hz
+  double notch_hz = 0.0;         ///< gyro notch centre, Hz
+  double notch_bw_hz = 20.0;     ///< its bandwidth, Hz
+  int latency = 2;               ///< command latency, autopilot periods
+};
+
 struct FlightSpec {
   bool adaptive = false;
+  RateProtection protection = RateProtection::none;  ///< on G_omega, every axis
+  ProtectionSettings protection_settings{};
+  SignalPath signal{};
   Deadzone<Scalar>::Params deadzone{};  ///< on G_omega's pitch axis (kind none: no deadzone)
   double alpha = 1.0;                   ///< of every loop's fixed-gain output
   std::uint64_t seed = 1;
@@ -41,11 +67,9 @@ struct FlightSpec {
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int log_every = 4;                    ///< keep every n-th period in the log (1: 400 Hz)
   double rate_p0 = 0.0;                 ///< P0 of G_omega's augmentation; <= 0: the default
-  // The gyro path and command latency (docs/signal_path.md); the defaults are PX4's.
-  double gyro_cutoff_hz = 30.0;         ///< IMU_GYRO_CUTOFF; 0: off
-  double gyro_notch_hz = 0.0;           ///< IMU_GYRO_NF0_FRQ; 0: off
-  double gyro_notch_bw_hz = 20.0;       ///< IMU_GYRO_NF0_BW
-  int latency = 2;                      ///< periods
+  /// The hyperparameter file (`--rcac-config`), if given: the augmentation parameters instead of
+  /// default_adaptive_params (rate_p0 and the pitch deadzone kind still apply on top).
+  std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;
   /// Optional overrides of the augmentation parameters (applied to default_adaptive_params).
   bool override_params = false;
   vehicle::AdaptiveParams<Scalar> params{};
@@ -61,6 +85,7 @@ struct Sample {
 
 struct FlightResult {
   double J_r = 0, J_omega = 0, hf_moment_ratio = 0;
+  quadcopter::Oscillation oscillation{};  ///< of the pitch-rate error (oscillation.hpp)
   double pitch_gain_drift = 0, pitch_gain_growth = 0;
   std::array<double, 2> pitch_theta_final{};
   double duration = 0;
@@ -91,11 +116,18 @@ inline vehicle::Mission<double, 16> experiment_mission() {
 /// (message in `error`).
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error = nullptr);
 
+/// "" when the signal path is off; else an error naming the flag that set it (until the
+/// plant/autopilot has the signal path, only off is flown).
+
 // ---- the experiment table (quadcopter experiment) ----
 
-/// The five configurations, index 0..4.
-inline constexpr const char* kConfigs[5] = {"fixed", "adaptive", "adaptive-n1", "adaptive-n2",
-                                            "adaptive-n3"};
+/// The configurations, index 0..8: fixed, the paper's four adaptive ones (no deadzone, N1, N2,
+/// N3 on G_omega pitch), and the adaptive autopilot without deadzone plus one drift protection on
+/// G_omega (every axis).
+inline constexpr int kNumConfigs = 9;
+inline constexpr const char* kConfigs[kNumConfigs] = {
+    "fixed",          "adaptive",        "adaptive-n1",         "adaptive-n2", "adaptive-n3",
+    "adaptive-sigma", "adaptive-emod",   "adaptive-projection", "adaptive-covbound"};
 
 /// Parameters of the three deadzones (each run uses the one its configuration names).
 /// Defaults: s = s1 = 0.02 rad/s (the paper's figures), N2 a = 1000 (d = 0.018 rad/s), N3 s2 =
@@ -108,18 +140,18 @@ struct DeadzoneParams {
 struct ExperimentOptions {
   std::string out;                  ///< results folder ("" : keep nothing on disk)
   std::vector<double> alphas{1.0, 0.5};
-  int seeds = 3;
+  std::vector<std::uint64_t> seeds{1, 2, 3};  ///< --seeds LIST (e.g. 1,2,3 or 4-9)
   double duration = 0.0;            ///< s; <= 0: mission + 5 s
   double gyro_noise = 0.01;         ///< rad/s
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int threads = 2;
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
-  double gyro_cutoff_hz = 30.0;     ///< the gyro path and latency of every run (FlightSpec)
-  double gyro_notch_hz = 0.0;
-  double gyro_notch_bw_hz = 20.0;
-  int latency = 2;
   DeadzoneParams deadzone{};
+  ProtectionSettings protection{};
+  SignalPath signal{};
+  std::string rcac_config;          ///< --rcac-config FILE ("" : the library's defaults)
+  std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;  ///< its contents
 };
 
 struct RunRecord {
@@ -131,6 +163,9 @@ struct RunRecord {
 
 FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const ExperimentOptions& o);
 std::string run_name(int config, double alpha, std::uint64_t seed);
+/// Parses a seed list "1,2,3", "4-9" or a mix ("1-3,7"): positive integers, ranges lo-hi with
+/// lo <= hi, no seed twice, at most 10000. On error returns false and says why in `error`.
+bool parse_seeds(const std::string& text, std::vector<std::uint64_t>& seeds, std::string& error);
 /// Flies every (alpha, seed, config) on o.threads threads; writes logs into o.out if set.
 std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error = nullptr);
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o);

@@ -16,11 +16,14 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "metrics.hpp"
+#include "oscillation.hpp"
+#include "rcac_config.hpp"
 
 namespace quadcopter {
 
@@ -43,6 +46,10 @@ struct FlightOptions {
   /// Deadzone on G_omega's pitch adaptive part (adaptive only): none | n1 | n2 | n3, and its
   /// parameters (rad/s; docs/rcac.md section 5).
   std::string deadzone = "none";
+  /// The adaptive autopilot's hyperparameters from a file (`--rcac-config`; rcac_config.hpp);
+  /// null: the library's defaults with `deadzone` on the pitch rate axis. When set, it gives every
+  /// augmentation parameter and `deadzone`/dz_* are not used.
+  std::shared_ptr<const RcacHyperparameters> rcac;
   double dz_s = 0.02;    ///< n1: s
   double dz_s1 = 0.02;   ///< n2, n3: s1
   double dz_a = 1000.0;  ///< n2: a
@@ -91,6 +98,7 @@ struct FlightOptions {
   /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
+  OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
 };
 
 /// Result of one flight. J_r and J_omega as in docs/rcac.md section 9, over every controller step
@@ -114,6 +122,8 @@ struct FlightSummary {
   double hf_moment_ratio = 0.0;    ///< share of tau_y's spectral energy above hf_cutoff_hz
   double pitch_gain_drift = 0.0;   ///< largest max(|theta_p|, |theta_i|) of G_omega pitch (fixed: 0)
   double pitch_gain_growth = 0.0;  ///< its value at the end minus at half time (fixed: 0)
+  /// Sustained narrow peak in the pitch-rate error omega_sp,pitch - omega_pitch (oscillation.hpp).
+  Oscillation oscillation{};
 };
 
 /// A library configure() rejected a value. `parameter` is the library's name for it
