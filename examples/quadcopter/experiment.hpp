@@ -116,9 +116,6 @@ inline vehicle::Mission<double, 16> experiment_mission() {
 /// (message in `error`).
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error = nullptr);
 
-/// "" when the signal path is off; else an error naming the flag that set it (until the
-/// plant/autopilot has the signal path, only off is flown).
-
 // ---- the experiment table (quadcopter experiment) ----
 
 /// The configurations, index 0..8: fixed, the paper's four adaptive ones (no deadzone, N1, N2,
