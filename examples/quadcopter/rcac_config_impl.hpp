@@ -58,6 +58,12 @@ void cast_augmentation(To& out, const From& in) {
   po.covariance.min = S(pi.covariance.min);
   po.covariance.measure = pi.covariance.measure;
   po.covariance.action = pi.covariance.action;
+  // The plausibility gate is not in the file format (a file's flight has it off); copied so
+  // that the in-memory defaults keep it.
+  out.gate.enabled = in.gate.enabled;
+  out.gate.max_measurement = S(in.gate.max_measurement);
+  out.gate.max_slew = S(in.gate.max_slew);
+  out.gate.hold = in.gate.hold;
 }
 }  // namespace detail
 

@@ -102,6 +102,7 @@ class Simulation {
     latency_.reset(trim);
     sensors_.reseed(params_.sensors.seed);
     wind_.reset(params_.wind.seed);
+    faults_.reset();
     autopilot_.reset();
     time_ = 0.0;
   }
