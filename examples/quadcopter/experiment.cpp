@@ -329,17 +329,25 @@ Stat stat(const std::vector<double>& v) {
 
 }  // namespace
 
-std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
+std::vector<RunRecord> run_list(const ExperimentOptions& o) {
   std::vector<RunRecord> runs;
   for (double a : o.alphas)
     for (std::uint64_t s : o.seeds)
       for (int c = 0; c < kNumConfigs; ++c) {
         RunRecord r;
+        r.index = runs.size();
         r.config = c;
         r.alpha = a;
         r.seed = s;
         runs.push_back(r);
       }
+  return runs;
+}
+
+std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error) {
+  std::vector<RunRecord> runs;
+  for (const RunRecord& r : run_list(o))
+    if (int(r.index % std::size_t(o.shards)) == o.shard - 1) runs.push_back(r);
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::string first_error;
@@ -349,12 +357,14 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
       if (i >= runs.size()) return;
       RunRecord& rr = runs[i];
       std::string err;
-      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), !o.out.empty(), &err);
+      const bool logged = !o.out.empty() && (o.log_seeds.empty() || std::find(o.log_seeds.begin(), o.log_seeds.end(),
+                                                                              rr.seed) != o.log_seeds.end());
+      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), logged, &err);
       if (!err.empty()) {
         std::lock_guard<std::mutex> lock(mu);
         if (first_error.empty()) first_error = err;
       }
-      if (!o.out.empty()) {
+      if (logged) {
         const std::string base = o.out + "/" + run_name(rr.config, rr.alpha, rr.seed);
         write_log(base + ".csv", fr);
         write_spectrum(base + ".spectrum.csv", fr);
@@ -516,14 +526,20 @@ void usage(std::ostream& os) {
         "                             [--n1-s S] [--n2-s1 S] [--n2-a A] [--n3-s1 S] [--n3-s2 S]\n"
         "                             [--sigma-mod S] [--e-mod S] [--box B] [--cov-max F]\n"
         "                             [--gyro-cutoff HZ] [--gyro-notch HZ,BW] [--latency N]\n"
-        "                             [--log-every N] [--rate-p0 P] [--rcac-config FILE]\n"
+        "                             [--log-every N] [--log-seeds LIST] [--rate-p0 P]\n"
+        "                             [--rcac-config FILE]\n"
         "  Flies fixed, adaptive, adaptive-n1/-n2/-n3 (deadzone on G_omega pitch) and adaptive\n"
         "  without deadzone plus one drift protection on G_omega: -sigma (sigma-modification,\n"
         "  --sigma-mod, default 2.5e-5 per update), -emod (e-modification, --e-mod, 6e-4),\n"
         "  -projection (|K_p|, |K_i| <= --box, 0.3), -covbound (tr P <= --cov-max * tr P0, 0.1).\n"
-        "  --seeds LIST: e.g. 1,2,3 or 4-9 or 1-3,7 (default 1-3).\n"
+        "  --seeds LIST: e.g. 1,2,3 or 4-9 or 1-3,7 (default 1-3). --log-seeds LIST: only these\n"
+        "                      seeds' runs write their CSV logs (default: every seed).\n"
         "  --gyro-cutoff, --gyro-notch, --latency: the gyro low-pass, notch and command latency\n"
         "                      (0 = off; defaults 30 Hz, 0,20 (off), 2 periods: docs/signal_path.md).\n"
+        "                      (0 = off, the default).\n"
+        "                             [--shard I/N | --merge SHARD_DIR ...]\n"
+        "  --shard I/N: fly only the I-th of N disjoint parts of the run list (runs.json, no summary);\n"
+        "               quadcopter experiment-merge DIR... --out DIR combines all N into the summary\n"
         "  --rcac-config FILE: every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
         "                      configuration still sets the pitch-rate deadzone kind, whose\n"
         "                      widths then come from the file (not with --n1-s ... --n3-s2)\n";
@@ -575,11 +591,11 @@ int experiment_main(int argc, char** argv) {
         o.alphas.push_back(x);
       }
       if (o.alphas.empty()) return 2;
-    } else if (a == "--seeds") {
+    } else if (a == "--seeds" || a == "--log-seeds") {
       const char* v = value();
       std::string why;
-      if (!parse_seeds(v, o.seeds, why)) {
-        std::cerr << "experiment: --seeds: " << why << "\n";
+      if (!parse_seeds(v, a == "--seeds" ? o.seeds : o.log_seeds, why)) {
+        std::cerr << "experiment: " << a << ": " << why << "\n";
         return 2;
       }
     } else if (a == "--sigma-mod") {
@@ -633,6 +649,14 @@ int experiment_main(int argc, char** argv) {
       o.deadzone.dz.smooth.s1 = Scalar(dbl(0));
     } else if (a == "--n3-s2") {
       o.deadzone.dz.smooth.s2 = Scalar(dbl(0));
+    } else if (a == "--shard") {
+      const char* v = value();
+      if (!parse_shard(v, o.shard, o.shards)) {
+        std::cerr << "experiment: bad value for --shard: " << v << " (I/N with 1 <= I <= N)\n";
+        return 2;
+      }
+    } else if (a == "--merge") {
+      o.merge.push_back(value());
     } else if (a == "--rcac-config") {
       o.rcac_config = value();
     } else if (a == "-h" || a == "--help") {
@@ -694,13 +718,38 @@ int experiment_main(int argc, char** argv) {
     std::cerr << "experiment: cannot create " << o.out << ": " << std::strerror(errno) << "\n";
     return 1;
   }
-  std::cerr << "experiment: " << o.alphas.size() * o.seeds.size() * std::size_t(kNumConfigs) << " runs on " << o.threads
-            << " threads\n";
-  std::string err;
-  const auto runs = run_experiment(o, &err);
-  if (!err.empty()) {
-    std::cerr << "experiment: " << err << "\n";
-    return 1;
+  const auto key = shard_key(argc, argv);
+  const std::size_t total = run_list(o).size();
+  std::vector<RunRecord> runs;
+  if (!o.merge.empty()) {
+    if (o.shards > 1) {
+      std::cerr << "experiment: --merge and --shard exclude each other\n";
+      return 2;
+    }
+    try {
+      runs = load_shards(o.merge, key, run_list(o), o.out);
+    } catch (const std::exception& e) {
+      std::cerr << "experiment: --merge: " << e.what() << "\n";
+      return 2;
+    }
+  } else {
+    std::cerr << "experiment: " << total << " runs";
+    if (o.shards > 1) std::cerr << ", shard " << o.shard << "/" << o.shards;
+    std::cerr << " on " << o.threads << " threads\n";
+    std::string err;
+    runs = run_experiment(o, &err);
+    if (!err.empty()) {
+      std::cerr << "experiment: " << err << "\n";
+      return 1;
+    }
+  }
+  std::ofstream(o.out + "/runs.json") << runs_json(runs, total, o, key);
+  if (o.shards > 1) {
+    bool finite_shard = true;
+    for (const auto& r : runs) finite_shard = finite_shard && r.result.finite;
+    std::cerr << "experiment: shard " << o.shard << "/" << o.shards << ": " << runs.size()
+              << " runs in " << o.out << "/runs.json (quadcopter experiment-merge combines the shards)\n";
+    return finite_shard ? 0 : 3;
   }
   std::ofstream(o.out + "/summary.json") << summary_json(runs, o);
   std::ofstream(o.out + "/summary.md") << summary_md(runs, o);
