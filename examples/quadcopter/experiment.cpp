@@ -536,7 +536,6 @@ void usage(std::ostream& os) {
         "                      seeds' runs write their CSV logs (default: every seed).\n"
         "  --gyro-cutoff, --gyro-notch, --latency: the gyro low-pass, notch and command latency\n"
         "                      (0 = off; defaults 30 Hz, 0,20 (off), 2 periods: docs/signal_path.md).\n"
-        "                      (0 = off, the default).\n"
         "                             [--shard I/N | --merge SHARD_DIR ...]\n"
         "  --shard I/N: fly only the I-th of N disjoint parts of the run list (runs.json, no summary);\n"
         "               quadcopter experiment-merge DIR... --out DIR combines all N into the summary\n"
