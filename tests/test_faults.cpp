@@ -357,17 +357,28 @@ TEST_CASE("gate: an outlier is replaced by the last plausible error and adaptati
 TEST_CASE("adaptive autopilot: the rate loop's default gate is on and rides out a 1000 rad/s "
           "gyro sample in hover", "[faults][gate]") {
   using AP = AdaptiveAutopilot<double>;
-  for (const bool gate : {true, false}) {
-    INFO("gate " << gate);
+  // On the ideal path (unfiltered gyro, no latency) the sample reaches RCAC's cost whole and
+  // throws the ungated vehicle off; the default path's 30 Hz low-pass already spreads it out
+  // (docs/robustness.md), so the gate is checked on both.
+  struct Case {
+    bool gate, ideal;
+  };
+  for (const Case c : {Case{true, false}, Case{true, true}, Case{false, true}}) {
+    INFO("gate " << c.gate << ", ideal path " << c.ideal);
     SimulationParams sp;
     sp.faults.gyro_spike.axis = 1;
     sp.faults.gyro_spike.value = 1000.0;
     sp.faults.gyro_spike.time = 6.0;
+    AutopilotParams<double> ap;
+    if (c.ideal) {
+      sp.command_latency = 0;
+      ap.attitude.gyro_cutoff_hz = 0.0;
+    }
     auto sim = std::make_unique<Simulation<AP>>();
-    REQUIRE(sim->configure(sp, AutopilotParams<double>{}).ok());
+    REQUIRE(sim->configure(sp, ap).ok());
     auto p = default_adaptive_params(sim->autopilot().params());
     for (const auto& a : p.rate) REQUIRE(a.gate.enabled);
-    if (!gate)
+    if (!c.gate)
       for (auto& a : p.rate) a.gate.enabled = false;
     REQUIRE(configure_adaptive(sim->autopilot(), p).ok());
     PlantState start;
@@ -380,7 +391,7 @@ TEST_CASE("adaptive autopilot: the rate loop's default gate is on and rides out 
       sim->step(hover);
       worst = std::max(worst, (sim->plant().state().position - hover.position).norm());
     }
-    if (gate) {
+    if (c.gate) {
       CHECK(worst < 0.3);
       CHECK(sim->autopilot().rate_loop().axis(1).augmentation().gated() >= 1);
     } else {

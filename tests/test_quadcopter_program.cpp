@@ -387,16 +387,21 @@ TEST_CASE("quadcopter program: a single gyro outlier at 30 s is ridden out by th
   INFO(on.dump());
   CHECK(on.at("unplanned_touchdowns").get<long>() == 0);
   CHECK(on.at("max_position_error_m").get<double>() < 0.3);
-  // The same flight without the gate: the refit of theta to the outlier flips the rate loop's
-  // gain and the vehicle hits the ground; the summary must say so.
-  REQUIRE(run(common + " -q --gate off --summary '" + path("sq.json") + "'", "sq").status == 0);
+  // The same flight without the gate on the ideal path (unfiltered gyro, no latency: the sample
+  // reaches RCAC whole): the refit of theta to the outlier flips the rate loop's gain and the
+  // vehicle hits the ground; the summary must say so. (On the default path the gyro low-pass
+  // spreads the sample out and the ungated vehicle survives too; docs/robustness.md.)
+  const std::string ideal = " --gyro-cutoff 0 --latency 0";
+  REQUIRE(run(common + ideal + " -q --summary '" + path("sj.json") + "'", "sj").status == 0);
+  CHECK(read_json(path("sj.json")).at("unplanned_touchdowns").get<long>() == 0);
+  REQUIRE(run(common + ideal + " -q --gate off --summary '" + path("sq.json") + "'", "sq").status == 0);
   const nlohmann::json off = read_json(path("sq.json"));
   INFO(off.dump());
   CHECK(off.at("unplanned_touchdowns").get<long>() >= 1);
   CHECK(off.at("first_unplanned_touchdown_s").get<double>() > 30.0);
   CHECK(off.at("max_impact_speed_mps").get<double>() > 5.0);
   CHECK_FALSE(off.at("completed").get<bool>());
-  const Result human = run(common + " --gate off", "sh");
+  const Result human = run(common + ideal + " --gate off", "sh");
   CHECK(human.out.find("HIT THE GROUND") != std::string::npos);
 }
 
