@@ -153,15 +153,29 @@ TEST_CASE("experiment: each drift-protection configuration flies its protection 
   CHECK(box.pitch_gain_drift > 0.099);  // it reaches the bound: the box acts
 }
 
-TEST_CASE("experiment: a signal path other than off is refused while the plant has none",
+TEST_CASE("experiment: the signal path reaches the flight; 0 everywhere is the ideal loop",
           "[experiment]") {
   FlightSpec s;
-  CHECK(signal_path_error(s.signal).empty());
-  s.signal.latency = 2;
+  s.adaptive = true;
+  s.duration = 20;
+  s.gyro_noise = 0.05;
+  CHECK(s.signal.gyro_cutoff_hz > 0);  // PX4's path by default
+  CHECK(s.signal.latency == 2);
   std::string err;
-  const FlightResult r = fly(s, false, &err);
-  CHECK_FALSE(r.finite);
-  CHECK(err.find("--latency") != std::string::npos);
+  const FlightResult path = fly(s, false, &err);
+  REQUIRE(err.empty());
+  s.signal.gyro_cutoff_hz = 0;
+  s.signal.latency = 0;
+  const FlightResult ideal = fly(s, false, &err);
+  REQUIRE(err.empty());
+  REQUIRE(path.finite);
+  REQUIRE(ideal.finite);
+  // The filter removes gyro noise from the moment; the same seed flies differently.
+  CHECK_FALSE(path.J_omega == Approx(ideal.J_omega).epsilon(1e-6));
+  CHECK(path.hf_moment_ratio < ideal.hf_moment_ratio);
+  s.signal.latency = 17;
+  CHECK_FALSE(fly(s, false, &err).finite);
+  CHECK(err.find("command_latency") != std::string::npos);
 }
 
 TEST_CASE("experiment: on the default signal path the no-deadzone adaptive autopilot oscillates and N1 "

@@ -151,8 +151,8 @@ TEST_CASE("quadcopter experiment: reports every run on stderr and writes whole f
   const std::string n = std::to_string(rcac::experiment::kNumConfigs);
   CHECK(r.err.find("run " + n + "/" + n) != std::string::npos);  // not a terminal: a line per run
   const auto files = listing(d / "res");
-  // a log and a spectrum per run, summary.json, summary.md; no temporaries
-  CHECK(files.size() == 2 * std::size_t(rcac::experiment::kNumConfigs) + 2);
+  // a log and a spectrum per run, summary.json, summary.md, runs.json; no temporaries
+  CHECK(files.size() == 2 * std::size_t(rcac::experiment::kNumConfigs) + 3);
   for (const auto& f : files) CHECK(f.find(".tmp-") == std::string::npos);
 }
 
@@ -186,7 +186,9 @@ TEST_CASE("quadcopter: --help lists both subcommands, experiment --help describe
   CHECK(e.status == 0);
   for (const char* flag : {"--out", "--alpha", "--seeds", "--duration", "--gyro-noise",
                            "--hf-cutoff", "--threads", "--log-every", "--rate-p0", "--n1-s",
-                           "--n2-s1", "--n2-a", "--n3-s1", "--n3-s2"}) {
+                           "--n2-s1", "--n2-a", "--n3-s1", "--n3-s2", "--log-seeds", "--sigma-mod",
+                           "--e-mod", "--box", "--cov-max", "--gyro-cutoff", "--gyro-notch",
+                           "--latency"}) {
     INFO(flag);
     const auto at = e.out.find(std::string("  ") + flag + " ");
     REQUIRE(at != std::string::npos);
@@ -194,6 +196,8 @@ TEST_CASE("quadcopter: --help lists both subcommands, experiment --help describe
     CHECK(line.size() > 30);  // a description, not a bare flag
     if (std::string(flag) != "--out") CHECK(line.find('[') != std::string::npos);  // a default
   }
+  for (const char* flag : {"--rcac-config", "--shard", "--merge"})  // described over two lines
+    CHECK(e.out.find(std::string("  ") + flag + " ") != std::string::npos);
 }
 
 TEST_CASE("siso: --help is help, a non-finite alpha is refused", "[program_io]") {

@@ -60,14 +60,6 @@ void apply_protection(vehicle::RateRcac<Scalar>::Params& a, RateProtection which
 
 }  // namespace
 
-std::string signal_path_error(const SignalPath& g) {
-  const char* set = g.gyro_cutoff_hz > 0 ? "--gyro-cutoff"
-                    : g.notch_hz > 0     ? "--gyro-notch"
-                    : g.latency > 0      ? "--latency"
-                                         : nullptr;
-  return set ? std::string(set) + ": the gyro signal path is not in this build (only 0 = off)" : "";
-}
-
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
   FlightResult res;
   const auto fail = [&](const ConfigError& e) {
@@ -75,17 +67,16 @@ FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
     res.finite = false;
     return res;
   };
-  if (const std::string e = signal_path_error(spec.signal); !e.empty()) {
-    if (error) *error = e;
-    res.finite = false;
-    return res;
-  }
   vehicle::SimulationParams sp;
   sp.sensors.gyro_noise = spec.gyro_noise;
   sp.sensors.seed = spec.seed;
   sp.wind.seed = spec.seed + 1000;
+  sp.command_latency = spec.signal.latency;
   vehicle::AutopilotParams<Scalar> ap;
   vehicle::set_alpha(ap, Scalar(spec.alpha));
+  ap.attitude.gyro_cutoff_hz = Scalar(spec.signal.gyro_cutoff_hz);
+  ap.attitude.gyro_notch_hz = Scalar(spec.signal.notch_hz);
+  ap.attitude.gyro_notch_bandwidth_hz = Scalar(spec.signal.notch_bw_hz);
   auto sim = std::make_unique<Sim>();
   if (auto e = sim->configure(sp, ap)) return fail(e);
   vehicle::AdaptiveParams<Scalar> params =
@@ -595,7 +586,7 @@ std::string num_text(double x) {
 }
 
 /// The largest --latency, autopilot periods.
-constexpr int kMaxLatency = 1000;
+constexpr int kMaxLatency = vehicle::kMaxCommandLatency;
 
 /// Every option with its meaning, unit and default (the defaults are ExperimentOptions').
 void usage(std::ostream& os) {
@@ -641,6 +632,7 @@ void usage(std::ostream& os) {
      << "," << num_text(d.signal.notch_bw_hz) << (d.signal.notch_hz > 0 ? "" : " (off)") << "]\n"
         "  --latency N        command latency, whole autopilot periods, 0 to " << kMaxLatency << " ["
      << d.signal.latency << "]\n"
+        "                     (the signal path: docs/signal_path.md)\n"
         "  --rcac-config FILE every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
         "                     configuration still sets the pitch-rate deadzone kind, whose widths\n"
         "                     then come from the file (not with --n1-s ... --n3-s2) [none]\n"
@@ -770,7 +762,17 @@ int experiment_main(int argc, char** argv) {
     }
   }
   if (o.out.empty()) usage_error("--out DIR is required");
-  if (const std::string e = signal_path_error(o.signal); !e.empty()) usage_error(e);
+  {
+    // The gyro path is validated once here, before anything is flown or written.
+    vehicle::AttitudeControlParams<Scalar> ap;
+    ap.gyro_cutoff_hz = Scalar(o.signal.gyro_cutoff_hz);
+    ap.gyro_notch_hz = Scalar(o.signal.notch_hz);
+    ap.gyro_notch_bandwidth_hz = Scalar(o.signal.notch_bw_hz);
+    if (auto e = vehicle::AttitudeControl<Scalar>::validate(ap)) {
+      const std::string p = e.parameter;
+      usage_error((p == "gyro_cutoff_hz" ? "--gyro-cutoff: " : "--gyro-notch: ") + std::string(e.message));
+    }
+  }
   if (!o.rcac_config.empty()) {
     for (int i = 0; i < argc; ++i) {
       const std::string a = argv[i];

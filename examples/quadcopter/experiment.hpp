@@ -45,14 +45,13 @@ struct ProtectionSettings {
   double cov_max = 0.1;       ///< covariance bound: tr P <= cov_max * tr P0 (rescale)
 };
 
-/// The gyro signal path (low-pass, notch, command latency); 0 = off. These are carried here so
-/// that the experiment's flags exist; until the plant/autopilot has the signal path, fly()
-/// rejects a value other than off.
+/// The gyro signal path of G_omega and the command latency (docs/signal_path.md); 0 turns each
+/// off. The defaults are PX4's (IMU_GYRO_CUTOFF 30 Hz, no notch) and 2 periods of latency.
 struct SignalPath {
-  double gyro_cutoff_hz = 0.0;  ///< gyro low-pass (biquad) cutoff, Hz
-  double notch_hz = 0.0;        ///< gyro notch centre, Hz
-  double notch_bw_hz = 0.0;     ///< its bandwidth, Hz
-  int latency = 0;              ///< command latency, autopilot periods
+  double gyro_cutoff_hz = 30.0;  ///< gyro low-pass (biquad) cutoff, Hz
+  double notch_hz = 0.0;         ///< gyro notch centre, Hz
+  double notch_bw_hz = 20.0;     ///< its bandwidth, Hz
+  int latency = 2;               ///< command latency, autopilot periods
 };
 
 struct FlightSpec {
@@ -116,10 +115,6 @@ inline vehicle::Mission<double, 16> experiment_mission() {
 /// Flies one run. Returns an empty, non-finite-flagged result if a configuration is rejected
 /// (message in `error`).
 FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error = nullptr);
-
-/// "" when the signal path is off; else an error naming the flag that set it (until the
-/// plant/autopilot has the signal path, only off is flown).
-std::string signal_path_error(const SignalPath& g);
 
 // ---- the experiment table (quadcopter experiment) ----
 

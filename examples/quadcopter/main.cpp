@@ -3,7 +3,7 @@
 // (docs/rcac.md section 9).
 //
 //   quadcopter [fly] [options]      fly one flight (the default action)
-//   quadcopter experiment --out DIR [...]   the paper's five-configuration experiment
+//   quadcopter experiment --out DIR [...]   the paper's nine-configuration experiment
 //                                   (experiment.cpp; docs/results.md; --shard I/N flies a part)
 //   quadcopter experiment-merge DIR... --out DIR   combines the shards (experiment_shard.cpp)
 //
@@ -26,6 +26,9 @@ namespace rcac::experiment {
 int experiment_main(int argc, char** argv);        // experiment.cpp
 int experiment_merge_main(int argc, char** argv);  // experiment_shard.cpp
 }
+namespace quadcopter {
+int margin_main(int argc, char** argv);  // margin.cpp
+}
 
 namespace {
 
@@ -44,7 +47,8 @@ struct Cli {
   std::string rcac_config, write_rcac_config, write_px4_params;
   bool quiet = false, no_noise = false, allow_incomplete = false;
   double alpha = 1.0;
-  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout, gyro_burst, bias_step;
+  std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout, gyro_burst, bias_step, gyro_notch,
+      rate_p;
   std::vector<std::string> gyro_spike, sensor_stuck, sensor_nan;
   std::string step, gate = "on";
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
@@ -96,6 +100,23 @@ void add_flight_options(CLI::App& app, Cli& c) {
                                   "run the autopilot in single precision (default double)");
   add("--rate", o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at 100 Hz)")
       ->capture_default_str();
+  // The gyro path G_omega sees and the command latency (docs/signal_path.md).
+  add("--gyro-cutoff", o.gyro_cutoff_hz,
+      "Butterworth low-pass on the rate loop's gyro (PX4 IMU_GYRO_CUTOFF), Hz; 0: off")
+      ->capture_default_str();
+  add("--gyro-notch", c.gyro_notch,
+      "notch on the rate loop's gyro (PX4 IMU_GYRO_NF0_FRQ, IMU_GYRO_NF0_BW), Hz; HZ 0: off "
+      "(default 0,20)")
+      ->delimiter(',')
+      ->type_name("HZ,BW");
+  add("--latency", o.latency,
+      "command latency, autopilot periods (sensor -> controller -> mixer -> ESC); 0: none")
+      ->capture_default_str();
+  add("--rate-p", c.rate_p,
+      "G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P): one value "
+      "(roll and pitch) or ROLL,PITCH,YAW (default 0.15,0.15,0.2)")
+      ->delimiter(',')
+      ->type_name("P|R,P,Y");
   // Sensor noise.
   add("--gyro-noise", o.gyro_noise, "gyro white noise sigma, rad/s")->capture_default_str();
   add("--gyro-bias", c.gyro_bias, "constant gyro bias P,Q,R, rad/s (body FRD)")
@@ -279,6 +300,11 @@ std::string flag_for(const std::string& p, const Cli& c) {
       {"velocity_rate_hz", "--rate"},
       {"attitude_rate_hz", "--rate"},
       {"rate_rate_hz", "--rate"},
+      {"gyro_cutoff_hz", "--gyro-cutoff"},
+      {"gyro_notch_hz", "--gyro-notch"},
+      {"gyro_notch_bandwidth_hz", "--gyro-notch"},
+      {"command_latency", "--latency"},
+      {"rate_p", "--rate-p"},
   };
   const auto it = table.find(p);
   if (it != table.end()) return it->second;
@@ -350,6 +376,16 @@ void finish(Cli& c) {
   if (c.given("--gyro-bias")) o.gyro_bias = three(c.gyro_bias, "--gyro-bias", false);
   if (c.given("--wind")) o.wind = three(c.wind, "--wind", false);
   if (c.given("--gust")) o.gust = three(c.gust, "--gust", true);
+  if (c.given("--gyro-notch")) {
+    if (c.gyro_notch.size() != 2)
+      fail("--gyro-notch: expected HZ,BW, got " + std::to_string(c.gyro_notch.size()) + " values");
+    o.gyro_notch_hz = c.gyro_notch[0];
+    o.gyro_notch_bw_hz = c.gyro_notch[1];
+  }
+  if (c.given("--rate-p")) {
+    if (c.rate_p.size() == 1) c.rate_p = {c.rate_p[0], c.rate_p[0], o.rate_p[2]};
+    o.rate_p = three(c.rate_p, "--rate-p", false);
+  }
   if (c.given("--rotor-fault")) {
     const auto& f = c.rotor_fault;
     if (f.size() != 3)
@@ -426,6 +462,7 @@ void finish(Cli& c) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "experiment")
     return rcac::experiment::experiment_main(argc - 2, argv + 2);
+  if (argc > 1 && std::string(argv[1]) == "margin") return quadcopter::margin_main(argc - 1, argv + 1);
   if (argc > 1 && std::string(argv[1]) == "experiment-merge")
     return rcac::experiment::experiment_merge_main(argc - 2, argv + 2);
   Cli c;
@@ -448,6 +485,11 @@ int main(int argc, char** argv) {
       "combine the runs.json of `quadcopter experiment --shard I/N` into the summary: "
       "experiment-merge SHARD_DIR... --out DIR (must come first)");
   merge_cmd->allow_extras();
+  CLI::App* margin_cmd = app.add_subcommand(
+      "margin",
+      "the linearised body-rate loop's stability margins over proportional gains (must come first; "
+      "`quadcopter margin --help` for its options)");
+  margin_cmd->allow_extras();
   app.require_subcommand(0, 1);
   try {
     app.parse(argc, argv);
@@ -460,6 +502,7 @@ int main(int argc, char** argv) {
   if (experiment_cmd->parsed()) fail("experiment: must be the first argument (quadcopter experiment ...)");
   if (merge_cmd->parsed())
     fail("experiment-merge: must be the first argument (quadcopter experiment-merge ...)");
+  if (margin_cmd->parsed()) fail("margin: must be the first argument (quadcopter margin ...)");
   finish(c);
   if (rcac_config_flags(c)) return 0;
 

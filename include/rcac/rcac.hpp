@@ -2,8 +2,10 @@
 //
 //   #include <rcac/rcac.hpp>
 //
-// brings in the RCAC updater (SISO and MIMO), the digital PID regressors, the deadzones and error normalisations,
-// and the other drift protections. Depends on Eigen alone; no heap, no exceptions.
+// brings in the RCAC updaters (SISO and MIMO), the digital PID regressors, the deadzones and error
+// normalisations, the other drift protections, and the measurement-path filters a rate loop runs
+// behind (biquad low-pass and notch, a fixed latency line). Depends on Eigen alone; no heap, no
+// exceptions.
 #pragma once
 
 #include "rcac/core/error.hpp"
@@ -15,3 +17,5 @@
 #include "rcac/core/protection.hpp"
 #include "rcac/core/regressor.hpp"
 #include "rcac/core/mimo_regressor.hpp"
+#include "rcac/core/biquad.hpp"
+#include "rcac/core/delay_line.hpp"

@@ -133,7 +133,7 @@ def case_refly(program, out):
                                     + [a for a in SMALL if a != "--no-figures"])
     total = 0.0
     for fl in best.user_attrs["flights"]:
-        cmd = [program, "--rcac-config", os.path.join(out, "best.json"), "--summary", "-", "-q",
+        cmd = [program, "--rcac-config", os.path.join(out, "best.json"), "--summary", "-", "-q", "--allow-incomplete",
                "--seed", str(fl["seed"]), "--alpha", repr(fl["alpha"]), "--duration", "8", "--float"]
         s = json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, check=True, text=True).stdout)
         check(s["J_r"] == fl["J_r"] and s["J_omega"] == fl["J_omega"],
