@@ -201,7 +201,7 @@ TEST_CASE("a field of the wrong type is rejected with its path") {
     else if (v.is_array()) wrong = {Json(1.0), Json("x"), Json::object()};
     else if (v.is_null()) wrong = {Json("inf"), Json(true), Json::array()};  // an infinite bound
     else wrong = {Json(1.0), Json::array()};
-    if (path == "warmup" || path.size() > 6 && path.compare(path.size() - 6, 6, "warmup") == 0)
+    if (path == "warmup" || (path.size() > 6 && path.compare(path.size() - 6, 6, "warmup") == 0))
       wrong.push_back(Json(2.5));  // an integer field
     if (path.size() > 6 && path.compare(path.size() - 6, 6, "theta0") == 0)
       wrong.push_back(Json::array({Json("0")}));
