@@ -153,7 +153,7 @@ TEST_CASE("experiment: each drift-protection configuration flies its protection 
   CHECK(box.pitch_gain_drift > 0.099);  // it reaches the bound: the box acts
 }
 
-TEST_CASE("experiment: the signal path reaches the flight; 0 everywhere is the ideal loop",
+TEST_CASE("experiment: the signal path reaches the flight, 0 everywhere is the ideal loop",
           "[experiment]") {
   FlightSpec s;
   s.adaptive = true;

@@ -173,7 +173,7 @@ TEST_CASE("faults: a gyro burst adds noise of its sigma on the gyro in its windo
   }
 }
 
-TEST_CASE("faults: a stuck channel repeats its first value in the window; a NaN channel is NaN",
+TEST_CASE("faults: a stuck channel repeats its first value in the window, a NaN channel is NaN",
           "[faults]") {
   for (int c = 0; c < kSensorChannels; ++c) {
     INFO("channel " << kSensorChannelNames[c]);
@@ -265,7 +265,7 @@ RateAug::Params gated_params(bool gate) {
 }
 }  // namespace
 
-TEST_CASE("gate: validation names its parameters; off, it is the ungated augmentation bit for bit",
+TEST_CASE("gate: validation names its parameters, off, it is the ungated augmentation bit for bit",
           "[faults][gate]") {
   RateAug aug;
   auto p = gated_params(true);

@@ -428,7 +428,7 @@ TEST_CASE("MIMO: invalid hyperparameters are rejected with the parameter's name"
   CHECK_FALSE(r.control_rows());
 }
 
-TEST_CASE("MIMO: reset restores θ0 and P0; freeze keeps u = Φθ without adapting", "[mimo]") {
+TEST_CASE("MIMO: reset restores θ0 and P0, freeze keeps u = Φθ without adapting", "[mimo]") {
   using R = rcac::MimoRcac<double, 2, 2, 4, 1>;
   R::Config c;
   c.tap(1) << 1, 0.3, 0, -1;

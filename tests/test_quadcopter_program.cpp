@@ -386,7 +386,7 @@ TEST_CASE("quadcopter program: a single gyro outlier at 30 s is ridden out by th
   CHECK(human.out.find("HIT THE GROUND") != std::string::npos);
 }
 
-TEST_CASE("quadcopter program: touchdowns are reported; a longer --duration hovers at the end",
+TEST_CASE("quadcopter program: touchdowns are reported, a longer --duration hovers at the end",
           "[quadcopter_program][robustness]") {
   {  // Rotor 0 cut at 20 s (at 10 m): the vehicle falls and the flight is not completed.
     REQUIRE(run("--rotor-fault 0,0,20 --duration 30 --summary '" + path("rf.json") + "' -q", "rf")

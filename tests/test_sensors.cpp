@@ -97,7 +97,7 @@ TEST_CASE("Rng: standard normal moments") {
   }
 }
 
-TEST_CASE("sensors: same seed, same sequence bit for bit; different seed differs") {
+TEST_CASE("sensors: same seed, same sequence bit for bit, different seed differs") {
   const PlantState truth = some_truth();
   Sensors a, b, c;
   SensorParams p;
@@ -178,7 +178,7 @@ TEST_CASE("sensor noise has the configured sigma and bias") {
   }
 }
 
-TEST_CASE("zero noise returns the truth; landed is passed through") {
+TEST_CASE("zero noise returns the truth, landed is passed through") {
   SensorParams p;
   p.gyro_noise = p.attitude_noise = p.position_noise = p.velocity_noise = p.acceleration_noise = 0.0;
   Sensors sensors;

@@ -117,7 +117,7 @@ TEMPLATE_TEST_CASE("biquad: notch has a zero at its centre, unity gain away from
   CHECK(m.imag() == Approx(response(c, 20.0, fs).imag()).margin(1e-4));
 }
 
-TEMPLATE_TEST_CASE("biquad: settles on the first sample; cutoff 0 passes through", "[signal_path]",
+TEMPLATE_TEST_CASE("biquad: settles on the first sample, cutoff 0 passes through", "[signal_path]",
                    float, double) {
   using S = TestType;
   Biquad<S, 3> b;
@@ -208,7 +208,7 @@ TEST_CASE("delay line: push returns the sample of d pushes ago, the fill before 
   CHECK(std::string(line.configure(-1).parameter) == "delay");
 }
 
-TEST_CASE("gyro path: G_omega sees the low-passed gyro; cutoff 0 is the unfiltered loop",
+TEST_CASE("gyro path: G_omega sees the low-passed gyro, cutoff 0 is the unfiltered loop",
           "[signal_path]") {
   using namespace rcac::vehicle;
   AttitudeControlParams<double> p;

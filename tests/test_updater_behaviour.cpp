@@ -290,7 +290,7 @@ TEMPLATE_TEST_CASE("the flown mode never adapts on a non-finite input, over rand
   check_non_finite_never_accepted<S, 3, rcac::default_kernel<S, 3>()>();
 }
 
-TEST_CASE("reset restores θ0 and P0; freeze keeps u = φθ without adapting", "[updater]") {
+TEST_CASE("reset restores θ0 and P0, freeze keeps u = φθ without adapting", "[updater]") {
   using R = Upd<double, 2>;
   auto cfg = flown_rate_config<double, 2>();
   cfg.theta0 << 0.1, -0.2;

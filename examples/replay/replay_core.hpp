@@ -451,7 +451,6 @@ inline Log read_log(const std::string& path) {
 }
 
 template <class Scalar, int... Ls>
-<<<<<<< Updated upstream
 Counts dispatch(const Options& o, const SisoFormat& f, LineReader& in, RowWriter& out,
                 std::integer_sequence<int, Ls...>) {
   Counts c;
@@ -460,11 +459,6 @@ Counts dispatch(const Options& o, const SisoFormat& f, LineReader& in, RowWriter
                           : false) ||
                      ...));
   return c;
-=======
-void dispatch(const Options& o, const Log& log, std::ostream& out, std::integer_sequence<int, Ls...>) {
-  static_cast<void>(
-      ((Ls + 1 == log.n_theta ? (run<Scalar, Ls + 1, kMaxFilter>(o, log, out), true) : false) || ...));
->>>>>>> Stashed changes
 }
 
 Counts replay_float(const Options& o, const SisoFormat& f, LineReader& in, RowWriter& out);
