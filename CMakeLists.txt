@@ -37,7 +37,10 @@ target_include_directories(rcac INTERFACE
 add_library(rcac_warnings INTERFACE)
 target_compile_options(rcac_warnings INTERFACE
   -Wall -Wextra -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion -Wold-style-cast
-  -Wfloat-equal -Werror)
+  -Wfloat-equal -Werror
+  # clang's -Wdouble-promotion also flags double -> long double, which the tests' long-double
+  # reference solutions do on purpose; float -> double stays an error under GCC.
+  $<$<CXX_COMPILER_ID:Clang>:-Wno-double-promotion>)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND RCAC_TOP_LEVEL)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
