@@ -1,5 +1,5 @@
-// The RCAC step written the obvious way (issue 5's baseline): dynamic-size Eigen, the textbook formula of
-// rcac.md §3 term by term, and a general inverse of the 2×2 (or 1×1) block
+// The RCAC step written the obvious way (the baseline): dynamic-size Eigen, the textbook formula of
+// docs/algorithm.md §2 term by term, and a general inverse of the 2×2 (or 1×1) block
 //
 //     S   = λ R̄⁻¹ + Φ̃ P Φ̃ᵀ
 //     P_k = (1/λ) [ P − P Φ̃ᵀ S⁻¹ Φ̃ P ]

@@ -1,10 +1,10 @@
-// Analytic floating-point operation counts of the per-step kernels (issue 5).
+// Analytic floating-point operation counts of the per-step kernels.
 //
 // Convention: one flop per multiply, add, subtract or divide of two scalars (a square root also counts
 // one); comparisons, absolute values, sign flips, copies and the finiteness checks of the library
 // (x·0 sums, a guard, not part of the algorithm) do not count. A dot product of length n is n
 // multiplies and n − 1 adds, 2n − 1. Counts are of the algorithm as the library states it
-// (updater.hpp, rcac.md §3), not of any particular compiled code, so the same figure stands beside the
+// (updater.hpp, docs/algorithm.md §2), not of any particular compiled code, so the same figure stands beside the
 // library and the baseline: their ratio of instructions to flops then measures overhead only.
 #pragma once
 

@@ -34,7 +34,7 @@ constexpr int next_index(int idx) noexcept { return idx + 1 == RCAC_BENCH_TABLE 
 
 using KernelFn = void (*)(void* state, const void* in, void* out);
 
-/// What a measurement reports beside its count (the JSON fields of issue 5).
+/// What a measurement reports beside its count (the JSON fields of the benchmark tables).
 struct CaseInfo {
   const char* kernel;   // rcac_step, pid_regressor, deadzone, normalization
   const char* impl;     // rcac | baseline
@@ -77,7 +77,7 @@ constexpr const char* scalar_name() noexcept {
 
 // ---- the RCAC step ------------------------------------------------------------------------------
 
-/// The flown rate-loop hyperparameters (rcac.md §8, simulation P₀): N = [0, −10], P₀ = 1.1e−3·I,
+/// The flown rate-loop hyperparameters (docs/algorithm.md §9, simulation P₀): N = [0, −10], P₀ = 1.1e−3·I,
 /// R_z = 1, R_u = 0.1 (two-row) or 0 (one-row), λ = 1, θ₀ = 0.
 template <class Scalar, int N>
 typename rcac::Rcac<Scalar, N, 2>::Config flown_config(bool two_row) noexcept {

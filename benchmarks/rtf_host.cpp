@@ -1,4 +1,4 @@
-// Closed-loop real-time factor (issue 5): the simulation (plant + sensors + wind + faults + autopilot,
+// Closed-loop real-time factor: the simulation (plant + sensors + wind + faults + autopilot,
 // include/rcac/vehicle/simulation.hpp, default SimulationParams: sensor noise, default wind) flying the
 // order-2 Hilbert mission (4 x 4 grid, 5 m, 10 m up) from the ground for 60 s of simulated time
 // (24,000 autopilot ticks at 400 Hz, 3 plant RK4 steps each), on one thread. Fixed: Autopilot<float>;

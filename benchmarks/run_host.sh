@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Host per-step cost (issue 5): Google Benchmark times and callgrind instruction counts of every kernel
+# Host per-step cost: Google Benchmark times and callgrind instruction counts of every kernel
 # of benchmarks/suite.hpp and of the baseline, joined with the analytic flop counts.
 #   benchmarks/run_host.sh OUTDIR      → OUTDIR/host.json, OUTDIR/host.md (and the raw outputs)
 # Environment: BUILD_DIR (default build-bench), JOBS (default 2), MIN_TIME (Google Benchmark

@@ -1,4 +1,4 @@
-// Vehicle-level kernels (issue 5): the whole adaptive autopilot step (float) and one plant step
+// Vehicle-level kernels: the whole adaptive autopilot step (float) and one plant step
 // (double, host only), in the same KernelFn form as kernels.hpp so that every harness measures them
 // the same way. The case set-up (configure, input tables) and the wrappers are defined out of line in
 // kernels_autopilot.cpp and kernels_plant.cpp, so that the harnesses compile only the declarations
@@ -22,7 +22,7 @@ struct AutopilotOut {
   rcac::vehicle::RotorCommand<float> rotors = rcac::vehicle::RotorCommand<float>::Zero();
 };
 
-/// AdaptiveAutopilot<float> with default_adaptive_params (rcac.md §8: RCAC on all 12 axes of G_r, G_v,
+/// AdaptiveAutopilot<float> with default_adaptive_params (docs/algorithm.md §9: RCAC on all 12 axes of G_r, G_v,
 /// G_q, G_ω; two-row, lθ = 1 on G_r/G_q and 2 on G_v/G_ω), the X500 mixer geometry, no log.
 /// every_tick = true: all four loops at 400 Hz, so every call runs the whole cascade, 12 RCAC updates
 /// and the mixer (the worst tick). false: the default PX4-like schedule (G_r, G_v at 100 Hz): the mean

@@ -1,5 +1,5 @@
 // Independent reference for the RCAC updater: the minimiser of the retrospective cost J_k
-// (rcac.md §2) solved from its normal equations in long double, from scratch at every step.
+// (docs/algorithm.md §1) solved from its normal equations in long double, from scratch at every step.
 #pragma once
 
 #include <Eigen/Dense>

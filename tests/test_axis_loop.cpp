@@ -89,7 +89,7 @@ TEMPLATE_TEST_CASE("axis loop: alpha scales the fixed part only", "[axis_loop]",
   // fixed = 2 * 1 + 0 - 0.5 * 2 = 1; u = 0.25 * 1 + ff 0.5 + adaptive 0.125
   CHECK(loop.step(S(1), S(0), S(2), S(0.5)) == Approx(0.875));
   CHECK(loop.state().fixed == Approx(1.0));
-  // alpha = 0 leaves feedforward + augmentation alone (docs/rcac.md section 1).
+  // alpha = 0 leaves feedforward + augmentation alone (docs/algorithm.md §1).
   REQUIRE(loop.set_alpha(S(0)).ok());
   CHECK(loop.step(S(3), S(0), S(0), S(0.5)) == Approx(0.625));
   CHECK(loop.set_alpha(S(-1)).parameter == std::string("alpha"));

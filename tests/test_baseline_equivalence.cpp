@@ -1,5 +1,5 @@
 // The benchmark's straightforward baseline (benchmarks/baseline_rcac.hpp: dynamic Eigen, general
-// inverse, the formula of rcac.md §3 as written) and the library's Rcac produce the same θ sequence on
+// inverse, the formula of docs/algorithm.md §2 as written) and the library's Rcac produce the same θ sequence on
 // the same data. The benchmarks compare their cost, so they must compute the same thing.
 #include <catch2/catch.hpp>
 

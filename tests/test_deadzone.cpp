@@ -1,4 +1,4 @@
-// Deadzones 𝒩₁, 𝒩₂, 𝒩₃ (rcac.md §5): hand values, continuity and slope at the knots, odd symmetry,
+// Deadzones 𝒩₁, 𝒩₂, 𝒩₃ (docs/algorithm.md §6.1): hand values, continuity and slope at the knots, odd symmetry,
 // the paper's typos shown and not reproduced, parameter validation.
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
@@ -174,7 +174,7 @@ TEST_CASE("the paper's N3 coefficient matrix typo is not reproduced", "[deadzone
   auto value = [](const Eigen::Vector4d& c, double x) { return c(0) + x * (c(1) + x * (c(2) + x * c(3))); };
 
   const Eigen::Vector4d typo = solve(3 * s1 * s1 * s1);  // as printed
-  const Eigen::Vector4d fixed = solve(3 * s1 * s1);      // rcac.md §5
+  const Eigen::Vector4d fixed = solve(3 * s1 * s1);      // docs/algorithm.md §6.1
   CHECK(slope(typo, -s1) == Approx(9.9).margin(0.1));    // the paper's map kinks at −s1
   CHECK(std::abs(slope(fixed, -s1)) < 1e-9);
 

@@ -1,4 +1,4 @@
-// Error normalisations (rcac.md §6): slope ν at 0, bound μ, odd, monotone, agreement with the formulas
+// Error normalisations (docs/algorithm.md §6.2): slope ν at 0, bound μ, odd, monotone, agreement with the formulas
 // evaluated directly in double, composition with a deadzone, parameter validation.
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -20,7 +20,7 @@ bool same_value(S a, S b) {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The formulas as written in rcac.md §6 (atan: corrected prefactor 2μ/π), straight from μ, ν, in double:
+// The formulas as written in docs/algorithm.md §6.2 (atan: corrected prefactor 2μ/π), straight from μ, ν, in double:
 // an evaluation independent of the k/c factoring in the header.
 template <class S>
 double reference(const RationalNormalization<S>&, double mu, double nu, double z) {
@@ -208,7 +208,7 @@ TEMPLATE_TEST_CASE("normalisation default state is valid", "[normalization]", RC
   CHECK(g(S(1e6)) > S(0.99));
 }
 
-TEST_CASE("rcac.md's printed arctangent form has the wrong slope and bound", "[normalization]") {
+TEST_CASE("the arctangent form as first printed has the wrong slope and bound", "[normalization]") {
   const double mu = 0.5, nu = 2.0, h = 1e-6;
   auto printed = [&](double z) { return 2.0 * nu / kPi * std::atan(kPi * nu * z / (2.0 * mu)); };
   const double printed_slope = (printed(h) - printed(-h)) / (2 * h);

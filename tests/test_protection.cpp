@@ -1,4 +1,4 @@
-// Drift protections (rcac.md §7): each checked for what it promises on plain Eigen objects (leak factor,
+// Drift protections (docs/algorithm.md §6.4): each checked for what it promises on plain Eigen objects (leak factor,
 // projection inside/idempotent/interior-preserving/nearest, covariance bound enforced with P kept SPD),
 // then composed with the updater through Protected<>.
 #include <Eigen/Dense>

@@ -178,7 +178,7 @@ TEST_CASE("quadcopter program: J_r and J_omega of the summary agree with the CSV
     CHECK(s.at("steps").get<long>() == 4800);
     CHECK(s.at("duration_s").get<double>() == Approx(12.0).epsilon(1e-12));
     CHECK(csv.at(4799, "t") == Approx(12.0 - 0.0025).epsilon(1e-12));
-    // docs/rcac.md section 9: J_r = sqrt(mean |r_sp - r|^2), J_omega = sqrt(mean (w_sp - w)^2)
+    // docs/algorithm.md §10: J_r = sqrt(mean |r_sp - r|^2), J_omega = sqrt(mean (w_sp - w)^2)
     // for pitch, over every controller step.
     double sr = 0.0, sw = 0.0;
     for (std::size_t k = 0; k < csv.rows.size(); ++k) {

@@ -173,7 +173,7 @@ TEST_CASE("axis loop: a disabled RCAC augmentation is the fixed-gain loop bit fo
   }
 }
 
-TEST_CASE("adaptive autopilot: defaults are rcac.md section 8 and validate", "[rcac_aug]") {
+TEST_CASE("adaptive autopilot: defaults are docs/algorithm.md §9 and validate", "[rcac_aug]") {
   using namespace rcac::vehicle;
   AutopilotParams<float> ap;
   const auto p = default_adaptive_params(ap);

@@ -1,4 +1,4 @@
-// Digital PID regressors (rcac.md §4): hand-computed sequences per kind with and without feedforward,
+// Digital PID regressors (docs/algorithm.md §6.3): hand-computed sequences per kind with and without feedforward,
 // integrator clamp, reset, and non-finite inputs that must leave the state untouched.
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -22,7 +22,7 @@ using Upd = rcac::Rcac<Scalar, L, 2>;
 
 template <class Scalar, int L>
 typename Upd<Scalar, L>::Config flown_rate_config() {
-  typename Upd<Scalar, L>::Config c;  // the flight-tested rate loop (rcac.md §8), flown convention
+  typename Upd<Scalar, L>::Config c;  // the flight-tested rate loop (docs/algorithm.md §9), flown convention
   c.set_p0(Scalar(1.1e-3));
   c.rz = Scalar(1);
   c.ru = Scalar(0.1);
@@ -339,7 +339,7 @@ TEST_CASE("adjust() commits only healthy states", "[updater]") {
 }
 
 TEST_CASE("the two index conventions describe the same controller", "[updater][convention]") {
-  // rcac.md §3: building φ_k from z_k with N = (0, N) is the papers' φ from z_{k−1} with N₁ = N,
+  // docs/algorithm.md §2: building φ_k from z_k with N = (0, N) is the papers' φ from z_{k−1} with N₁ = N,
   // one step later. Feed the same signals both ways and compare the gains.
   rcac::Rcac<double, 1, 2> flown;
   rcac::Rcac<double, 1, 1> paper;

@@ -1,4 +1,4 @@
-// Bare-metal Cortex-M harness (issue 5): runs every kernel of ../suite.hpp under QEMU and counts the
+// Bare-metal Cortex-M harness: runs every kernel of ../suite.hpp under QEMU and counts the
 // instructions of each call from SysTick under -icount shift=10,align=off,sleep=off (docs/benchmarks.md):
 // virtual time advances 2^10 ns per instruction and SysTick, clocked from the 25 MHz CPU clock, by
 // 25.6 ticks per instruction. Every call goes through the same non-inlined timed_call(); the ticks of

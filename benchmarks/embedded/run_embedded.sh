@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cortex-M4F and Cortex-M7 instruction counts of the benchmark kernels under QEMU (issue 5).
+# Cortex-M4F and Cortex-M7 instruction counts of the benchmark kernels under QEMU.
 #   benchmarks/run_embedded.sh OUTDIR    → OUTDIR/embedded.json, OUTDIR/embedded.md (and raw outputs)
 # Environment: TARGETS (default "cortex-m4 cortex-m7"), JOBS (default 2), BUILD_PREFIX (default build-,
 # giving build-m4 and build-m7).

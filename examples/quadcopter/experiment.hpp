@@ -8,7 +8,7 @@
 // flight is the adaptive autopilot with every augmentation disabled, which is the fixed-gain
 // autopilot bit for bit (tests/test_adaptive_autopilot.cpp).
 //
-// Metrics (rcac.md section 9), over every autopilot period of the flight:
+// Metrics (docs/algorithm.md §10), over every autopilot period of the flight:
 //   J_r      = sqrt(mean |p_sp - p|^2)                (true position, m)
 //   J_omega  = sqrt(mean (q_sp - q)^2)                (true pitch rate, rad/s)
 //   hf_moment_ratio, pitch_gain_drift, pitch_gain_growth: metrics.hpp (the same code as the
@@ -144,7 +144,7 @@ struct ExperimentOptions {
   double hf_cutoff_hz = quadcopter::kHfCutoffHz;
   int threads = 2;
   int log_every = 4;
-  double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: rcac.md section 8
+  double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: docs/algorithm.md §9
   DeadzoneParams deadzone{};
   ProtectionSettings protection{};
   SignalPath signal{};

@@ -25,8 +25,8 @@ using AdaptiveDouble = rcac::vehicle::AdaptiveAutopilot<double>;
 using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
 
 namespace {
-// The adaptive autopilot's augmentations: the hyperparameter file if given, else rcac.md
-// section 8 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
+// The adaptive autopilot's augmentations: the hyperparameter file if given, else docs/algorithm.md
+// §9 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
 // deadzone as asked and the attitude deadzone (--dz-att, default kAttitudeDeadzone).
 template <class AP>
 void setup_adaptive(AP& ap, const FlightOptions& o) {

@@ -49,7 +49,7 @@ struct FlightOptions {
   std::string preset = "x500";     ///< x500 | sih | jmavsim
   std::string controller = "fixed";  ///< fixed (PX4 gains) | adaptive (RCAC on every loop)
   /// Deadzone on G_omega's pitch adaptive part (adaptive only): none | n1 | n2 | n3, and its
-  /// parameters (rad/s; docs/rcac.md section 5).
+  /// parameters (rad/s; docs/algorithm.md §6.1).
   std::string deadzone = "none";
   /// The adaptive autopilot's hyperparameters from a file (`--rcac-config`; rcac_config.hpp);
   /// null: the library's defaults with `deadzone` on the pitch rate axis. When set, it gives every
@@ -124,7 +124,7 @@ struct FlightOptions {
   OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
 };
 
-/// Result of one flight. J_r and J_omega as in docs/rcac.md section 9, over every controller step
+/// Result of one flight. J_r and J_omega as in docs/algorithm.md §10, over every controller step
 /// flown: J_r = sqrt(mean |r_sp - r|^2) with r the true position and r_sp the mission's position
 /// setpoint; J_omega = sqrt(mean (omega_sp,pitch - omega_pitch)^2) with omega_sp the rate loop's
 /// setpoint (G_q's output) and omega the true body pitch rate.

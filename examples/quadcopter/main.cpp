@@ -1,6 +1,6 @@
 // quadcopter: flies the reference quadcopter (docs/quadcopter.md) through the order-n Hilbert
 // mission, or a step response, with the cascaded PX4-style autopilot, and reports J_r and J_omega
-// (docs/rcac.md section 9).
+// (docs/algorithm.md §10).
 //
 //   quadcopter [fly] [options]      fly one flight (the default action)
 //   quadcopter experiment --out DIR [...]   the paper's nine-configuration experiment

@@ -2,7 +2,7 @@
 // (G_r, G_v, G_q, G_omega; docs/quadcopter.md "Autopilot / Axis loop").
 //
 //   y_fixed = K_p e + I - K_d d                   (d: measured derivative, supplied by the caller)
-//   u_raw   = alpha y_fixed + ff + u_adaptive     (docs/rcac.md section 1)
+//   u_raw   = alpha y_fixed + ff + u_adaptive     (docs/algorithm.md §1)
 //   u       = clamp(u_raw, output_min, output_max)
 //
 // I holds K_i * integral(e dt) in output units (as PX4 does, so that its limit is an output
@@ -35,7 +35,7 @@ namespace rcac::control {
 ///   void reset();
 /// where applied_prev is the loop's total output actually applied at the previous step (after
 /// this loop's limits and any later limiting reported through AxisLoop::report_applied), which is
-/// what the retrospective cost needs (docs/rcac.md section 2). The adaptive share of it, if wanted,
+/// what the retrospective cost needs (docs/algorithm.md §1). The adaptive share of it, if wanted,
 /// is applied_prev - (alpha y_fixed + ff) of that step, available from AxisLoop::state().
 ///
 /// An augmentation may instead have
@@ -59,7 +59,7 @@ struct AxisLoopParams {
   Scalar integrator_limit = std::numeric_limits<Scalar>::infinity();
   Scalar output_min = -std::numeric_limits<Scalar>::infinity();  ///< < 0 (or -inf)
   Scalar output_max = std::numeric_limits<Scalar>::infinity();   ///< > 0 (or +inf)
-  Scalar alpha = Scalar(1);  ///< scale of the fixed-gain output, >= 0 (docs/rcac.md section 1)
+  Scalar alpha = Scalar(1);  ///< scale of the fixed-gain output, >= 0 (docs/algorithm.md §1)
   Scalar dt = Scalar(0);     ///< period at which this loop runs, s, > 0
 };
 

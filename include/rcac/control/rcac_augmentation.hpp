@@ -1,4 +1,4 @@
-// Layer 2: the RCAC augmentation of one loop axis (docs/rcac.md sections 1-6; the paper's
+// Layer 2: the RCAC augmentation of one loop axis (docs/algorithm.md §1–§6; the paper's
 // "adaptive G_r / G_v / G_q / G_omega"), to plug into the Augmentation slot of AxisLoop.
 //
 // Built only from the core: the updater (Rcac), a digital PID regressor (PidRegressor), the
@@ -11,7 +11,7 @@
 //     u_k   = Rcac.step(z_k, phi_k, v_{k-1})           the adaptive term, u_k = phi_k theta_k
 //
 // Which control enters the retrospective cost: the paper's loop output is alpha y_fixed + u_rcac,
-// and rcac.md section 2 wants the control "actually applied". From the adaptive controller's
+// and docs/algorithm.md §1 wants the control "actually applied". From the adaptive controller's
 // view the fixed-gain loop is part of the plant, so v_{k-1} is the *adaptive share* of what was
 // applied at k-1: u_{k-1} itself when nothing clipped, and (applied - alpha y_fixed - ff) when
 // this loop's limits or a later limiter (mixer, thrust limits, speed limit) cut the output (the
@@ -20,7 +20,7 @@
 //
 // Index convention: phi_k is built from the current error and u_k is applied at once, so the
 // response of z to u is delayed by one extra sample and the flown filter is N = (0, N) with
-// NF = 2 (rcac.md section 3). The filter lives in Params::updater.filter.
+// NF = 2 (docs/algorithm.md §2). The filter lives in Params::updater.filter.
 //
 // With `enabled == false` step() returns exactly 0 and touches nothing, so the loop is the
 // fixed-gain loop bit for bit (the same arithmetic as NoAugmentation).
@@ -99,7 +99,7 @@ class RcacAugmentation {
     typename Updater::Config updater{};               ///< P0, theta0, R_z, R_u, lambda, N_i
     typename Regressor::Params regressor{};           ///< dt (the loop's period), integrator limit
     typename Deadzone<Scalar>::Params deadzone{};     ///< none / N1 (hard) / N2 (cubic) / N3 (smooth)
-    bool deadzone_in_cost = true;                     ///< z_k = g(N(e_k)) (rcac.md section 5)
+    bool deadzone_in_cost = true;                     ///< z_k = g(N(e_k)) (docs/algorithm.md §6.1)
     bool deadzone_in_regressor = true;                ///< phi_k from N(e_k) (Hammerstein)
     typename Normalization<Scalar>::Params normalization{};  ///< g, in the cost only
     GateParams gate{};                                ///< plausibility gate (off)

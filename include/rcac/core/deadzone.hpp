@@ -1,4 +1,4 @@
-// Deadzones 𝒩₁, 𝒩₂, 𝒩₃ of the deadzone-augmented autopilot (docs: rcac.md §5), plus the identity.
+// Deadzones 𝒩₁, 𝒩₂, 𝒩₃ of the deadzone-augmented autopilot (docs/algorithm.md §6.1), plus the identity.
 //
 // A deadzone replaces the performance variable z by 𝒩(z) so that small errors (sensor noise, limit-cycle
 // ripple) do not drive the adaptation, which is what makes the gains drift. All maps are odd: they are
@@ -61,7 +61,7 @@ class IdentityDeadzone : public detail::ElementwiseMap<IdentityDeadzone<Scalar>,
   Scalar derivative(Scalar) const noexcept { return Scalar(1); }
 };
 
-/// 𝒩₁, the hard deadzone: 0 for |x| ≤ s, x otherwise (rcac.md §5). Discontinuous at ±s, with a jump
+/// 𝒩₁, the hard deadzone: 0 for |x| ≤ s, x otherwise (docs/algorithm.md §6.1). Discontinuous at ±s, with a jump
 /// of height s; the paper found it gave the least drift.
 template <class Scalar>
 class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar> {
@@ -89,11 +89,11 @@ class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>
   Params params_{};
 };
 
-/// 𝒩₂: zero band, cubic a(|x| − s₁)³ up to s₂ = s₁ + d, d = 1/√(3a), then slope 1 (rcac.md §5).
+/// 𝒩₂: zero band, cubic a(|x| − s₁)³ up to s₂ = s₁ + d, d = 1/√(3a), then slope 1 (docs/algorithm.md §6.1).
 /// Because 3ad² = 1, the outer branch a d³ + 3ad²(|x| − s₂) is |x| − (s₁ + 2d/3): the output lags the
 /// input by that constant bias, unlike 𝒩₃. C¹ everywhere (C² at ±s₁).
 ///
-/// The paper's first case reads "x < s₂"; it must be x < −s₂ (rcac.md §5). Its "α" is `a` here.
+/// The paper's first case reads "x < s₂"; it must be x < −s₂ (docs/algorithm.md §6.1). Its "α" is `a` here.
 template <class Scalar>
 class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scalar> {
  public:
@@ -160,7 +160,7 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
   Scalar offset_{};
 };
 
-/// 𝒩₃: zero band, cubic S from (s₁, 0) to (s₂, s₂), then exactly the identity (rcac.md §5). The cubic
+/// 𝒩₃: zero band, cubic S from (s₁, 0) to (s₂, s₂), then exactly the identity (docs/algorithm.md §6.1). The cubic
 /// p_u has p(s₁) = 0, p′(s₁) = 0, p(s₂) = s₂, p′(s₂) = 1; with t = x − s₁, d = s₂ − s₁ and τ = t/d ∈ [0, 1)
 /// it is
 ///     p_u = (s₁ + 2s₂) τ² − (s₁ + s₂) τ³ = τ²(A − Bτ),   A = s₁ + 2s₂,  B = s₁ + s₂,

@@ -1,4 +1,4 @@
-// erf for the per-step paths: the erf normalisation (rcac.md §6) flown on the rate and velocity
+// erf for the per-step paths: the erf normalisation (docs/algorithm.md §6.2) flown on the rate and velocity
 // loops. In single precision and for |x| < 1, which is where a loop's normalised error spends most of
 // its time, rcac evaluates its own polynomial: no division and no libm call, where newlib's erff
 // spends ≈ 70 Cortex-M7 cycles (LLVM's model, docs/benchmarks.md) around a division. Beyond |x| = 1 and in double precision, std::erf.

@@ -1,4 +1,4 @@
-// Error normalisations g (rcac.md §6): odd, increasing, saturating maps with slope ν at 0 and bound μ,
+// Error normalisations g (docs/algorithm.md §6.2): odd, increasing, saturating maps with slope ν at 0 and bound μ,
 // applied to z in the retrospective cost so that one large error (a gust, a set-point step) cannot
 // throw the gains far in a single update. The flown rate and velocity loops use erf with μ = 1, ν = 1.1.
 //
@@ -8,7 +8,7 @@
 //     tanh        g(z) = μ · tanh(νz/μ)
 //     erf         g(z) = μ · erf(√π νz / (2μ))
 //
-// Correction: rcac.md §6 prints the arctangent map as (2ν/π)·atan(πνz/(2μ)). That has slope ν²/μ at 0
+// Correction: docs/algorithm.md §6.2 prints the arctangent map as (2ν/π)·atan(πνz/(2μ)). That has slope ν²/μ at 0
 // and bound ν, so it meets the stated (ν, μ) only when μ = ν. Since atan′(0) = 1 and atan → π/2, the map
 // with slope ν and bound μ needs the prefactor 2μ/π: d/dz (2μ/π)·atan(πνz/(2μ)) at 0 = (2μ/π)(πν/(2μ)) = ν.
 // The other four check out as printed (each is μ·h(νz/μ·c) with h′(0)·c = 1, h → 1).
@@ -32,7 +32,7 @@
 
 namespace rcac {
 
-/// μ and ν of every saturating map (rcac.md §6).
+/// μ and ν of every saturating map (docs/algorithm.md §6.2).
 template <class Scalar>
 struct NormalizationParams {
   Scalar mu = Scalar(1);  ///< μ > 0: the bound, |g(z)| < μ
@@ -121,7 +121,7 @@ class RationalNormalization : public detail::SaturatingMapBase<Scalar>,
   }
 };
 
-/// g(z) = (2μ/π)·atan(πνz/(2μ)) (corrected from rcac.md §6's print; see the file comment).
+/// g(z) = (2μ/π)·atan(πνz/(2μ)) (corrected from docs/algorithm.md §6.2's print; see the file comment).
 template <class Scalar>
 class AtanNormalization : public detail::SaturatingMapBase<Scalar>,
                           public detail::ElementwiseMap<AtanNormalization<Scalar>, Scalar> {
@@ -328,7 +328,7 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
   ErfNormalization<Scalar> erf_{};
 };
 
-/// outer ∘ inner as one functor, e.g. g(𝒩(z)) (rcac.md §6). Holds copies; configure them through
+/// outer ∘ inner as one functor, e.g. g(𝒩(z)) (docs/algorithm.md §6.2). Holds copies; configure them through
 /// outer()/inner(). Both must map scalar_type to scalar_type.
 template <class Outer, class Inner>
 class Composed : public detail::ElementwiseMap<Composed<Outer, Inner>, typename Outer::scalar_type> {

@@ -1,4 +1,4 @@
-// Drift protections other than the deadzones (rcac.md §7): σ-modification (leakage toward θ₀),
+// Drift protections other than the deadzones (docs/algorithm.md §6.4): σ-modification (leakage toward θ₀),
 // e-modification, projection of θ onto a box or an ellipsoid, and bounds on the covariance P.
 // (Freezing is Rcac::freeze().) None is in the flight-tested code; each is an option that composes with
 // the deadzones and with the others.

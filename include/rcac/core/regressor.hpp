@@ -1,4 +1,4 @@
-// Digital PID regressors φ_k (rcac.md §4), built per axis from the (possibly deadzoned) error e:
+// Digital PID regressors φ_k (docs/algorithm.md §6.3), built per axis from the (possibly deadzoned) error e:
 //
 //     φ_k = [ e_k,  γ_k,  e_k − e_{k−1},  r_k ]     entries present by kind, always in this order
 //     γ_k = clamp(γ_{k−1} + e_{k−1}·Δt, ±γ_max)

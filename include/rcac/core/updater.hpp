@@ -1,4 +1,4 @@
-// The RCAC recursive-least-squares updater (docs/algorithm.md; rcac.md §2–3).
+// The RCAC recursive-least-squares updater (docs/algorithm.md; §1–§2).
 //
 // One instance adapts the gains θ of one scalar control channel u_k = φ_k θ_k. Each step minimises,
 // exactly, the retrospective cost
@@ -96,7 +96,7 @@ struct StepResult {
   constexpr bool updated() const noexcept { return status == StepStatus::updated; }
 };
 
-/// Hyperparameters of one updater (rcac.md §2, §8). Defaults are valid except `filter`, which has
+/// Hyperparameters of one updater (docs/algorithm.md §1, §9). Defaults are valid except `filter`, which has
 /// no sensible default: its sign encodes the sign of the plant's response and must be chosen.
 template <class Scalar, int NTheta, int NF>
 struct RcacConfig {

@@ -7,7 +7,7 @@
 //   G_q  (P)     [e_q]                  (0, -0.1)            1.0       0.001   1    none
 //   G_w  (PI)    [e, int e dt, +-0.3]   (0, -10)             1.1e-3    0.1     1    erf(mu 1, nu 1.1)
 //
-// These are rcac.md section 8 (P0 of the rate loop: the value flown in simulation), lambda = 1,
+// These are docs/algorithm.md §9 (P0 of the rate loop: the value flown in simulation), lambda = 1,
 // theta0 = 0, deadzone in the cost and in the regressor. They are the defaults of
 // default_adaptive_params(); docs/results.md says how they behave on the reference plant and
 // which values the experiment used. Each loop has a switch (`enabled`), each loop keeps its own
@@ -95,7 +95,7 @@ typename RateRcac<Scalar>::GateParams rate_gate(Scalar dt) noexcept {
   return g;
 }
 
-/// rcac.md section 8 for every axis, with each regressor's dt the period of its loop under `ap`'s
+/// docs/algorithm.md §9 for every axis, with each regressor's dt the period of its loop under `ap`'s
 /// loop rates.
 template <class Scalar>
 AdaptiveParams<Scalar> default_adaptive_params(const AutopilotParams<Scalar>& ap) noexcept {

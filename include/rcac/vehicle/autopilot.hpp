@@ -32,7 +32,7 @@ struct AutopilotParams {
   Scalar attitude_rate_hz = Scalar(400);  ///< attitude setpoint + G_q
   Scalar rate_rate_hz = Scalar(400);      ///< G_omega + mixer
   /// Re-initialise every loop and augmentation when `landed` goes from true to false
-  /// (docs/rcac.md section 8: RCAC restarts at every take-off).
+  /// (docs/algorithm.md §9: RCAC restarts at every take-off).
   bool reset_on_takeoff = true;
   PositionControlParams<Scalar> position{};  ///< its *_dt are overwritten from the rates
   AttitudeControlParams<Scalar> attitude{};  ///< idem
