@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The test suite in another build: the same CTest run as scripts/test.sh, every test executable.
-#   scripts/check.sh sanitize   GCC, -fsanitize=address,undefined (any report fails the test), -O1
-#   scripts/check.sh clang      clang++ (Debian clang), Release
+# The test suite in another build: the same CTest run as scripts/test.sh.
+#   scripts/check.sh sanitize   GCC, -fsanitize=address,undefined (any report fails the test), -O1;
+#                               the library's tests (SANITIZE_ALL=1: every test executable)
+#   scripts/check.sh clang      clang++ (Debian clang), Release, every test executable
 # Build directories build-sanitize/ and build-clang/ (BUILD_DIR overrides); extra arguments go to ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,5 +29,19 @@ case "$mode" in
     ;;
   *) echo "check.sh: unknown mode '$mode' (sanitize, clang)" >&2; exit 2 ;;
 esac
+if [ "$mode" = sanitize ] && [ -z "${SANITIZE_ALL:-}" ]; then
+  # The library's own tests (layers 1-3: every header a flight stack or a user includes, and the
+  # closed loop through them), so that the stage stays within CI's time budget on 2 cores;
+  # SANITIZE_ALL=1 builds and runs every test executable, the programs' tests included.
+  tests=(test_updater test_updater_behaviour test_kernels test_robustness test_deadzone
+         test_normalization test_protection test_regressor test_numeric test_erf test_signal_path
+         test_mimo_updater test_mimo_regressor test_axis_loop test_rcac_augmentation
+         test_augmentation_protection test_faults test_rate_margin test_attitude test_mixer
+         test_plant test_sensors test_closed_loop)
+  cmake --build "$BUILD" -j "$JOBS" --target "${tests[@]}"
+  regex="^($(IFS='|'; echo "${tests[*]}")):"
+  ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "$JOBS" -R "$regex" "$@"
+  exit 0
+fi
 cmake --build "$BUILD" -j "$JOBS"
 ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "$JOBS" "$@"
