@@ -320,19 +320,20 @@ def work(args, worker):
         return value
 
     label = "[worker %d] " % worker if args.workers > 1 or worker > 0 else ""
-    callbacks = [progress(optuna, label), optuna.study.MaxTrialsCallback(
-        args.trials, states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED))]
+    callbacks = [progress(optuna, label)]
     W = optuna.trial.TrialState.WAITING
     R = optuna.trial.TrialState.RUNNING
+    # One trial at a time, started only while finished + running trials fall short of --trials:
+    # a trial RUNNING elsewhere counts, since it finishes or, if its worker died, goes stale and is
+    # re-enqueued (WAITING) with its parameters, and that retry takes its place in the count.
     while True:
-        if len(finished(optuna, study)) < args.trials or study.get_trials(deepcopy=False, states=(W,)):
-            study.optimize(objective, callbacks=callbacks,
-                           n_trials=None if len(finished(optuna, study)) < args.trials else 1)
-            continue
         optuna.storages.fail_stale_trials(study)
-        if study.get_trials(deepcopy=False, states=(W,)):
+        running = study.get_trials(deepcopy=False, states=(R,))
+        if (study.get_trials(deepcopy=False, states=(W,))
+                or len(finished(optuna, study)) + len(running) < args.trials):
+            study.optimize(objective, callbacks=callbacks, n_trials=1)
             continue
-        if not study.get_trials(deepcopy=False, states=(R,)):
+        if not running:
             return study
         time.sleep(HEARTBEAT_S)
 
