@@ -3,9 +3,12 @@
 
 Each trial writes one hyperparameter file (the program's --rcac-config JSON, docs/tuning.md) and
 flies the `quadcopter` program with it over every (alpha, seed) of the search set, reading each
-flight's --summary. Objective (minimised): the mean over those flights of
+flight's --summary. By default a flight is docs/results.md's experiment flight on the default
+signal path: the mission, then a hover up to 400 s, gyro noise 0.05 rad/s, the conditions in which
+the pitch-rate gains of the paper's set drift until the rate loop oscillates. Objective
+(minimised): the mean over those flights of
 
-    J_r + w * J_omega  (+ penalties: oscillation, hover drift growth, a failed flight)
+    J_r + w * J_omega  (+ penalties: oscillation, hover drift growth, a failed flight or crash)
 
 with an intermediate report after every flight, so that Optuna's pruner stops clearly bad trials
 early. The study lives in one storage (default a SQLite file in --out): running the same command
@@ -115,7 +118,8 @@ def flight_set(args):
 def flight_command(args, config_file, alpha, seed):
     # --allow-incomplete: a flight that does not complete is scored (flight_score), not an error.
     cmd = [program_path(args), "--rcac-config", config_file, "--summary", "-", "-q",
-           "--allow-incomplete", "--seed", str(seed), "--alpha", repr(alpha)]
+           "--allow-incomplete", "--seed", str(seed), "--alpha", repr(alpha),
+           "--gyro-noise", repr(args.gyro_noise)]
     if args.duration > 0:
         cmd += ["--duration", repr(args.duration)]
     if args.float:
@@ -142,17 +146,26 @@ def oscillation_penalty(summary, args):
     return 0.0
 
 
+def flight_failed(summary, args):
+    """True for a flight that crashed or lost its path: a non-finite command, a touchdown away
+    from the mission's landing (a crash: the vehicle fell to the ground), more than
+    --max-position-error off the path, or a flight at least as long as the mission that did not
+    complete it (the program's status "failed"). A flight shorter than the mission (--duration
+    below it) cannot complete it and is judged by the rest only."""
+    if (summary.get("non_finite_commands", 0) > 0 or summary.get("unplanned_touchdowns", 0) > 0
+            or summary.get("max_position_error_m", 0.0) > args.max_position_error
+            or summary.get("status") == "failed"):
+        return True
+    whole = not (summary.get("duration_s", 0.0) < summary.get("mission_duration_s", 0.0))
+    return whole and not summary.get("completed", False)
+
+
 def flight_score(summary, args):
     """(score, failed): J_r + w J_omega plus the penalties of one flight."""
     jr, jw = summary.get("J_r"), summary.get("J_omega")
     if jr is None or jw is None or not (math.isfinite(jr) and math.isfinite(jw)):
         return FAILED_PENALTY, True
-    failed = (summary.get("non_finite_commands", 0) > 0
-              or summary.get("max_position_error_m", 0.0) > args.max_position_error)
-    # A flight of the whole mission must complete it; a truncated one (--duration) cannot.
-    whole = not (summary.get("duration_s", 0.0) < summary.get("mission_duration_s", 0.0))
-    if whole and not summary.get("completed", False):
-        failed = True
+    failed = flight_failed(summary, args)
     if failed:
         return FAILED_PENALTY, True
     s = jr + args.w_omega * jw
@@ -177,7 +190,9 @@ def evaluate(args, doc, report=None):
             flights.append({"alpha": alpha, "seed": seed, "J_r": s.get("J_r"),
                             "J_omega": s.get("J_omega"), "score": score, "failed": failed,
                             "pitch_gain_growth": s.get("pitch_gain_growth"),
-                            "oscillation": s.get("oscillation")})
+                            "oscillation": s.get("oscillation"),
+                            "unplanned_touchdowns": s.get("unplanned_touchdowns"),
+                            "status": s.get("status")})
             if report is not None:
                 report(step, total / (step + 1), failed, flights)
         return total / len(flights), flights
@@ -264,7 +279,7 @@ def open_study(optuna, args, worker=0):
 def study_settings(args):
     """What defines the objective: a resumed study must keep it."""
     return {"space": args.space, "alphas": args.alphas, "seeds": args.seeds,
-            "duration": args.duration, "float": args.float, "w_omega": args.w_omega,
+            "duration": args.duration, "gyro_noise": args.gyro_noise, "float": args.float, "w_omega": args.w_omega,
             "drift_weight": args.drift_weight, "drift_allowance": args.drift_allowance,
             "oscillation_penalty": args.oscillation_penalty,
             "max_position_error": args.max_position_error, "flight_args": list(args.flight_args)}
@@ -487,7 +502,12 @@ def parser():
     ap.add_argument("--space", default="rate", choices=["rate", "all"])
     ap.add_argument("--alphas", type=floats, default=[1.0, 0.5])
     ap.add_argument("--seeds", type=ints, default=[101, 102, 103], help="noise seeds of the search")
-    ap.add_argument("--duration", type=float, default=30.0, help="s per flight (0: whole mission)")
+    ap.add_argument("--duration", type=float, default=400.0,
+                    help="s per flight: the mission (~87 s), then a hover at its last waypoint up "
+                    "to this time, as docs/results.md's experiment (0: the mission only, landing)")
+    ap.add_argument("--gyro-noise", type=float, default=0.05,
+                    help="gyro white-noise sigma of every flight, rad/s (the experiment's 0.05; "
+                    "the program's own default is 0.01)")
     ap.add_argument("--float", action=argparse.BooleanOptionalAction, default=True,
                     help="fly the autopilot in single precision (as on the flight computer)")
     ap.add_argument("--w-omega", type=float, default=1.0, help="weight w of J_omega")
@@ -505,8 +525,19 @@ def parser():
     return ap
 
 
+def check_args(args):
+    if not (math.isfinite(args.gyro_noise) and args.gyro_noise >= 0):
+        sys.exit("tune.py: --gyro-noise: must be finite and >= 0")
+    if not (math.isfinite(args.duration) and args.duration >= 0):
+        sys.exit("tune.py: --duration: must be finite and >= 0")
+    for flag in ("--gyro-noise", "--duration", "--seed", "--alpha", "--rcac-config", "--summary"):
+        if any(a == flag or a.startswith(flag + "=") for a in args.flight_args):
+            sys.exit("tune.py: --flight-args: %s is set by tune.py itself (use its own option)" % flag)
+
+
 def main():
     args = parser().parse_args()
+    check_args(args)
     if args.command == "score":
         if not args.config:
             sys.exit("tune.py score: give the hyperparameter file")

@@ -8,6 +8,8 @@
   refly   the exported best.json flown by the quadcopter program gives exactly the recorded
           J_r, J_omega of every flight of the best trial, and their objective its value
   workers --workers 2 on one SQLite study: the trial count as asked, both workers contributed
+  crash   a flight that crashes (a rotor lost in flight) scores as failed, and so does a whole
+          mission that did not complete; a resume with another --gyro-noise is refused
 
 usage: test_tune.py CASE --program PATH/TO/quadcopter
 """
@@ -30,7 +32,7 @@ import tune  # noqa: E402
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 FINISHED = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
-# Short flights: a trial is a few tenths of a second.
+# Short flights: a trial is a few tenths of a second. The gyro noise is tune.py's default (0.05).
 SMALL = ["--seeds", "1", "--alphas", "1,0.5", "--duration", "8", "--startup", "3", "--no-figures"]
 
 
@@ -73,6 +75,12 @@ def case_resume(program, out):
     check(all(second[n] == first[n] for n in first), "the first run's trials kept unchanged")
     check(sorted(second) == [0, 1, 2, 3, 4], "the second run numbered on from the first")
     no_duplicates(load(out))
+    # The gyro noise is part of the objective: a resume with another one is refused, untouched.
+    r = subprocess.run(command(program, out, 6, ["--gyro-noise", "0.01"]), stderr=subprocess.PIPE,
+                       text=True)
+    check(r.returncode != 0 and "other settings" in r.stderr and '"gyro_noise": 0.05' in r.stderr,
+          "a resume with --gyro-noise 0.01 refused (stored 0.05)")
+    check(snapshot(load(out)) == second, "the refused resume left the study as it was")
 
 
 def case_kill(program, out):
@@ -134,7 +142,8 @@ def case_refly(program, out):
     total = 0.0
     for fl in best.user_attrs["flights"]:
         cmd = [program, "--rcac-config", os.path.join(out, "best.json"), "--summary", "-", "-q", "--allow-incomplete",
-               "--seed", str(fl["seed"]), "--alpha", repr(fl["alpha"]), "--duration", "8", "--float"]
+               "--seed", str(fl["seed"]), "--alpha", repr(fl["alpha"]), "--duration", "8", "--float",
+               "--gyro-noise", "0.05"]
         s = json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, check=True, text=True).stdout)
         check(s["J_r"] == fl["J_r"] and s["J_omega"] == fl["J_omega"],
               "quadcopter --rcac-config best.json, alpha %g seed %d: J_r %r J_omega %r as recorded"
@@ -159,11 +168,47 @@ def case_workers(program, out):
     no_duplicates(s)
 
 
+def case_crash(program, out):
+    paper = os.path.join(out, "paper.json")
+    subprocess.run([program, "--write-rcac-config", paper], check=True)
+    args = tune.parser().parse_args(["score", paper, "--program", program])
+    # Rotor 0 loses all its thrust at 20 s, 10 m up: the vehicle falls to the ground while the
+    # mission's set-point is still in the air (an unplanned touchdown), 30 s of the mission.
+    crash = ["--seed", "1", "--alpha", "1", "--gyro-noise", "0.05", "--float", "--duration", "30",
+             "--rotor-fault", "0,0,20"]
+    base = [program, "--rcac-config", paper, "--summary", "-", "-q", "--allow-incomplete"]
+    s = json.loads(subprocess.run(base + crash, stdout=subprocess.PIPE, check=True, text=True).stdout)
+    check(s["unplanned_touchdowns"] > 0, "the rotor-loss flight crashed (%d unplanned touchdowns)"
+          % s["unplanned_touchdowns"])
+    check(tune.flight_score(s, args) == (tune.FAILED_PENALTY, True), "the crash scores as failed")
+    # Each criterion on its own, on a good flight's summary (30 s, no fault).
+    good = json.loads(subprocess.run(base + crash[:-2], stdout=subprocess.PIPE, check=True,
+                                     text=True).stdout)
+    check(good["unplanned_touchdowns"] == 0 and good["status"] == "truncated"
+          and not tune.flight_score(good, args)[1], "the same flight without the fault is not failed")
+    for key, value in (("unplanned_touchdowns", 1), ("non_finite_commands", 3),
+                       ("max_position_error_m", 3.5), ("status", "failed"), ("J_r", float("nan"))):
+        bad = dict(good)
+        bad[key] = value
+        check(tune.flight_score(bad, args) == (tune.FAILED_PENALTY, True),
+              "a summary with %s = %r scores as failed" % (key, value))
+    whole = dict(good, duration_s=400.0, mission_duration_s=87.0, completed=False, status="completed")
+    check(tune.flight_score(whole, args)[1], "a flight past the mission that did not complete it failed")
+    whole["completed"] = True
+    check(not tune.flight_score(whole, args)[1], "a flight past the mission that completed it did not")
+    # tune.py score flies the crash as part of its set and averages the penalty in.
+    text = subprocess.run([sys.executable, TUNE, "score", paper, "--program", program, "--seeds", "1",
+                           "--alphas", "1", "--duration", "30", "--flight-args", "--rotor-fault 0,0,20"],
+                          stdout=subprocess.PIPE, check=True, text=True).stdout
+    check(float(text.strip().split()[-1]) == tune.FAILED_PENALTY, "tune.py score of the crash: %s"
+          % text.strip().splitlines()[-1])
+
+
 def main():
     if len(sys.argv) != 4 or sys.argv[2] != "--program":
         sys.exit(__doc__)
     case = {"resume": case_resume, "kill": case_kill, "refly": case_refly,
-            "workers": case_workers}[sys.argv[1]]
+            "workers": case_workers, "crash": case_crash}[sys.argv[1]]
     out = tempfile.mkdtemp(prefix="rcac_tune_test_")
     try:
         case(os.path.abspath(sys.argv[3]), out)
