@@ -53,11 +53,12 @@ def suggest(trial, space):
     """Parameters of one trial: the rate loop (every axis alike, as the PX4 set keeps them) and
     the pitch-rate deadzone; with space 'all' also P0 and R_u of the three outer loops."""
     p = {
-        "rate.p0": trial.suggest_float("rate.p0", 1e-5, 1e-1, log=True),
+        "rate.p0": trial.suggest_float("rate.p0", 1e-5, 1.0, log=True),
         "rate.ru": trial.suggest_float("rate.ru", 1e-3, 10.0, log=True),
         "rate.n": trial.suggest_float("rate.n", -100.0, -0.5, log=False),
         "pitch.deadzone": trial.suggest_categorical("pitch.deadzone", ["none", "n1", "n2", "n3"]),
-        "pitch.dz_s1": trial.suggest_float("pitch.dz_s1", 0.002, 0.1, log=True),
+        # Up to 10 sigma of the search's gyro noise (0.05 rad/s; docs/results.md sets 3 sigma).
+        "pitch.dz_s1": trial.suggest_float("pitch.dz_s1", 0.002, 0.5, log=True),
     }
     if space == "all":
         for loop in ("position", "velocity", "attitude"):
@@ -219,6 +220,11 @@ def storage_url(args):
     if args.storage:
         return args.storage
     return "sqlite:///" + os.path.abspath(os.path.join(args.out, "study.db"))
+
+
+def storage_text(args):
+    """The storage as the results name it: the default SQLite file by --out as given."""
+    return args.storage or "sqlite:///" + os.path.join(args.out, "study.db")
 
 
 def make_storage(optuna, args):
@@ -416,7 +422,7 @@ def export(args, study=None):
     counts = {}
     for t in trials:
         counts[t.state.name] = counts.get(t.state.name, 0) + 1
-    record = {"study": STUDY, "storage": storage_url(args), "settings": study.user_attrs["settings"],
+    record = {"study": STUDY, "storage": storage_text(args), "settings": study.user_attrs["settings"],
               "best": {"number": best.number, "value": best.value, "params": best.params,
                        "flights": best.user_attrs.get("flights")},
               "trials": counts}
@@ -425,7 +431,7 @@ def export(args, study=None):
         f.write("\n")
     lines = ["# RCAC hyperparameter search (scripts/tune.py)", "",
              "Study `%s`, storage `%s`; trials by state: %s." % (
-                 STUDY, storage_url(args), ", ".join("%s %d" % kv for kv in sorted(counts.items()))),
+                 STUDY, storage_text(args), ", ".join("%s %d" % kv for kv in sorted(counts.items()))),
              "", "Settings: `%s`" % json.dumps(study.user_attrs["settings"]), "",
              "Best trial %d, objective %.6g:" % (best.number, best.value), "",
              "| parameter | value |", "|---|---|"]
