@@ -1,4 +1,4 @@
-// `quadcopter experiment`: the five configurations of docs/quadcopter.md section 3 on identical
+// `quadcopter experiment`: the nine configurations of docs/quadcopter.md "Experiment" on identical
 // missions, noise and seeds, for each alpha and seed, one run per thread (docs/results.md).
 // Also holds fly(), the one translation unit that instantiates the adaptive simulation.
 #include "experiment.hpp"
@@ -564,6 +564,8 @@ std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptio
       }
       m << " |\n";
     }
+  // The table's fixed-point format is not the footnote's: 0.01 rad/s, 10 Hz, not 0.0100, 10.0000.
+  m << std::defaultfloat << std::setprecision(6);
   m << "\nmean ± sample standard deviation over seeds " << seed_list(o.seeds) << "; gyro noise " << o.gyro_noise
     << " rad/s; HF cutoff " << o.hf_cutoff_hz << " Hz; oscillation: runs with a sustained narrow peak in the "
        "pitch-rate error (examples/quadcopter/oscillation.hpp), its frequency and onset ranges over those runs.\n";
@@ -600,7 +602,8 @@ void usage(std::ostream& os) {
         "alpha and seed: fixed, adaptive, adaptive-n1/-n2/-n3 (the paper's deadzones on G_omega's\n"
         "pitch axis) and adaptive without deadzone plus one drift protection on G_omega\n"
         "(-sigma, -emod, -projection, -covbound), and prints the table of J_r, J_omega,\n"
-        "hf_moment_ratio and pitch_gain_drift (docs/results.md).\n"
+        "hf_moment_ratio, pitch_gain_drift, pitch_gain_growth and the oscillation measure\n"
+        "(docs/quadcopter.md \"Experiment\", docs/results.md).\n"
         "\n"
         "usage: quadcopter experiment --out DIR [options]\n"
         "\n"
