@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
-# rcac-replay's throughput and memory on a multi-GB log: generates a CSV of SIZE_GB (default 2)
-# into a temporary folder (removed at the end), replays it (double and --float, lθ = 2, the flown
+# rcac-replay's throughput and memory on a multi-GB log: generates a CSV of SIZE_GB GiB (default 2;
+# a fraction such as 0.25 is allowed) into a temporary folder (removed at the end, with the
+# replay's output), replays it (double and --float, lθ = 2, the flown
 # rate-loop settings), and prints rows per second and the peak resident memory (GNU time's
 # "Maximum resident set size") of each run. The tool streams, so the peak must not grow with SIZE_GB.
-#   benchmarks/replay_stream.sh [SIZE_GB]        (BUILD_DIR as for scripts/run.sh)
+#   benchmarks/replay_stream.sh [SIZE_GB]        (BUILD_DIR as for scripts/run.sh; JOBS build jobs, 2)
+# Results and the commands that made them: docs/benchmarks.md "Replaying a multi-GB log".
 # Needs /usr/bin/time (Debian package time: scripts/deps.sh timing, called below).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SIZE_GB=${1:-2}
+if ! target=$(awk -v g="$SIZE_GB" 'BEGIN { if (g !~ /^[0-9]*\.?[0-9]+$/ || g + 0 <= 0) exit 1;
+                                            printf "%.0f", g * 1024 * 1024 * 1024 }'); then
+  echo "replay_stream.sh: SIZE_GB must be a positive number of GiB (e.g. 2 or 0.5), got '$SIZE_GB'" >&2
+  exit 2
+fi
 BUILD=${BUILD_DIR:-build}
 case "$BUILD" in /*) ;; *) BUILD="$ROOT/$BUILD" ;; esac
 "$ROOT/scripts/deps.sh" run timing
@@ -23,7 +30,6 @@ awk 'BEGIN { srand(1); i = 0; u = 0;
                i += e * 0.0025; if (i > 0.3) i = 0.3; if (i < -0.3) i = -0.3;
                printf "%.9g,%.9g,%.9g,%.9g\n", e, e, i, u; u = 0.05 * e } }' >"$TMP/block.csv"
 echo "z,phi_0,phi_1,u_prev" >"$TMP/log.csv"
-target=$((SIZE_GB * 1024 * 1024 * 1024))
 block=$(stat -c %s "$TMP/block.csv")
 reps=$(( (target + block - 1) / block ))
 for _ in $(seq "$reps"); do cat "$TMP/block.csv"; done >>"$TMP/log.csv"
