@@ -7,7 +7,7 @@ pkgs=()
 for what in "$@"; do
   case "$what" in
     build)    pkgs+=(cmake make g++ libeigen3-dev) ;;
-    test)     pkgs+=(cmake make g++ libeigen3-dev catch2 libcli11-dev nlohmann-json3-dev) ;;
+    test)     pkgs+=(cmake make g++ libeigen3-dev catch2 libcli11-dev nlohmann-json3-dev pkgconf) ;;  # pkgconf: the install test's pkg-config
     run)      pkgs+=(cmake make g++ libeigen3-dev libcli11-dev nlohmann-json3-dev) ;;
     plots)    pkgs+=(python3 python3-matplotlib python3-numpy) ;;
     robustness) pkgs+=(python3) ;;  # scripts/robustness.py (faults.sh, soak.sh)

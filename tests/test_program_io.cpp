@@ -159,7 +159,8 @@ TEST_CASE("quadcopter experiment: reports every run on stderr and writes whole f
 TEST_CASE("quadcopter: a flight that does not complete says so and exits 3 unless allowed",
           "[program_io]") {
   const fs::path d = fresh("incomplete");
-  // alpha 0: no fixed-gain output at all, the vehicle never leaves the ground.
+  // alpha 0: no fixed-gain feedback at all; the feedforward alone flies the vehicle away (it ends
+  // ~137 m from the mission's end point).
   const Result r = quad(d, "--alpha 0 --no-noise --summary s.json");
   CHECK(r.status == 3);
   CHECK(r.out.find("MISSION FAILED") != std::string::npos);

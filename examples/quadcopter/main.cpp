@@ -98,7 +98,7 @@ void add_flight_options(CLI::App& app, Cli& c) {
       ->capture_default_str();
   c.opt["--float"] = app.add_flag("--float", o.single_precision,
                                   "run the autopilot in single precision (default double)");
-  add("--rate", o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at 100 Hz)")
+  add("--rate", o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at min(100, rate) Hz)")
       ->capture_default_str();
   // The gyro path G_omega sees and the command latency (docs/signal_path.md).
   add("--gyro-cutoff", o.gyro_cutoff_hz,
