@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Where one kernel call's instructions go on a Cortex-M (docs/benchmarks.md "Where the autopilot's
+# Where one kernel call's instructions go on a Cortex-M (docs/benchmarks.md "Where the autopilot's cycles and
 # instructions go"): the harness image built with -g (same code: -g does not change GCC's output),
 # run under qemu-system-arm with one instruction per translation block and an execution trace, then
 # profile_trace.py averages the kernel's timed calls and attributes every executed instruction to

@@ -6,7 +6,7 @@
 // waypoint until `duration` (no landing, so RCAC is not restarted mid-run). The autopilot runs in
 // float at 400 Hz (rate and attitude loops 400 Hz, position and velocity 100 Hz). The fixed-gain
 // flight is the adaptive autopilot with every augmentation disabled, which is the fixed-gain
-// autopilot bit for bit (tests/test_adaptive_autopilot.cpp).
+// autopilot bit for bit (tests/test_rcac_augmentation.cpp).
 //
 // Metrics (docs/algorithm.md §10), over every autopilot period of the flight:
 //   J_r      = sqrt(mean |p_sp - p|^2)                (true position, m)
