@@ -196,20 +196,44 @@ TEMPLATE_TEST_CASE("axis loop: report_applied undoes integration only into satur
   CHECK(loop.state().integrator == Approx(0.2));
 }
 
-TEMPLATE_TEST_CASE("axis loop: a non-finite input holds the output and the state", "[axis_loop]",
-                   float, double) {
+TEMPLATE_TEST_CASE("axis loop: a non-finite input outputs the trim and keeps the state",
+                   "[axis_loop]", float, double) {
   using S = TestType;
   AxisLoop<S, FakeAugmentation<S>> loop;
   REQUIRE(loop.configure(pid<S>(S(1), S(1), S(0), S(0.1))).ok());
-  CHECK(loop.step(S(0.5), S(0)) == Approx(0.5));
+  CHECK(loop.step(S(0.5), S(0)) == Approx(0.5));  // K_p e = 0.5, then I = 0.05
   const S nan = std::numeric_limits<S>::quiet_NaN();
-  CHECK(loop.step(S(0.5), nan) == Approx(0.5));
+  // The trim alpha I + ff, not the last output 0.5 (its P term was one instant's error).
+  CHECK(loop.step(S(0.5), nan) == Approx(0.05));
   CHECK_FALSE(loop.state().valid);
   CHECK(loop.state().integrator == Approx(0.05));
+  CHECK(loop.state().adaptive == Approx(0));
+  CHECK(loop.state().adaptive_applied == Approx(0));
   CHECK(loop.augmentation().calls == 1);
-  CHECK(loop.step(S(0), S(0), std::numeric_limits<S>::infinity()) == Approx(0.5));
+  // With a finite feedforward it is added; alpha scales I only.
+  REQUIRE(loop.set_alpha(S(0.5)).ok());
+  CHECK(loop.step(S(0), S(0), std::numeric_limits<S>::infinity(), S(0.2)) == Approx(0.225));
+  CHECK(loop.step(nan, S(0), S(0), nan) == Approx(0.025));
+  CHECK(loop.augmentation().calls == 1);
+  REQUIRE(loop.set_alpha(S(1)).ok());
   CHECK(loop.step(S(0), S(0)) == Approx(0.05));
   CHECK(loop.state().valid);
+  CHECK(loop.augmentation().calls == 2);
+}
+
+TEMPLATE_TEST_CASE("axis loop: the trim a non-finite input outputs respects the limits",
+                   "[axis_loop]", float, double) {
+  using S = TestType;
+  AxisLoop<S> loop;
+  auto p = pid<S>(S(0), S(10), S(0), S(0.1));
+  p.output_max = S(0.3);
+  p.output_min = S(-0.3);
+  REQUIRE(loop.configure(p).ok());
+  loop.step(S(0.4), S(0));  // I = 0.4 -> clamped output next
+  loop.step(S(0), S(0));
+  const S out = loop.step(std::numeric_limits<S>::quiet_NaN(), S(0));
+  CHECK(out == Approx(0.3));
+  CHECK(loop.state().saturated);
 }
 
 TEMPLATE_TEST_CASE("axis loop: configure names the rejected parameter", "[axis_loop]", float,

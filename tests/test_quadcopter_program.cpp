@@ -449,12 +449,16 @@ TEST_CASE("quadcopter program: fault flags are validated, named, and listed in -
       {"--gyro-bias-step 0,1e999,0,1", "--gyro-bias-step"},  // not finite (CLI11 or FaultParams)
       {"--gate maybe", "--gate"},
       {"--dz-att -0.1", "--dz-att"},
+      {"--att-box -1", "--att-box"},
+      {"--rate-box inf", "--rate-box"},
+      {"--cascade-hold maybe", "--cascade-hold"},
       {"--log-every 0", "--log-every"},
   };
   check_bad_flags(cases);
   const Result h = run("--help", "helpf");
   for (const char* flag : {"--gyro-burst", "--gyro-spike", "--sensor-stuck", "--sensor-nan",
-                           "--gyro-bias-step", "--gate", "--dz-att", "--log-every"}) {
+                           "--gyro-bias-step", "--gate", "--dz-att", "--att-box", "--rate-box",
+                           "--cascade-hold", "--log-every"}) {
     INFO(flag);
     CHECK(h.out.find(flag) != std::string::npos);
   }

@@ -27,7 +27,8 @@ using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
 namespace {
 // The adaptive autopilot's augmentations: the hyperparameter file if given, else docs/algorithm.md
 // §9 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
-// deadzone as asked and the attitude deadzone (--dz-att, default kAttitudeDeadzone).
+// deadzone as asked, the attitude deadzone (--dz-att, default kAttitudeDeadzone) and the box
+// projections on G_q and G_omega (--att-box, --rate-box; kAttitudeBox, kRateBox).
 template <class AP>
 void setup_adaptive(AP& ap, const FlightOptions& o) {
   using S = typename AP::scalar_type;
@@ -52,6 +53,9 @@ void setup_adaptive(AP& ap, const FlightOptions& o) {
     for (auto& a : p.rate) a.gate.enabled = false;
   rcac::vehicle::attitude_deadzone(
       p, S(o.dz_att >= 0.0 ? o.dz_att : rcac::vehicle::kAttitudeDeadzone));
+  rcac::vehicle::attitude_projection(
+      p, S(o.att_box >= 0.0 ? o.att_box : rcac::vehicle::kAttitudeBox));
+  rcac::vehicle::rate_projection(p, S(o.rate_box >= 0.0 ? o.rate_box : rcac::vehicle::kRateBox));
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
 }
 }  // namespace

@@ -61,9 +61,15 @@ struct FlightOptions {
   double dz_s2 = 0.05;   ///< n3: s2
   /// The rate loop's plausibility gate (adaptive only; rcac::vehicle::rate_gate()): on by default.
   bool gate = true;
+  /// AutopilotParams::cascade_hold (adaptive only): on by default.
+  bool cascade_hold = true;
   /// Hard deadzone half-width on G_q's three axes (adaptive only), rad; < 0: the library's
   /// rcac::vehicle::kAttitudeDeadzone, 0: none.
   double dz_att = -1.0;
+  /// Box projections |theta| <= B on G_q's and G_omega's adaptive gains (adaptive only); < 0:
+  /// the library's kAttitudeBox, kRateBox; 0: none.
+  double att_box = -1.0;
+  double rate_box = -1.0;
   bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
   double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)
   std::uint64_t seed = 1;          ///< sensor noise; the gust uses a seed derived from it

@@ -235,6 +235,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   ap.attitude.gyro_notch_hz = Scalar(o.gyro_notch_hz);
   ap.attitude.gyro_notch_bandwidth_hz = Scalar(o.gyro_notch_bw_hz);
   ap.attitude.rate_p = detail::vec(o.rate_p).template cast<Scalar>();
+  ap.cascade_hold = o.cascade_hold;
   if (detail::attitude_step(o.step)) {
     ap.position.alpha_position = Scalar(0);
     ap.position.alpha_velocity = Scalar(0);

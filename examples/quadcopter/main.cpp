@@ -50,7 +50,7 @@ struct Cli {
   std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout, gyro_burst, bias_step, gyro_notch,
       rate_p;
   std::vector<std::string> gyro_spike, sensor_stuck, sensor_nan;
-  std::string step, gate = "on";
+  std::string step, gate = "on", cascade_hold = "on";
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);
@@ -80,8 +80,20 @@ void add_flight_options(CLI::App& app, Cli& c) {
                                    "plausibility gate on the rate loop's adaptation (adaptive): on, off")
                         ->check(CLI::IsMember({"on", "off"}))
                         ->capture_default_str();
+  c.opt["--cascade-hold"] =
+      app.add_option("--cascade-hold", c.cascade_hold,
+                     "hold the outer loops' adaptation while an inner loop distrusts its "
+                     "measurement (non-finite or gated), and 0.1 s after (adaptive): on, off")
+          ->check(CLI::IsMember({"on", "off"}))
+          ->capture_default_str();
   add("--dz-att", o.dz_att,
       "hard deadzone on G_q's adaptive part (every axis), rad; 0: none (default: the library's)");
+  add("--att-box", o.att_box,
+      "box projection |theta| <= B on G_q's adaptive gain (every axis); 0: none (default: the "
+      "library's kAttitudeBox, 4)");
+  add("--rate-box", o.rate_box,
+      "box projection |K_p|, |K_i| <= B on G_omega's adaptive gains (every axis); 0: none "
+      "(default: the library's kRateBox, 0.2)");
   add("--preset", o.preset, "plant: x500 (Holybro X500, PX4 Gazebo), sih (PX4 SIH), jmavsim")
       ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
       ->capture_default_str();
@@ -214,6 +226,10 @@ bool rcac_config_flags(Cli& c) {
     for (const char* flag : {"--deadzone", "--dz-s", "--dz-s1", "--dz-a", "--dz-s2"})
       if (c.given(flag))
         fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzone)");
+    for (const char* flag : {"--dz-att", "--att-box", "--rate-box"})
+      if (c.given(flag))
+        fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzones and "
+                                 "protections)");
     if (c.given("--controller") && c.o.controller != "adaptive")
       fail("--rcac-config: needs --controller adaptive");
     c.o.controller = "adaptive";
@@ -403,8 +419,13 @@ void finish(Cli& c) {
     o.dropout_end = c.dropout[1];
   }
   o.gate = c.gate == "on";
+  o.cascade_hold = c.cascade_hold == "on";
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
+  if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))
+    fail("--att-box: must be finite and >= 0");
+  if (c.given("--rate-box") && !(o.rate_box >= 0.0 && std::isfinite(o.rate_box)))
+    fail("--rate-box: must be finite and >= 0");
   if (c.given("--gyro-burst")) {
     const auto& b = c.gyro_burst;
     if (b.size() != 3)

@@ -43,6 +43,10 @@ namespace rcac::control {
 /// and the loop then also hands it AxisLoopState::adaptive_applied of the previous step, the
 /// adaptive share of what was applied (what RCAC's retrospective cost needs,
 /// rcac_augmentation.hpp).
+///
+/// Optional, for the cascade's adaptation hold (AxisLoop::hold_adaptation, AxisLoop::degraded):
+///   void hold(bool on);              // keep adapting (false) or hold the adapted state (true)
+///   bool gate_frozen() const;        // its own plausibility gate distrusts the measurement
 template <class Scalar>
 struct NoAugmentation {
   constexpr Scalar step(Scalar, Scalar, Scalar) noexcept { return Scalar(0); }
@@ -77,7 +81,7 @@ struct AxisLoopState {
   Scalar adaptive_applied = Scalar(0);
   Scalar integrator = Scalar(0);  ///< I, output units
   bool saturated = false;         ///< the limits (or a later limiter) clipped the output
-  bool valid = true;              ///< false: a non-finite input; the output was held
+  bool valid = true;              ///< false: a non-finite input; the output was the trim alpha I + ff
 };
 
 namespace detail {
@@ -86,6 +90,15 @@ struct takes_adaptive_share : std::false_type {};
 template <class A, class S>
 struct takes_adaptive_share<A, S,
                             std::void_t<decltype(std::declval<A&>().step(S(), S(), S(), S()))>>
+    : std::true_type {};
+template <class A, class = void>
+struct can_hold : std::false_type {};
+template <class A>
+struct can_hold<A, std::void_t<decltype(std::declval<A&>().hold(true))>> : std::true_type {};
+template <class A, class = void>
+struct has_gate : std::false_type {};
+template <class A>
+struct has_gate<A, std::void_t<decltype(bool(std::declval<const A&>().gate_frozen()))>>
     : std::true_type {};
 }  // namespace detail
 
@@ -160,10 +173,23 @@ class AxisLoop {
     State& s = state_;
     integrator_before_ = s.integrator;
     if (!all_finite(error + setpoint + measured_derivative + feedforward)) {
-      // A dropout must neither corrupt the integrator nor reach the augmentation; holding the
-      // last applied output is the least surprising thing to hand an actuator.
+      // A dropout must neither corrupt the integrator nor reach the augmentation. The output is
+      // the loop's trim, alpha I + feedforward: the integral is the loop's estimate of the
+      // steady output the axis needs, while the proportional, derivative and adaptive terms of
+      // the last step are one noisy instant, which, held for the length of the dropout, drives
+      // the axis open-loop (docs/robustness.md, the NaN pitch gyro).
       s.valid = false;
-      s.output = s.applied;
+      const Scalar ff = all_finite(feedforward) ? feedforward : Scalar(0);
+      const Scalar raw = params_.alpha * s.integrator + ff;
+      const bool high = raw > params_.output_max;
+      const bool low = raw < params_.output_min;
+      s.fixed = s.integrator;
+      s.feedforward = ff;
+      s.adaptive = Scalar(0);
+      s.output = high ? params_.output_max : (low ? params_.output_min : raw);
+      s.applied = s.output;
+      s.adaptive_applied = Scalar(0);
+      s.saturated = high || low;
       return s.output;
     }
     s.valid = true;
@@ -229,6 +255,24 @@ class AxisLoop {
   Scalar output() const noexcept { return state_.applied; }
   Augmentation& augmentation() noexcept { return augmentation_; }
   const Augmentation& augmentation() const noexcept { return augmentation_; }
+
+  /// True when the last step did not trust its measurement: it was not finite (the output was
+  /// held) or the augmentation's plausibility gate rejected it or still holds after it.
+  bool degraded() const noexcept {
+    if constexpr (detail::has_gate<Augmentation>::value)
+      return !state_.valid || augmentation_.gate_frozen();
+    else
+      return !state_.valid;
+  }
+
+  /// Holds (true) or releases (false) the augmentation's adaptation; its output keeps using the
+  /// adapted state. A no-op for an augmentation without hold(bool).
+  void hold_adaptation(bool on) noexcept {
+    if constexpr (detail::can_hold<Augmentation>::value)
+      augmentation_.hold(on);
+    else
+      static_cast<void>(on);
+  }
 
   /// alpha may be changed in flight (detuning experiments) without resetting the state.
   ConfigError set_alpha(Scalar alpha) noexcept {
@@ -298,6 +342,15 @@ class AxisLoop3 {
 
   Loop& axis(int i) noexcept { return axes_[idx(i)]; }
   const Loop& axis(int i) const noexcept { return axes_[idx(i)]; }
+
+  /// Any axis degraded at its last step (AxisLoop::degraded).
+  bool degraded() const noexcept {
+    return axes_[0].degraded() || axes_[1].degraded() || axes_[2].degraded();
+  }
+  /// AxisLoop::hold_adaptation on every axis.
+  void hold_adaptation(bool on) noexcept {
+    for (auto& a : axes_) a.hold_adaptation(on);
+  }
 
   Vector error() const noexcept { return gather([](const auto& s) { return s.error; }); }
   Vector fixed() const noexcept { return gather([](const auto& s) { return s.fixed; }); }

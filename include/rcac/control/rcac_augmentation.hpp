@@ -141,8 +141,9 @@ class RcacAugmentation {
     output_ = Scalar(0);
     z_ = Scalar(0);
     status_ = StepStatus::not_configured;
-    if (gate_frozen_) updater_.freeze(false);
+    if (gate_frozen_ || held_) updater_.freeze(false);
     gate_frozen_ = false;
+    held_ = false;
     hold_left_ = 0;
     have_previous_ = false;
     previous_ = Scalar(0);
@@ -197,6 +198,15 @@ class RcacAugmentation {
   /// True while the gate holds adaptation frozen.
   bool gate_frozen() const noexcept { return gate_frozen_; }
 
+  /// Holds adaptation (Rcac::freeze) from outside, independently of the gate: adaptation resumes
+  /// when neither holds it. The autopilot holds an outer loop's adaptation while an inner loop
+  /// distrusts its measurement (AutopilotParams::cascade_hold). reset() releases it.
+  void hold(bool on) noexcept {
+    held_ = on;
+    updater_.freeze(held_ || gate_frozen_);
+  }
+  bool held() const noexcept { return held_; }
+
   static ConfigError validate_gate(const GateParams& g) noexcept {
     if (!g.enabled) return config_ok();
     if (!all_finite(g.max_measurement))
@@ -232,7 +242,7 @@ class RcacAugmentation {
     if (!finite || big || jump) {
       ++gated_;
       hold_left_ = g.hold;
-      if (!gate_frozen_) updater_.freeze(true);
+      if (!gate_frozen_ && !held_) updater_.freeze(true);
       gate_frozen_ = true;
       return plausible_error_;
     }
@@ -240,7 +250,7 @@ class RcacAugmentation {
     if (hold_left_ > 0) {
       --hold_left_;
     } else if (gate_frozen_) {
-      updater_.freeze(false);
+      if (!held_) updater_.freeze(false);
       gate_frozen_ = false;
     }
     return error;
@@ -319,6 +329,7 @@ class RcacAugmentation {
   StepStatus status_ = StepStatus::not_configured;
   // The gate's state.
   bool gate_frozen_ = false;
+  bool held_ = false;  // hold() from outside
   bool have_previous_ = false;
   int hold_left_ = 0;
   Scalar previous_ = Scalar(0);         // y_{k-1}, the last finite measurement

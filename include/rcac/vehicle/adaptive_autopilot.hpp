@@ -16,6 +16,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 
 #include "rcac/control/rcac_augmentation.hpp"
 #include "rcac/core/error.hpp"
@@ -134,6 +135,51 @@ void attitude_deadzone(AdaptiveParams<Scalar>& p, Scalar s) noexcept {
     a.deadzone.kind = s > Scalar(0) ? DeadzoneKind::hard : DeadzoneKind::none;
     a.deadzone.hard.s = s > Scalar(0) ? s : a.deadzone.hard.s;
   }
+}
+
+/// Bound (|K_p|, |K_i|) of the box projection on G_omega's adaptive gains, every axis. It keeps
+/// the pitch rate loop's total proportional gain 0.15 + theta_p at or below 0.35, half the limit
+/// 0.69 of the default signal path (`quadcopter margin`, docs/signal_path.md §3): a gain margin
+/// of 2 however long the gains drift. Over an hour of hover at gyro sigma 0.05 rad/s theta_p
+/// drifts past that limit without it, and the vehicle falls (docs/robustness.md).
+inline constexpr double kRateBox = 0.2;
+
+/// Bound |theta| of the box projection on G_q's adaptive gain, every axis. The attitude loop's
+/// proportional gain (6.5 fixed) plus a frozen theta oscillates at ~4 Hz from theta = 20 on
+/// the default signal path (docs/robustness.md); 4 keeps the total, 10.5, a factor 2.5 below.
+/// On long missions G_q's theta otherwise keeps growing, past 13 in the hour-long order-6 mission.
+inline constexpr double kAttitudeBox = 4.0;
+
+namespace detail {
+template <class P, class Scalar>
+void box(P& a, Scalar b) noexcept {
+  a.protection.projection = b > Scalar(0);
+  a.protection.box.lower.setConstant(b > Scalar(0) ? -b : -std::numeric_limits<Scalar>::infinity());
+  a.protection.box.upper.setConstant(b > Scalar(0) ? b : std::numeric_limits<Scalar>::infinity());
+}
+}  // namespace detail
+
+/// A box projection |theta_i| <= b on every axis of G_omega (b = 0: none).
+template <class Scalar>
+void rate_projection(AdaptiveParams<Scalar>& p, Scalar b) noexcept {
+  for (auto& a : p.rate) detail::box(a, b);
+}
+
+/// A box projection |theta| <= b on every axis of G_q (b = 0: none).
+template <class Scalar>
+void attitude_projection(AdaptiveParams<Scalar>& p, Scalar b) noexcept {
+  for (auto& a : p.attitude) detail::box(a, b);
+}
+
+/// The protections the quadcopter program flies by default on top of default_adaptive_params()
+/// (which keep the paper's configuration for the experiment): the hard deadzone on G_q and the
+/// box projections on G_q and G_omega (the rate loop's plausibility gate is already in the
+/// defaults, and AutopilotParams::cascade_hold in the autopilot's).
+template <class Scalar>
+void long_flight_protections(AdaptiveParams<Scalar>& p) noexcept {
+  attitude_deadzone(p, Scalar(kAttitudeDeadzone));
+  attitude_projection(p, Scalar(kAttitudeBox));
+  rate_projection(p, Scalar(kRateBox));
 }
 
 /// alpha of all four loops' fixed-gain outputs.

@@ -269,7 +269,7 @@ class AttitudeControl {
   /// G_omega: normalised moment in [-moment_limit, moment_limit]^3, from the measured gyro
   /// `rates`. The loop (and its augmentation) sees the notched, low-passed gyro; D acts on the
   /// low-passed derivative of the notched gyro, so a setpoint step does not kick the moment.
-  /// A non-finite gyro sample leaves both filters as they were and the loop holds its output.
+  /// A non-finite gyro sample leaves both filters as they were and the loop outputs its trim.
   Vec3<Scalar> update_rate(const Vec3<Scalar>& rate_sp, const Vec3<Scalar>& rates,
                            bool landed) noexcept {
     const Vec3<Scalar> notched = gyro_notch_.apply(rates);

@@ -34,6 +34,14 @@ struct AutopilotParams {
   /// Re-initialise every loop and augmentation when `landed` goes from true to false
   /// (docs/algorithm.md §9: RCAC restarts at every take-off).
   bool reset_on_takeoff = true;
+  /// The cascade hold: while an inner loop distrusts its measurement (a non-finite sample made it
+  /// hold its output, or its augmentation's plausibility gate rejected the sample), every loop
+  /// outside it holds its adaptation, and for cascade_hold_s after. An outer loop acts only
+  /// through the inner one; while that one ignores its command, the outer error grows whatever
+  /// the outer loop does, and adapting on it learns a gain the loop does not have
+  /// (docs/robustness.md). Only augmentations with hold(bool) are affected.
+  bool cascade_hold = true;
+  Scalar cascade_hold_s = Scalar(0.1);  ///< s, >= 0
   PositionControlParams<Scalar> position{};  ///< its *_dt are overwritten from the rates
   AttitudeControlParams<Scalar> attitude{};  ///< idem
   RotorGeometry<Scalar> geometry{};
@@ -110,6 +118,10 @@ class Autopilot {
     q.position.velocity_dt = Scalar(dec[1]) / p.step_rate_hz;
     q.attitude.attitude_dt = Scalar(dec[2]) / p.step_rate_hz;
     q.attitude.rate_dt = Scalar(dec[3]) / p.step_rate_hz;
+    if (!all_finite(p.cascade_hold_s))
+      return config_error(ErrorCode::non_finite, "cascade_hold_s", "must be finite");
+    if (!(p.cascade_hold_s >= Scalar(0)))
+      return config_error(ErrorCode::negative, "cascade_hold_s", "must be >= 0");
     Mixer<Scalar> mixer;
     if (auto e = mixer.configure(p.geometry)) return e;
     if (auto e = Position::validate(q.position)) return e;
@@ -121,6 +133,7 @@ class Autopilot {
     mixer_ = mixer;
     params_ = q;
     for (int i = 0; i < 4; ++i) decimation_[i] = dec[i];
+    hold_ticks_ = static_cast<std::uint32_t>(std::round(q.cascade_hold_s * q.step_rate_hz));
     configured_ = true;
     reset();
     return config_ok();
@@ -139,6 +152,11 @@ class Autopilot {
     rate_sp_.setZero();
     mixed_ = MixerOutput<Scalar>{};
     moment_.setZero();
+    // The loops' reset() released their augmentations' holds.
+    for (int i = 0; i < 3; ++i) {
+      hold_left_[i] = 0;
+      held_[i] = false;
+    }
   }
 
   /// One tick. Returns the rotor commands (normalised, in [0, 1]); `log` receives the details.
@@ -175,6 +193,9 @@ class Autopilot {
       if (mixed_.saturated) attitude_.report_applied_moment(mixed_.moment);
       ran |= 8u;
     }
+    if constexpr (kCanHold) {
+      if (params_.cascade_hold && !landed) update_cascade_hold();
+    }
     ++tick_;
     if (log != nullptr) fill_log(*log, sp, ran, landed);
     return mixed_.rotors;
@@ -195,6 +216,34 @@ class Autopilot {
   Scalar step_period() const noexcept { return Scalar(1) / params_.step_rate_hz; }
 
  private:
+  static constexpr bool kCanHold = control::detail::can_hold<PositionAugmentation>::value ||
+                                   control::detail::can_hold<VelocityAugmentation>::value ||
+                                   control::detail::can_hold<AttitudeAugmentation>::value;
+
+  // The cascade hold, level 0 G_q, 1 G_v, 2 G_r: a level holds while a loop inside it is degraded
+  // (at its last step) and for hold_ticks_ ticks after.
+  void update_cascade_hold() noexcept {
+    const bool rate_bad = attitude_.rate_loop().degraded();
+    const bool attitude_bad = rate_bad || attitude_.attitude_loop().degraded();
+    const bool velocity_bad = attitude_bad || position_.velocity_loop().degraded();
+    hold_level(0, rate_bad, attitude_.attitude_loop());
+    hold_level(1, attitude_bad, position_.velocity_loop());
+    hold_level(2, velocity_bad, position_.position_loop());
+  }
+  template <class L>
+  void hold_level(int i, bool bad, L& loop) noexcept {
+    std::uint32_t& left = hold_left_[i];
+    if (bad)
+      left = hold_ticks_ + 1;
+    else if (left > 0)
+      --left;
+    const bool on = left > 0;
+    if (on != held_[i]) {
+      held_[i] = on;
+      loop.hold_adaptation(on);
+    }
+  }
+
   template <class L>
   static void fill_loop(LoopLog<Scalar>& out, const L& loop) noexcept {
     out.error = loop.error();
@@ -237,6 +286,9 @@ class Autopilot {
   std::uint32_t tick_ = 0;
   bool configured_ = false;
   bool was_landed_ = true;
+  std::uint32_t hold_ticks_ = 0;               // cascade_hold_s in ticks
+  std::uint32_t hold_left_[3] = {0, 0, 0};     // per level: ticks the hold still lasts
+  bool held_[3] = {false, false, false};       // per level: the hold is on
   Vec3<Scalar> velocity_sp_ = Vec3<Scalar>::Zero();
   Vec3<Scalar> thrust_ = Vec3<Scalar>::Zero();
   AttitudeSetpoint<Scalar> attitude_sp_{};
