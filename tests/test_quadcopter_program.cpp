@@ -375,15 +375,60 @@ TEST_CASE("quadcopter program: a single gyro outlier at 30 s is ridden out by th
   const std::string ideal = " --gyro-cutoff 0 --latency 0";
   REQUIRE(run(common + ideal + " -q --summary '" + path("sj.json") + "'", "sj").status == 0);
   CHECK(read_json(path("sj.json")).at("unplanned_touchdowns").get<long>() == 0);
-  REQUIRE(run(common + ideal + " -q --gate off --summary '" + path("sq.json") + "'", "sq").status == 0);
+  // (--rate-box 0 as well: the default box on the rate gains alone keeps the refit from flipping
+  // the loop's sign, which is not what this checks.)
+  const std::string ungated = " --gate off --rate-box 0";
+  REQUIRE(run(common + ideal + ungated + " -q --summary '" + path("sq.json") + "'", "sq").status == 0);
   const nlohmann::json off = read_json(path("sq.json"));
   INFO(off.dump());
   CHECK(off.at("unplanned_touchdowns").get<long>() >= 1);
   CHECK(off.at("first_unplanned_touchdown_s").get<double>() > 30.0);
   CHECK(off.at("max_impact_speed_mps").get<double>() > 5.0);
   CHECK_FALSE(off.at("completed").get<bool>());
-  const Result human = run(common + ideal + " --gate off", "sh");
+  const Result human = run(common + ideal + ungated, "sh");
   CHECK(human.out.find("HIT THE GROUND") != std::string::npos);
+}
+
+TEST_CASE("quadcopter program: a 1 s NaN pitch gyro mid-mission is ridden out by the default "
+          "adaptive autopilot", "[quadcopter_program][robustness]") {
+  // The rate loop outputs its trim while the gyro is NaN (it used to hold its last output, one
+  // noisy instant, which flew the pitch axis open-loop into the ground).
+  REQUIRE(run("--controller adaptive --sensor-nan gyro-q,30,31 --duration 40 -q --summary '" +
+                  path("nq.json") + "'",
+              "nq")
+              .status == 0);
+  const nlohmann::json s = read_json(path("nq.json"));
+  INFO(s.dump());
+  CHECK(s.at("unplanned_touchdowns").get<long>() == 0);
+  CHECK(s.at("max_position_error_m").get<double>() < 1.0);
+}
+
+TEST_CASE("quadcopter program: an hour of hover at gyro sigma 0.05 — the default adaptive "
+          "autopilot stays up, the paper's configuration drifts into the ground",
+          "[quadcopter_program][robustness]") {
+  const std::string hour = "--controller adaptive --step x:0 --duration 3600 --gyro-noise 0.05 "
+                           "--float --log-every 4000 -q";
+  REQUIRE(run(hour + " --summary '" + path("h1.json") + "' --log '" + path("h1.csv") + "'", "h1")
+              .status == 0);
+  const nlohmann::json s = read_json(path("h1.json"));
+  INFO(s.dump());
+  CHECK(s.at("unplanned_touchdowns").get<long>() == 0);
+  CHECK_FALSE(s.at("oscillation").at("detected").get<bool>());
+  CHECK(s.at("max_position_error_m").get<double>() < 0.1);
+  const Csv csv = read_csv(path("h1.csv"));
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {  // the rate box holds theta
+    REQUIRE(std::abs(csv.at(k, "th_rate_pitch_p")) <= 0.2 + 1e-6);
+    REQUIRE(std::abs(csv.at(k, "th_rate_pitch_i")) <= 0.2 + 1e-6);
+  }
+  // Without the long-flight protections (the paper's configuration) the pitch-rate gains drift
+  // past the rate loop's stability limit and the vehicle falls within the hour.
+  REQUIRE(run(hour + " --gate off --dz-att 0 --att-box 0 --rate-box 0 --cascade-hold off "
+                     "--allow-incomplete --summary '" + path("h0.json") + "'",
+              "h0")
+              .status == 0);
+  const nlohmann::json p = read_json(path("h0.json"));
+  INFO(p.dump());
+  CHECK(p.at("unplanned_touchdowns").get<long>() >= 1);
 }
 
 TEST_CASE("quadcopter program: touchdowns are reported, a longer --duration hovers at the end",
