@@ -460,7 +460,9 @@ def figures(optuna, study, out):
     ax.figure.savefig(os.path.join(out, "optimization_history.png"), dpi=110)
     plt.close("all")
     try:
-        ax = vm.plot_param_importances(study)
+        # fANOVA fits a random forest: a fixed seed makes the figure reproducible from the study.
+        ax = vm.plot_param_importances(
+            study, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=0))
         ax.figure.set_size_inches(7, 4)
         ax.figure.tight_layout()
         ax.figure.savefig(os.path.join(out, "param_importances.png"), dpi=110)
