@@ -18,11 +18,19 @@ import subprocess
 import sys
 
 # Columns of the fault table: the configurations compared (program flags).
+# The paper's configuration: every protection the program adds switched off.
+def paper(gate="off", att_box="0", rate_box="0"):
+    return ["--controller", "adaptive", "--gate", gate, "--dz-att", "0", "--att-box", att_box,
+            "--rate-box", rate_box, "--cascade-hold", "off"]
+
+
+PAPER = paper()
 CONFIGS = [
     ("fixed", ["--controller", "fixed"]),
-    ("adaptive (paper)", ["--controller", "adaptive", "--gate", "off", "--dz-att", "0"]),
-    ("adaptive + gate", ["--controller", "adaptive", "--gate", "on", "--dz-att", "0"]),
-    ("adaptive (default: gate + G_q deadzone)", ["--controller", "adaptive"]),
+    ("adaptive (paper)", PAPER),
+    ("paper + gate", paper(gate="on")),
+    ("paper + boxes", paper(att_box="4", rate_box="0.2")),
+    ("adaptive (default)", ["--controller", "adaptive"]),
 ]
 
 # Rows: the faults (order-2 mission, fault at t = 30 s, mid-leg).
@@ -33,6 +41,8 @@ FAULTS = [
     ("pitch gyro spike 20 rad/s, 10 samples", ["--gyro-spike", "pitch,20,30,10"]),
     ("gyro burst sigma 2 rad/s, 2 s", ["--gyro-burst", "2,30,32"]),
     ("pitch gyro NaN, 1 s", ["--sensor-nan", "gyro-q,30,31"]),
+    ("pitch gyro NaN, 3 s", ["--sensor-nan", "gyro-q,30,33"]),
+    ("attitude NaN, 1 s", ["--sensor-nan", "attitude,30,31"]),
     ("pitch gyro stuck, 1 s", ["--sensor-stuck", "gyro-q,30,31"]),
     ("attitude stuck, 1 s", ["--sensor-stuck", "attitude,30,31"]),
     ("gyro bias step 0.1 rad/s pitch", ["--gyro-bias-step", "0,0.1,0,30"]),
@@ -109,9 +119,9 @@ def faults(program, out_dir):
 # The soak: a long hover (step flight of size 0: hover at 10 m) and the order-6 mission.
 SOAK_CONFIGS = [
     ("fixed", ["--controller", "fixed"]),
-    ("adaptive (paper)", ["--controller", "adaptive", "--gate", "off", "--dz-att", "0"]),
+    ("adaptive (paper)", PAPER),
+    ("paper + n1 (3 sigma) on pitch rate", PAPER + ["--deadzone", "n1", "--dz-s", "0.15"]),
     ("adaptive (default)", ["--controller", "adaptive"]),
-    ("adaptive (default) + n1 on pitch rate", ["--controller", "adaptive", "--deadzone", "n1"]),
 ]
 SOAK_FLIGHTS = [("hover", ["--step", "x:0"]), ("order-6 mission", ["--order", "6"])]
 SOAK_COLUMNS = ["th_att_pitch", "th_rate_pitch_p", "th_rate_pitch_i", "th_vel_x_p", "th_vel_x_i",
