@@ -37,7 +37,7 @@ if [ "$mode" = sanitize ] && [ -z "${SANITIZE_ALL:-}" ]; then
          test_normalization test_protection test_regressor test_numeric test_erf test_signal_path
          test_mimo_updater test_mimo_regressor test_axis_loop test_rcac_augmentation
          test_augmentation_protection test_faults test_rate_margin test_attitude test_mixer
-         test_plant test_sensors test_closed_loop)
+         test_plant test_sensors test_closed_loop test_cascade_hold)
   cmake --build "$BUILD" -j "$JOBS" --target "${tests[@]}"
   regex="^($(IFS='|'; echo "${tests[*]}")):"
   ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "$JOBS" -R "$regex" "$@"

@@ -106,10 +106,18 @@ def faults(program, out_dir):
                or res[("beta %g" % b, c)]["max_position_error_m"] > 5.0]
         lost[c] = max(bad) if bad else None
         md.append("- %s: %s" % (c, "beta = %g" % lost[c] if bad else "not lost down to %g" % BETAS[-1]))
+    nominal = nominal_cost(program)
+    md += [""] + nominal["md"]
+    sweep = attitude_gain_sweep(program, os.path.join(out_dir, "gq"))
+    md += [""] + sweep["md"]
+    hold = cascade_hold_effect(program, out_dir)
+    md += [""] + hold["md"]
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "faults.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     table = {"configs": dict(CONFIGS), "faults": dict(FAULTS), "betas": BETAS, "lost_at_beta": lost,
+             "nominal": nominal["runs"], "attitude_gain_sweep": sweep["runs"],
+             "cascade_hold": hold["runs"],
              "cells": [{"fault": k[0], "config": k[1], **v} for k, v in res.items()]}
     with open(os.path.join(out_dir, "faults.json"), "w") as f:
         json.dump(table, f, indent=2)
@@ -157,14 +165,17 @@ def soak(program, out_dir, duration):
     res = {k: v.result() for k, v in jobs.items()}
     md = ["%g s, gyro sigma 0.05 rad/s, X500, double, seed 1. Values at the end of each sixth of the"
           " flight (the log keeps one sample per second); pitch-rate error RMS over that sixth (true"
-          " rates, rad/s)." % duration, ""]
+          " rates, rad/s). After an unplanned touchdown the vehicle takes off again and RCAC restarts"
+          " from theta0." % duration, ""]
     for fname, _ in SOAK_FLIGHTS:
         for cname, _ in SOAK_CONFIGS:
             r = res[(fname, cname)]
             s = r["summary"]
             md += ["### %s, %s" % (fname, cname), "",
-                   "J_r %.4f m, max error %.3f m, unplanned touchdowns %d." % (
-                       s["J_r"], s["max_position_error_m"], s["unplanned_touchdowns"]), "",
+                   "J_r %.4f m, max error %.3f m, unplanned touchdowns %d%s." % (
+                       s["J_r"], s["max_position_error_m"], s["unplanned_touchdowns"],
+                       ", the first at %.0f s" % s["first_unplanned_touchdown_s"]
+                       if s["unplanned_touchdowns"] else ""), "",
                    "| t (s) | rate err RMS | " + " | ".join(SOAK_COLUMNS) + " |",
                    "|---|---|" + "---|" * len(SOAK_COLUMNS)]
             for w in r["windows"]:
@@ -177,6 +188,102 @@ def soak(program, out_dir, duration):
         json.dump({"duration_s": duration,
                    "runs": [{"flight": k[0], "config": k[1], **v} for k, v in res.items()]}, f, indent=2)
     print("\n".join(md))
+
+
+# What the protections cost without a fault: the paper's configuration against the default on
+# the order-2 mission (seeds 1-3, alpha 1 and 0.5) and on the experiment's 400 s flight (float,
+# gyro sigma 0.05: mission, then hover, where the paper's gains drift).
+NOMINAL = [("mission, alpha 1", ["--alpha", "1"]), ("mission, alpha 0.5", ["--alpha", "0.5"]),
+           ("400 s, sigma 0.05, float, alpha 1",
+            ["--alpha", "1", "--duration", "400", "--gyro-noise", "0.05", "--float"])]
+NOMINAL_SEEDS = [1, 2, 3]
+
+
+def nominal_cost(program):
+    cfgs = [("adaptive (paper)", PAPER), ("adaptive (default)", ["--controller", "adaptive"])]
+    with cf.ThreadPoolExecutor(max_workers=2) as ex:
+        jobs = {(f, c, sd): ex.submit(fly, program, ca + fa + ["--seed", str(sd)])
+                for f, fa in NOMINAL for c, ca in cfgs for sd in NOMINAL_SEEDS}
+    runs = [{"flight": k[0], "config": k[1], "seed": k[2], **cell(v.result()),
+             "oscillation": v.result()["oscillation"]["detected"]} for k, v in jobs.items()]
+    md = ["Without a fault (seeds %s; cell: J_r (m) / J_omega (rad/s) per seed, or **crash**):"
+          % ", ".join(map(str, NOMINAL_SEEDS)), "",
+          "| flight | " + " | ".join(c for c, _ in cfgs) + " |", "|---|" + "---|" * len(cfgs)]
+    for f, _ in NOMINAL:
+        cells = []
+        for c, _ in cfgs:
+            rs = [r for r in runs if r["flight"] == f and r["config"] == c]
+            cells.append(", ".join(("%.4f / %.4f%s" % (r["J_r"], r["J_omega"],
+                                                      " (osc.)" if r["oscillation"] else ""))
+                                   if survived(r) else "**crash** %.0f s" % r["first_unplanned_touchdown_s"]
+                                   for r in rs))
+        md.append("| %s | %s |" % (f, " | ".join(cells)))
+    return {"md": md, "runs": runs}
+
+
+# The attitude loop's gain limit: G_q's adaptive part frozen at theta (theta0 = theta, P0 1e-30,
+# the other loops' adaptation off) adds theta to the fixed proportional gain 6.5; order-2
+# mission, gyro sigma 0.05, 120 s.
+GQ_THETAS = [4, 8, 12, 16, 20, 24, 28]
+
+
+def attitude_gain_sweep(program, tmp_dir):
+    os.makedirs(tmp_dir, exist_ok=True)
+    base = json.loads(subprocess.run([program, "--write-rcac-config", "-"], capture_output=True,
+                                     text=True, check=True).stdout)
+    runs = []
+    for th in GQ_THETAS:
+        doc = json.loads(json.dumps(base))
+        for loop in ("position", "velocity", "rate"):
+            for ax in doc[loop].values():
+                ax["enabled"] = False
+        for ax in doc["attitude"].values():
+            ax["updater"]["theta0"] = [float(th)]
+            ax["updater"]["p0"] = 1e-30
+        path = os.path.join(tmp_dir, "gq_%g.json" % th)
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        s = fly(program, ["--rcac-config", path, "--duration", "120", "--gyro-noise", "0.05"])
+        runs.append({"theta": th, **cell(s), "oscillation": s["oscillation"]["detected"],
+                     "frequency_hz": s["oscillation"]["frequency_hz"]})
+        os.remove(path)
+    os.rmdir(tmp_dir)
+    md = ["G_q's gain frozen at theta on top of the fixed 6.5 (order-2 mission, gyro sigma 0.05,"
+          " 120 s, no other adaptation):", "",
+          "| theta | J_r (m) | J_omega (rad/s) | oscillation |", "|---|---|---|---|"]
+    for r in runs:
+        md.append("| %g | %.4f | %.3f | %s |" % (r["theta"], r["J_r"], r["J_omega"],
+                                                "%.1f Hz" % r["frequency_hz"] if r["oscillation"] else "no"))
+    return {"md": md, "runs": runs}
+
+
+# The cascade hold's effect: the default configuration with and without it under a NaN pitch
+# gyro; the largest |theta| of G_q pitch and G_v x (its K_p) from 1 s before the fault to 10 s
+# after, from the log.
+HOLD_FAULTS = [("pitch gyro NaN, 1 s", "gyro-q,30,31"), ("pitch gyro NaN, 3 s", "gyro-q,30,33")]
+
+
+def cascade_hold_effect(program, out_dir):
+    os.makedirs(out_dir, exist_ok=True)
+    runs = []
+    for fname, spec in HOLD_FAULTS:
+        for hold in ("on", "off"):
+            log = os.path.join(out_dir, "hold_%d.csv" % os.getpid())
+            s = fly(program, ["--controller", "adaptive", "--cascade-hold", hold, "--sensor-nan", spec,
+                              "--log", log, "--log-every", "40"])
+            rows = [r for r in csv.DictReader(open(log)) if 29.0 < float(r["t"]) < 40.0]
+            os.remove(log)
+            runs.append({"fault": fname, "cascade_hold": hold, **cell(s),
+                         "max_theta_att_pitch": max(abs(float(r["th_att_pitch"])) for r in rows),
+                         "max_theta_vel_x_p": max(abs(float(r["th_vel_x_p"])) for r in rows)})
+    md = ["The default configuration with and without the cascade hold (`--cascade-hold`): largest"
+          " |theta| of G_q pitch and of G_v x's K_p between 29 and 40 s, and J_r / max error (m):", "",
+          "| fault | cascade hold | max G_q pitch theta | max G_v x theta_p | J_r / max error |",
+          "|---|---|---|---|---|"]
+    for r in runs:
+        md.append("| %s | %s | %.3g | %.3g | %s |" % (r["fault"], r["cascade_hold"], r["max_theta_att_pitch"],
+                                                  r["max_theta_vel_x_p"], text(r)))
+    return {"md": md, "runs": runs}
 
 
 def main():

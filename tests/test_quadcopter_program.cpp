@@ -507,6 +507,16 @@ TEST_CASE("quadcopter program: fault flags are validated, named, and listed in -
     INFO(flag);
     CHECK(h.out.find(flag) != std::string::npos);
   }
+  // With a hyperparameter file the file gives every deadzone and protection, and it cannot
+  // express the gate: the program-level flags are refused rather than silently ignored.
+  REQUIRE(run("--write-rcac-config '" + path("defaults.json") + "'", "wd").status == 0);
+  for (const char* flag : {"--dz-att 0.01", "--att-box 2", "--rate-box 0.1", "--gate off"}) {
+    INFO(flag);
+    const Result r = run("--rcac-config '" + path("defaults.json") + "' " + flag, "rf");
+    CHECK(r.status == 2);
+    CHECK(r.err.find(std::string(flag).substr(0, std::string(flag).find(' '))) != std::string::npos);
+    CHECK(r.err.find("not with --rcac-config") != std::string::npos);
+  }
 }
 
 TEST_CASE("quadcopter program: the summary's oscillation measure is the one of the log's pitch-rate error",

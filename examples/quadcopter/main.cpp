@@ -226,7 +226,7 @@ bool rcac_config_flags(Cli& c) {
     for (const char* flag : {"--deadzone", "--dz-s", "--dz-s1", "--dz-a", "--dz-s2"})
       if (c.given(flag))
         fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzone)");
-    for (const char* flag : {"--dz-att", "--att-box", "--rate-box"})
+    for (const char* flag : {"--dz-att", "--att-box", "--rate-box", "--gate"})
       if (c.given(flag))
         fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzones and "
                                  "protections)");

@@ -172,26 +172,8 @@ class AxisLoop {
                     Scalar feedforward = Scalar(0), bool landed = false) noexcept {
     State& s = state_;
     integrator_before_ = s.integrator;
-    if (!all_finite(error + setpoint + measured_derivative + feedforward)) {
-      // A dropout must neither corrupt the integrator nor reach the augmentation. The output is
-      // the loop's trim, alpha I + feedforward: the integral is the loop's estimate of the
-      // steady output the axis needs, while the proportional, derivative and adaptive terms of
-      // the last step are one noisy instant, which, held for the length of the dropout, drives
-      // the axis open-loop (docs/robustness.md, the NaN pitch gyro).
-      s.valid = false;
-      const Scalar ff = all_finite(feedforward) ? feedforward : Scalar(0);
-      const Scalar raw = params_.alpha * s.integrator + ff;
-      const bool high = raw > params_.output_max;
-      const bool low = raw < params_.output_min;
-      s.fixed = s.integrator;
-      s.feedforward = ff;
-      s.adaptive = Scalar(0);
-      s.output = high ? params_.output_max : (low ? params_.output_min : raw);
-      s.applied = s.output;
-      s.adaptive_applied = Scalar(0);
-      s.saturated = high || low;
-      return s.output;
-    }
+    if (!all_finite(error + setpoint + measured_derivative + feedforward))
+      return output_trim(feedforward);
     s.valid = true;
     s.error = error;
     s.feedforward = feedforward;
@@ -282,6 +264,32 @@ class AxisLoop {
   }
 
  private:
+  // A non-finite input (a dropout) must neither corrupt the integrator nor reach the
+  // augmentation. The output is the loop's trim, alpha I + feedforward: the integral is the
+  // loop's estimate of the steady output the axis needs, while the proportional, derivative and
+  // adaptive terms of the last step are one noisy instant, which, held for the length of the
+  // dropout, drives the axis open-loop (docs/robustness.md, the NaN pitch gyro). Kept out of
+  // line: it is off the per-step path.
+#if defined(__GNUC__) || defined(__clang__)
+  __attribute__((noinline, cold))
+#endif
+  Scalar output_trim(Scalar feedforward) noexcept {
+    State& s = state_;
+    s.valid = false;
+    const Scalar ff = all_finite(feedforward) ? feedforward : Scalar(0);
+    const Scalar raw = params_.alpha * s.integrator + ff;
+    const bool high = raw > params_.output_max;
+    const bool low = raw < params_.output_min;
+    s.fixed = s.integrator;
+    s.feedforward = ff;
+    s.adaptive = Scalar(0);
+    s.output = high ? params_.output_max : (low ? params_.output_min : raw);
+    s.applied = s.output;
+    s.adaptive_applied = Scalar(0);
+    s.saturated = high || low;
+    return s.output;
+  }
+
   Params params_{Scalar(0), Scalar(0), Scalar(0), std::numeric_limits<Scalar>::infinity(),
                  -std::numeric_limits<Scalar>::infinity(), std::numeric_limits<Scalar>::infinity(),
                  Scalar(1), Scalar(1)};
