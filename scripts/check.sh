@@ -30,14 +30,14 @@ case "$mode" in
   *) echo "check.sh: unknown mode '$mode' (sanitize, clang)" >&2; exit 2 ;;
 esac
 if [ "$mode" = sanitize ] && [ -z "${SANITIZE_ALL:-}" ]; then
-  # The library's own tests (layers 1-3: every header a flight stack or a user includes, and the
-  # closed loop through them), so that the stage stays within CI's time budget on 2 cores;
-  # SANITIZE_ALL=1 builds and runs every test executable, the programs' tests included.
+  # The library's own tests: the core (updaters, regressors, deadzones, normalisations,
+  # protections, filters), the control layer (axis loop, augmentation, gate, cascade hold) and the
+  # closed loop through the vehicle layer, so that the stage stays within CI's time budget on 2
+  # cores; SANITIZE_ALL=1 builds and runs every test executable, the programs' tests included.
   tests=(test_updater test_updater_behaviour test_kernels test_robustness test_deadzone
-         test_normalization test_protection test_regressor test_numeric test_erf test_signal_path
-         test_mimo_updater test_mimo_regressor test_axis_loop test_rcac_augmentation
-         test_augmentation_protection test_faults test_rate_margin test_attitude test_mixer
-         test_plant test_sensors test_closed_loop test_cascade_hold)
+         test_normalization test_protection test_regressor test_numeric test_signal_path
+         test_mimo_updater test_axis_loop test_rcac_augmentation test_augmentation_protection
+         test_faults test_closed_loop test_cascade_hold)
   cmake --build "$BUILD" -j "$JOBS" --target "${tests[@]}"
   regex="^($(IFS='|'; echo "${tests[*]}")):"
   ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "$JOBS" -R "$regex" "$@"

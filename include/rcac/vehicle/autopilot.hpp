@@ -194,7 +194,9 @@ class Autopilot {
       ran |= 8u;
     }
     if constexpr (kCanHold) {
-      if (params_.cascade_hold && !landed) update_cascade_hold();
+      // Nothing to do in a healthy flight but to look at the loops' flags.
+      if (params_.cascade_hold && !landed && cascade_pending())
+        update_cascade_hold();
     }
     ++tick_;
     if (log != nullptr) fill_log(*log, sp, ran, landed);
@@ -220,8 +222,17 @@ class Autopilot {
                                    control::detail::can_hold<VelocityAugmentation>::value ||
                                    control::detail::can_hold<AttitudeAugmentation>::value;
 
+  // A loop is degraded, or a hold is still on.
+  bool cascade_pending() const noexcept {
+    return (held_[0] || held_[1] || held_[2]) || attitude_.rate_loop().degraded() ||
+           attitude_.attitude_loop().degraded() || position_.velocity_loop().degraded();
+  }
+
   // The cascade hold, level 0 G_q, 1 G_v, 2 G_r: a level holds while a loop inside it is degraded
   // (at its last step) and for hold_ticks_ ticks after.
+#if defined(__GNUC__) || defined(__clang__)
+  __attribute__((noinline, cold))
+#endif
   void update_cascade_hold() noexcept {
     const bool rate_bad = attitude_.rate_loop().degraded();
     const bool attitude_bad = rate_bad || attitude_.attitude_loop().degraded();
