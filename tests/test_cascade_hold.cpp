@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bit_identical.hpp"
+#include "hover_start.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
@@ -54,11 +55,7 @@ HoverRun hover_with_nan_gyro(bool cascade_hold, double t0, double t1, double dur
   auto p = default_adaptive_params(sim->autopilot().params());
   long_flight_protections(p);
   REQUIRE(configure_adaptive(sim->autopilot(), p).ok());
-  PlantState start;
-  start.position = Vec3<double>(0.0, 0.0, -10.0);
-  sim->reset(start);
-  TrajectorySetpoint<double> hover;
-  hover.position = start.position;
+  const TrajectorySetpoint<double> hover = rcac_test::start_hover(*sim);
   HoverRun r;
   const int steps = static_cast<int>(duration * 400.0);
   for (int k = 0; k < steps; ++k) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "hover_start.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
@@ -381,11 +382,7 @@ TEST_CASE("adaptive autopilot: the rate loop's default gate is on and rides out 
     if (!c.gate)
       for (auto& a : p.rate) a.gate.enabled = false;
     REQUIRE(configure_adaptive(sim->autopilot(), p).ok());
-    PlantState start;
-    start.position = Vec3<double>(0.0, 0.0, -10.0);
-    sim->reset(start);
-    TrajectorySetpoint<double> hover;
-    hover.position = start.position;
+    const TrajectorySetpoint<double> hover = rcac_test::start_hover(*sim);
     double worst = 0.0;
     for (int k = 0; k < 4000; ++k) {  // 10 s
       sim->step(hover);
