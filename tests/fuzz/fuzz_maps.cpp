@@ -6,7 +6,12 @@
 //   - odd maps are odd bit for bit (up to the sign of a zero);
 //   - a protection given a finite θ, a finite positive definite P and θ₀, P₀ within the updater's
 //     accepted ranges returns a finite θ and P (Leakage and EModification: when |θ| ≤ max/4); the
-//     covariance bound keeps P positive definite; the projections land inside their sets.
+//     covariance bound keeps P positive definite (exactly, in long double; unless one of its entries
+//     underflowed, as rescaling a P of condition ~1e60 does, where the updater's own test then drops
+//     the adjustment); the
+//     projections land inside their sets.
+// Every value is read in its own statement: the order in which a constructor's arguments are
+// evaluated is unspecified, and an input must decode alike under GCC (CTest) and clang (libFuzzer).
 #include <Eigen/Core>
 
 #include "fuzz_common.hpp"
@@ -109,9 +114,23 @@ void maps(Bytes& in) {
   }
 }
 
+// Finite, exactly symmetric and positive definite, the products formed in long double (exact for
+// float, and without underflow for double).
 template <class Scalar>
 bool pd2(const Eigen::Matrix<Scalar, 2, 2>& P) {
-  return P.allFinite() && P(0, 0) > Scalar(0) && P(0, 0) * P(1, 1) > P(0, 1) * P(1, 0);
+  using L = long double;
+  return P.allFinite() && same_bits(P(0, 1), P(1, 0)) && P(0, 0) > Scalar(0) &&
+         L(P(0, 0)) * L(P(1, 1)) > L(P(0, 1)) * L(P(1, 0));
+}
+
+// Whether an entry of `after` underflowed: subnormal, or zero where `before` was not.
+template <class Scalar>
+bool underflowed(const Eigen::Matrix<Scalar, 2, 2>& before, const Eigen::Matrix<Scalar, 2, 2>& after) {
+  for (int i = 0; i < 4; ++i) {
+    const int c = std::fpclassify(after(i));
+    if (c == FP_SUBNORMAL || (c == FP_ZERO && std::fpclassify(before(i)) != FP_ZERO)) return true;
+  }
+  return false;
 }
 
 template <class Scalar>
@@ -119,7 +138,9 @@ void protections(Bytes& in) {
   using Vec = Eigen::Matrix<Scalar, 2, 1>;
   using Mat = Eigen::Matrix<Scalar, 2, 2>;
   const Scalar hi = std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 2);
-  Vec theta(in.number<Scalar>(), in.number<Scalar>());
+  Vec theta;
+  theta(0) = in.number<Scalar>();
+  theta(1) = in.number<Scalar>();
   // A finite PD P: positive diagonal, correlation in (−1/2, 1/2).
   Scalar d0 = std::abs(in.number<Scalar>()), d1 = std::abs(in.number<Scalar>());
   if (!(d0 > Scalar(0)) || !std::isfinite(d0)) d0 = Scalar(1);
@@ -128,7 +149,9 @@ void protections(Bytes& in) {
   const Scalar off = rho * std::sqrt(d0) * std::sqrt(d1);
   Mat P;
   P << d0, off, off, d1;
-  Vec theta0(in.number<Scalar>(), in.number<Scalar>());
+  Vec theta0;
+  theta0(0) = in.number<Scalar>();
+  theta0(1) = in.number<Scalar>();
   for (int i = 0; i < 2; ++i)
     if (!(std::abs(theta0(i)) <= hi)) theta0(i) = Scalar(0);
   const Mat p0 = Mat::Identity();
@@ -169,12 +192,9 @@ void protections(Bytes& in) {
       p.radius = in.number<Scalar>();
       if (m.configure(p)) return;
       m(theta, P, theta0, p0, z);
-      // Finite unless θ − c itself overflows (θ near ±max, c of the other sign).
-      const bool representable = (theta - p.center).allFinite();
-      if (representable) {
-        RCAC_FUZZ_CHECK(theta.allFinite());
-        RCAC_FUZZ_CHECK(m.contains(theta));
-      }
+      // Also where θ − c overflows (θ near ±max, c of the other sign): then θ = c.
+      RCAC_FUZZ_CHECK(theta.allFinite());
+      RCAC_FUZZ_CHECK(m.contains(theta));
       break;
     }
     default: {
@@ -185,8 +205,11 @@ void protections(Bytes& in) {
       p.measure = static_cast<rcac::CovarianceMeasure>(in.byte() % 3);
       p.action = static_cast<rcac::CovarianceAction>(in.byte() % 3);
       if (m.configure(p)) return;
+      if (!pd2(P)) return;  // the rounding of P's construction (not a state the updater holds)
+      const Mat before = P;
       m(theta, P, theta0, p0, z);
-      RCAC_FUZZ_CHECK(pd2(P));
+      if (!underflowed(before, P)) RCAC_FUZZ_CHECK(pd2(P));
+      RCAC_FUZZ_CHECK(P.allFinite());
       break;
     }
   }

@@ -148,7 +148,9 @@ class BoxProjection {
 /// Projection onto the ellipsoid (θ − c)ᵀ W (θ − c) ≤ r², W = diag(weights) ≻ 0. A point outside is
 /// scaled radially toward c onto the boundary: that is the exact projection in the W-weighted norm (in
 /// which the ellipsoid is a ball), needs no iteration, and keeps θ − c's direction. The landing point is
-/// pulled in by a relative 4ε so that it is inside despite rounding and a second projection is a no-op.
+/// pulled in by a relative 4ε so that it is inside despite rounding and a second projection is a no-op;
+/// where the rounding of c + f·(θ − c) still leaves it outside (|c| much larger than r), f is halved up
+/// to four times and then θ = c, so the result is always inside by contains().
 /// radius = +inf (the default) means unconstrained. c should be θ₀ or contain it.
 template <class Scalar, int N>
 class EllipsoidProjection {
@@ -177,15 +179,17 @@ class EllipsoidProjection {
     if (std::isnan(p.radius)) return config_error(ErrorCode::non_finite, "radius", "must not be NaN");
     if (!(p.radius > Scalar(0))) return config_error(ErrorCode::not_positive, "radius", "must be > 0");
     params_ = p;
+    sqrt_weights_ = p.weights.array().sqrt();
     radius_sq_ = p.radius * p.radius;  // overflows to inf for an enormous r: still "no constraint"
     return config_ok();
   }
   const Params& params() const noexcept { return params_; }
 
-  /// (θ − c)ᵀ W (θ − c).
+  /// (θ − c)ᵀ W (θ − c), computed as Σ (√w_i (θ_i − c_i))²: finite whenever the level is, also for a
+  /// subnormal w_i and a large θ_i − c_i, where w_i (θ_i − c_i)² would overflow on the way.
   template <class Vec>
   Scalar level(const Vec& theta) const noexcept {
-    return ((theta - params_.center).array().square() * params_.weights.array()).sum();
+    return ((theta - params_.center).array() * sqrt_weights_.array()).square().sum();
   }
   template <class Vec>
   bool contains(const Vec& theta) const noexcept {
@@ -205,12 +209,17 @@ class EllipsoidProjection {
         // The level overflowed for a finite θ: measure dir/s, s = |dir|∞, whose level is at most
         // N·weight_max(), and divide by s separately (√q = s·√q_s would overflow again).
         const Scalar s = dir.cwiseAbs().maxCoeff();
-        const Scalar qs = ((dir / s).array().square() * params_.weights.array()).sum();
+        const Scalar qs = ((dir / s).array() * sqrt_weights_.array()).square().sum();
         factor = shrink * params_.radius / s / std::sqrt(qs);
       } else {
         factor = shrink * params_.radius / std::sqrt(q);
       }
       theta = params_.center + factor * dir;
+      for (int i = 0; i < 4 && !contains(theta); ++i) {  // rounding of c + f·dir (see the class note)
+        factor *= Scalar(0.5);
+        theta = params_.center + factor * dir;
+      }
+      if (!contains(theta)) theta = params_.center;
     }
   }
 
@@ -221,6 +230,7 @@ class EllipsoidProjection {
 
  private:
   Params params_{};
+  Vector sqrt_weights_ = Vector::Ones();
   Scalar radius_sq_ = std::numeric_limits<Scalar>::infinity();
 };
 
@@ -255,6 +265,11 @@ class CovarianceBound {
   ConfigError configure(const Params& p) noexcept {
     if (std::isnan(p.max)) return config_error(ErrorCode::non_finite, "max", "must not be NaN");
     if (!(p.max > Scalar(0))) return config_error(ErrorCode::not_positive, "max", "must be > 0");
+    // A bound below 2^−e (e = half the exponent range, as for the updater's P₀) would make P's entries
+    // so small that their products underflow and the updater's positive-definiteness test fails.
+    if (p.max < min_bound()) {
+      return config_error(ErrorCode::out_of_range, "max", "must be at least 5.4e-20 (float) / 7.5e-155 (double)");
+    }
     if (auto e = check_nonnegative(p.min, "min")) return e;
     if (!(p.min < p.max)) return config_error(ErrorCode::inconsistent, "min", "must be < max");
     if (p.measure != CovarianceMeasure::trace && p.measure != CovarianceMeasure::max_diagonal) {
@@ -267,6 +282,11 @@ class CovarianceBound {
     return config_ok();
   }
   const Params& params() const noexcept { return params_; }
+
+  /// The smallest upper bound configure() accepts: 2^−e, e = half the exponent range.
+  static Scalar min_bound() noexcept {
+    return std::ldexp(Scalar(1), -std::numeric_limits<Scalar>::max_exponent / 2);
+  }
 
   /// m(P) as configured.
   template <class Mat>

@@ -311,7 +311,7 @@ ConfigError Rcac<Scalar, NTheta, NF, K>::configure(const Config& c) noexcept {
     return config_error(ErrorCode::out_of_range, "p0",
                         "P0 entries must not exceed 1.8e19 (float) / 1.3e154 (double) in magnitude");
   if (c.warmup < 0) return config_error(ErrorCode::negative, "warmup", "warmup must be >= 0");
-  // P0 must be symmetric (to rounding) and positive definite: a Cholesky factorisation succeeds.
+  // P0 must be symmetric (to rounding) and positive definite by the test a step applies to P.
   const Scalar asym = (c.p0 - c.p0.transpose()).cwiseAbs().maxCoeff();
   if (asym > Scalar(64) * Eigen::NumTraits<Scalar>::epsilon() * c.p0.cwiseAbs().maxCoeff())
     return config_error(ErrorCode::not_positive_definite, "p0", "P0 must be symmetric");
@@ -705,25 +705,13 @@ bool Rcac<Scalar, NTheta, NF, K>::positive_definite_upper(Upper&& upper) noexcep
   }
 }
 
-// Cholesky factorisation A = L Lᵀ by columns; it succeeds (every pivot > 0) iff the symmetric A is
-// positive definite. Written out rather than Eigen::LLT: configure() is not on the per-step path,
-// but this keeps the code (and compile time, per instantiation) small on a microcontroller.
+// Whether a symmetric A (P₀ in configure(), a protection's P in adjust()) is positive definite, by the
+// same test as a step's acceptance: a P₀ or an adjusted P that a step would then reject as indefinite
+// must not be accepted either (a plain working-precision Cholesky accepted float matrices at the edge
+// that are not positive definite in exact arithmetic).
 template <class Scalar, int NTheta, int NF, Kernel K>
 bool Rcac<Scalar, NTheta, NF, K>::positive_definite(const Matrix& A) noexcept {
-  Matrix L = Matrix::Zero();
-  for (int j = 0; j < NTheta; ++j) {
-    Scalar d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(d > Scalar(0))) return false;
-    const Scalar ljj = std::sqrt(d);
-    L(j, j) = ljj;
-    for (int i = j + 1; i < NTheta; ++i) {
-      Scalar v = A(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / ljj;
-    }
-  }
-  return true;
+  return positive_definite_upper([&A](int i, int j) { return A(i, j); });
 }
 
 template <class Scalar, int NTheta, int NF, Kernel K>
