@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The API reference from the headers' doc comments (Doxygen, docs/Doxyfile): build-docs/html/index.html.
-# Doxygen warnings in include/rcac/core are errors (a second pass over the core alone with
-# WARN_AS_ERROR); those elsewhere are printed.
+# Two passes. The first, the published reference, lists everything (EXTRACT_ALL = YES) and prints its
+# warnings. The second, over include/rcac/core alone, fails on any warning; with EXTRACT_ALL = NO and
+# WARN_IF_UNDOCUMENTED = YES an undocumented public class, enum, enumerator, typedef, function or data
+# member of the core warns (the detail and simd namespaces are excluded in docs/Doxyfile).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh docs
@@ -12,5 +14,7 @@ mkdir -p "$OUT"
   echo "OUTPUT_DIRECTORY = $OUT/core-check"
   echo "INPUT = include/rcac/core"
   echo "USE_MDFILE_AS_MAINPAGE ="
+  echo "EXTRACT_ALL = NO"
+  echo "WARN_IF_UNDOCUMENTED = YES"
   echo "WARN_AS_ERROR = FAIL_ON_WARNINGS" ) | doxygen -
 echo "docs.sh: $OUT/html/index.html"

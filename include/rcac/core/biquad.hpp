@@ -1,27 +1,5 @@
-// Second-order digital filters for the measurement path of a flight stack: the Butterworth
-// low-pass a rate loop's gyro passes through (PX4's IMU_GYRO_CUTOFF, its LowPassFilter2p) and the
-// notch that removes one structural resonance (IMU_GYRO_NF0_FRQ / IMU_GYRO_NF0_BW). Both are one
-// biquad, here in transposed direct form II:
-//
-//     y_k = b0 x_k + s1,    s1 <- b1 x_k - a1 y_k + s2,    s2 <- b2 x_k - a2 y_k
-//
-// Coefficients (docs/signal_path.md §1 derives them and their frequency responses):
-//   low-pass, cutoff f_c at sample rate f_s (bilinear transform with pre-warping, so that the
-//   digital response is -3 dB at exactly f_c): Ω = tan(π f_c / f_s), c = 1 + √2 Ω + Ω²,
-//     b0 = b2 = Ω²/c, b1 = 2 b0, a1 = 2(Ω² − 1)/c, a2 = (1 − √2 Ω + Ω²)/c;
-//   notch at f_0 with -3 dB bandwidth B: α = tan(π B / f_s), β = −cos(2π f_0 / f_s),
-//     b0 = b2 = 1/(1+α), b1 = a1 = 2β/(1+α), a2 = (1−α)/(1+α).
-// Both have unity gain at DC. A cutoff (or centre frequency) of 0 is PX4's "off": the filter passes
-// its input through unchanged.
-//
-// Semantics a flight stack relies on:
-//   * the first sample after configure() or reset() settles the filter: its state is set to the
-//     steady state of that sample, so a gyro that starts at 0.3 rad/s does not ring from 0;
-//   * a non-finite sample is returned as it is (the consumer's own guard sees the fault) and does
-//     not enter the state; if a finite but huge sample overflows the state, the filter settles on
-//     that sample instead of carrying inf. Either way the next finite sample gets a finite answer.
-// Fixed size, no heap, no exceptions; Scalar is float or double; Channels filters run side by side
-// with the same coefficients (three for a gyro).
+// Biquad: the second-order low-pass and notch filters of a flight stack's measurement path (the class
+// comment below).
 #pragma once
 
 #include <Eigen/Core>
@@ -32,29 +10,66 @@
 
 namespace rcac {
 
+/// Which filter a Biquad is.
 enum class BiquadKind {
   pass,     ///< y = x
   lowpass,  ///< second-order Butterworth low-pass (PX4 LowPassFilter2p)
   notch,    ///< second-order notch (PX4 NotchFilter)
 };
 
-/// One biquad's coefficients, normalised so that a0 = 1.
+/// One biquad's coefficients, normalised so that a0 = 1:
+/// y_k = b0 x_k + b1 x_{k−1} + b2 x_{k−2} − a1 y_{k−1} − a2 y_{k−2}. The defaults pass x through.
 template <class Scalar>
 struct BiquadCoefficients {
+  /// Weight of x_k (default 1).
   Scalar b0 = Scalar(1), b1 = Scalar(0), b2 = Scalar(0);
+  /// Weight of −y_{k−1} (default 0).
   Scalar a1 = Scalar(0), a2 = Scalar(0);
+  /// \var b1
+  /// Weight of x_{k−1} (default 0).
+  /// \var b2
+  /// Weight of x_{k−2} (default 0).
+  /// \var a2
+  /// Weight of −y_{k−2} (default 0).
 };
 
+/// A second-order digital filter for the measurement path of a flight stack: the Butterworth
+/// low-pass a rate loop's gyro passes through (PX4's IMU_GYRO_CUTOFF, its LowPassFilter2p) and the
+/// notch that removes one structural resonance (IMU_GYRO_NF0_FRQ / IMU_GYRO_NF0_BW). Both are one
+/// biquad, here in transposed direct form II:
+///
+///     y_k = b0 x_k + s1,    s1 <- b1 x_k - a1 y_k + s2,    s2 <- b2 x_k - a2 y_k
+///
+/// Coefficients (docs/signal_path.md §1 derives them and their frequency responses):
+///   - low-pass, cutoff f_c at sample rate f_s (bilinear transform with pre-warping, so that the
+///     digital response is -3 dB at exactly f_c): Ω = tan(π f_c / f_s), c = 1 + √2 Ω + Ω²,
+///     b0 = b2 = Ω²/c, b1 = 2 b0, a1 = 2(Ω² − 1)/c, a2 = (1 − √2 Ω + Ω²)/c;
+///   - notch at f_0 with -3 dB bandwidth B: α = tan(π B / f_s), β = −cos(2π f_0 / f_s),
+///     b0 = b2 = 1/(1+α), b1 = a1 = 2β/(1+α), a2 = (1−α)/(1+α).
+///
+/// Both have unity gain at DC. A cutoff (or centre frequency) of 0 is PX4's "off": the filter passes
+/// its input through unchanged.
+///
+/// Semantics a flight stack relies on:
+///   * the first sample after configure() or reset() settles the filter: its state is set to the
+///     steady state of that sample, so a gyro that starts at 0.3 rad/s does not ring from 0;
+///   * a non-finite sample is returned as it is (the consumer's own guard sees the fault) and does
+///     not enter the state; if a finite but huge sample overflows the state, the filter settles on
+///     that sample instead of carrying inf. Either way the next finite sample gets a finite answer.
+///
+/// Fixed size, no heap, no exceptions; Scalar is float or double; Channels filters run side by side
+/// with the same coefficients (three for a gyro).
 template <class Scalar, int Channels = 1>
 class Biquad {
   static_assert(Channels >= 1, "at least one channel");
 
  public:
-  using scalar_type = Scalar;
-  using Sample = Eigen::Matrix<Scalar, Channels, 1>;
+  using scalar_type = Scalar;                          ///< float or double
+  using Sample = Eigen::Matrix<Scalar, Channels, 1>;  ///< one sample of every channel
 
+  /// What configure() designs the filter from; the defaults are valid (kind pass).
   struct Params {
-    BiquadKind kind = BiquadKind::pass;
+    BiquadKind kind = BiquadKind::pass;  ///< low-pass, notch, or pass-through
     Scalar sample_rate_hz = Scalar(400);  ///< f_s, > 0
     /// Low-pass: cutoff f_c; notch: centre f_0. In [0, f_s/2); 0 turns the filter off (pass).
     Scalar frequency_hz = Scalar(0);
@@ -162,7 +177,9 @@ class Biquad {
     return pass_ ? x : apply_channel(0, x);
   }
 
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
+  /// The coefficients in use, as design() gave them (a0 = 1).
   const BiquadCoefficients<Scalar>& coefficients() const noexcept { return c_; }
   /// True when the filter passes its input unchanged (kind pass, or frequency 0).
   bool passes_through() const noexcept { return pass_; }

@@ -50,14 +50,18 @@ struct ElementwiseMap {
 template <class Scalar>
 class IdentityDeadzone : public detail::ElementwiseMap<IdentityDeadzone<Scalar>, Scalar> {
  public:
-  struct Params {};
-  using scalar_type = Scalar;
+  struct Params {};            ///< no parameters
+  using scalar_type = Scalar;  ///< float or double
   using detail::ElementwiseMap<IdentityDeadzone<Scalar>, Scalar>::operator();
 
+  /// Always accepts.
   ConfigError configure(const Params&) noexcept { return config_ok(); }
+  /// The (empty) parameters.
   Params params() const noexcept { return {}; }
 
+  /// x itself (NaN and ±inf included).
   Scalar operator()(Scalar x) const noexcept { return x; }
+  /// 1 everywhere.
   Scalar derivative(Scalar) const noexcept { return Scalar(1); }
 };
 
@@ -66,20 +70,23 @@ class IdentityDeadzone : public detail::ElementwiseMap<IdentityDeadzone<Scalar>,
 template <class Scalar>
 class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar> {
  public:
+  /// What configure() accepts; the default is valid.
   struct Params {
     Scalar s = Scalar(0.02);  ///< half-width of the zero band; the paper's figures use 0.02 rad/s
   };
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>::operator();
 
+  /// s must be finite and > 0; on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (auto e = check_positive(p.s, "s")) return e;
     params_ = p;
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
-  // NaN fails the comparison and is returned as is.
+  /// 𝒩₁(x): 0 for |x| ≤ s, else x. NaN fails the comparison and is returned as is.
   Scalar operator()(Scalar x) const noexcept { return std::abs(x) <= params_.s ? Scalar(0) : x; }
 
   /// Slope away from the jump (0 inside, 1 outside); at |x| = s it reports the inside value.
@@ -97,15 +104,19 @@ class HardDeadzone : public detail::ElementwiseMap<HardDeadzone<Scalar>, Scalar>
 template <class Scalar>
 class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scalar> {
  public:
+  /// What configure() accepts; the defaults are valid.
   struct Params {
     Scalar s1 = Scalar(0.02);  ///< s₁: half-width of the zero band
     Scalar a = Scalar(1000);   ///< α in the paper: curvature of the transition (d = 1/√(3a))
   };
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using detail::ElementwiseMap<CubicDeadzone<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params.
   CubicDeadzone() noexcept { (void)configure(Params{}); }
 
+  /// s₁ and a finite and > 0; ErrorCode::out_of_range (named `a`) when s₂ = s₁ + d rounds to s₁
+  /// or overflows. On error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (auto e = check_positive(p.s1, "s1")) return e;
     if (auto e = check_positive(p.a, "a")) return e;
@@ -123,12 +134,14 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
     offset_ = offset;
     return config_ok();
   }
+  /// The parameters of the last successful configure().
   const Params& params() const noexcept { return params_; }
   Scalar s2() const noexcept { return s2_; }  ///< s₂ = s₁ + d
   Scalar d() const noexcept { return d_; }    ///< d = 1/√(3a)
   /// The constant bias of the outer branch, s₁ + 2d/3: 𝒩₂(x) = x − sign(x)·bias for |x| > s₂.
   Scalar bias() const noexcept { return offset_; }
 
+  /// 𝒩₂(x): 0 for |x| ≤ s₁, sign(x)·a(|x| − s₁)³ up to s₂, x − sign(x)·bias() beyond; NaN gives NaN.
   Scalar operator()(Scalar x) const noexcept {
     const Scalar ax = std::abs(x);
     Scalar y;
@@ -143,6 +156,7 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
     return x < Scalar(0) ? -y : y;
   }
 
+  /// 𝒩₂′(x): 0 in the zero band, 3a(|x| − s₁)² ∈ [0, 1] in the cubic band, 1 beyond.
   Scalar derivative(Scalar x) const noexcept {
     const Scalar ax = std::abs(x);
     if (ax <= params_.s1) return Scalar(0);
@@ -173,13 +187,15 @@ class CubicDeadzone : public detail::ElementwiseMap<CubicDeadzone<Scalar>, Scala
 template <class Scalar>
 class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Scalar> {
  public:
+  /// What configure() accepts; the defaults are valid.
   struct Params {
     Scalar s1 = Scalar(0.02);  ///< s₁: half-width of the zero band
     Scalar s2 = Scalar(0.05);  ///< s₂: where the map becomes the identity
   };
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using detail::ElementwiseMap<SmoothDeadzone<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params.
   SmoothDeadzone() noexcept { (void)configure(Params{}); }
 
   /// s₁ > 0 and s₂ > s₁, both finite, with s₂ ≤ max/6 (so that 3(s₁ + s₂) is finite) and
@@ -203,8 +219,10 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
     b_ = b;
     return config_ok();
   }
+  /// The parameters of the last successful configure().
   const Params& params() const noexcept { return params_; }
 
+  /// 𝒩₃(x): 0 for |x| ≤ s₁, sign(x)·p_u(|x|) for s₁ < |x| < s₂, exactly x beyond (NaN, ±inf too).
   Scalar operator()(Scalar x) const noexcept {
     const Scalar ax = std::abs(x);
     if (ax <= params_.s1) return Scalar(0);
@@ -237,8 +255,14 @@ class SmoothDeadzone : public detail::ElementwiseMap<SmoothDeadzone<Scalar>, Sca
 
 /// Which deadzone a run-time-configured loop uses (an experiment runner compares them without
 /// recompiling).
-enum class DeadzoneKind { none, hard, cubic, smooth };
+enum class DeadzoneKind {
+  none,   ///< IdentityDeadzone
+  hard,   ///< HardDeadzone, 𝒩₁
+  cubic,  ///< CubicDeadzone, 𝒩₂
+  smooth  ///< SmoothDeadzone, 𝒩₃
+};
 
+/// "none", "hard", "cubic" or "smooth".
 constexpr const char* to_string(DeadzoneKind k) noexcept {
   switch (k) {
     case DeadzoneKind::none: return "none";
@@ -255,16 +279,18 @@ constexpr const char* to_string(DeadzoneKind k) noexcept {
 template <class Scalar>
 class Deadzone : public detail::ElementwiseMap<Deadzone<Scalar>, Scalar> {
  public:
+  /// The kind and the parameters of each map; only those of `kind` are used and validated.
   struct Params {
-    DeadzoneKind kind = DeadzoneKind::none;
-    typename HardDeadzone<Scalar>::Params hard{};
-    typename CubicDeadzone<Scalar>::Params cubic{};
-    typename SmoothDeadzone<Scalar>::Params smooth{};
+    DeadzoneKind kind = DeadzoneKind::none;            ///< which map operator() applies
+    typename HardDeadzone<Scalar>::Params hard{};      ///< for DeadzoneKind::hard
+    typename CubicDeadzone<Scalar>::Params cubic{};    ///< for DeadzoneKind::cubic
+    typename SmoothDeadzone<Scalar>::Params smooth{};  ///< for DeadzoneKind::smooth
   };
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using detail::ElementwiseMap<Deadzone<Scalar>, Scalar>::operator();
 
-  /// Validates only the parameters of the selected kind; on error nothing changes.
+  /// Validates only the parameters of the selected kind (a `kind` outside DeadzoneKind is
+  /// ErrorCode::out_of_range); on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     HardDeadzone<Scalar> hard = hard_;
     CubicDeadzone<Scalar> cubic = cubic_;
@@ -284,8 +310,10 @@ class Deadzone : public detail::ElementwiseMap<Deadzone<Scalar>, Scalar> {
     smooth_ = smooth;
     return config_ok();
   }
+  /// The kind of the last successful configure() (none before).
   DeadzoneKind kind() const noexcept { return kind_; }
 
+  /// 𝒩(x) of the selected kind (x itself for none).
   Scalar operator()(Scalar x) const noexcept {
     if (kind_ == DeadzoneKind::none) return x;  // the common case first: one compare
     switch (kind_) {
@@ -296,6 +324,7 @@ class Deadzone : public detail::ElementwiseMap<Deadzone<Scalar>, Scalar> {
     }
     return x;
   }
+  /// 𝒩′(x) of the selected kind (1 for none).
   Scalar derivative(Scalar x) const noexcept {
     switch (kind_) {
       case DeadzoneKind::hard: return hard_.derivative(x);

@@ -1,11 +1,4 @@
-// A fixed latency of d samples: push(x_k) returns x_{k-d}. Models (or compensates in a
-// predictor) the transport delay between a controller's output and its effect — in a flight
-// stack the sensor -> controller -> mixer -> ESC chain (docs/signal_path.md §2).
-//
-// Capacity is a template parameter (no heap); the delay d in [0, MaxDelay] is set at run time.
-// d = 0 passes the input through. Before d samples have been pushed the output is the fill value
-// given to configure() or reset() (the simulation fills it with the trim command). Pass the fill
-// explicitly for Eigen types: their T{} is uninitialised.
+// DelayLine: a fixed transport delay of d samples (the class comment below).
 #pragma once
 
 #include <array>
@@ -14,13 +7,21 @@
 
 namespace rcac {
 
+/// A fixed latency of d samples: push(x_k) returns x_{k-d}. Models (or compensates in a
+/// predictor) the transport delay between a controller's output and its effect — in a flight
+/// stack the sensor -> controller -> mixer -> ESC chain (docs/signal_path.md §2).
+///
+/// Capacity is a template parameter (no heap); the delay d in [0, MaxDelay] is set at run time.
+/// d = 0 passes the input through. Before d samples have been pushed the output is the fill value
+/// given to configure() or reset() (the simulation fills it with the trim command). Pass the fill
+/// explicitly for Eigen types: their T{} is uninitialised.
 template <class T, int MaxDelay>
 class DelayLine {
   static_assert(MaxDelay >= 0, "MaxDelay must be >= 0");
 
  public:
-  using value_type = T;
-  static constexpr int max_delay = MaxDelay;
+  using value_type = T;                      ///< the sample type
+  static constexpr int max_delay = MaxDelay;  ///< the largest d configure() accepts
 
   /// Sets d; on error (d outside [0, MaxDelay]) nothing changes. Resets to `fill`.
   ConfigError configure(int delay, const T& fill = T{}) noexcept {
@@ -47,6 +48,7 @@ class DelayLine {
     return out;
   }
 
+  /// d, the configured delay in samples (0 until configure() succeeds).
   int delay() const noexcept { return delay_; }
 
  private:

@@ -10,10 +10,14 @@
 
 #include "rcac/core/numeric.hpp"
 
+/// rcac's core (include/rcac/core, Eigen only): the RCAC updaters Rcac and MimoRcac, the PID
+/// regressors, deadzones, error normalisations, drift protections, and the measurement-path filters
+/// and delay line. The layers above live in rcac::control and rcac::vehicle.
 namespace rcac {
 
+/// Why configure() rejected a parameter (ConfigError::code).
 enum class ErrorCode {
-  ok = 0,
+  ok = 0,              ///< accepted: no error
   non_finite,          ///< a parameter is NaN or infinite
   not_positive,        ///< a parameter that must be > 0 is not
   negative,            ///< a parameter that must be >= 0 is not
@@ -23,16 +27,24 @@ enum class ErrorCode {
   inconsistent,        ///< parameters contradict each other (e.g. s2 <= s1)
 };
 
+/// The result of a configure(): empty (code == ErrorCode::ok, converts to false) when the parameters
+/// were accepted, else the rejected parameter's name and what is wrong with it. Returned, never thrown;
+/// the strings are static literals (no allocation, nothing to free).
 struct ConfigError {
-  ErrorCode code = ErrorCode::ok;
+  ErrorCode code = ErrorCode::ok;  ///< ErrorCode::ok, or why the parameter was rejected
   const char* parameter = "";  ///< the name of the rejected parameter, as in the docs
   const char* message = "";    ///< what is wrong with it
 
+  /// True when a parameter was rejected: `if (auto err = x.configure(p)) …` takes the error branch.
   constexpr explicit operator bool() const noexcept { return code != ErrorCode::ok; }
+  /// True when the parameters were accepted (code == ErrorCode::ok).
   constexpr bool ok() const noexcept { return code == ErrorCode::ok; }
 };
 
+/// The empty ConfigError: accepted.
 constexpr ConfigError config_ok() noexcept { return {}; }
+/// A rejection. ConfigError keeps the pointers: `parameter` and `message` must outlive it (string
+/// literals, as everywhere in rcac).
 constexpr ConfigError config_error(ErrorCode code, const char* parameter, const char* message) noexcept {
   return ConfigError{code, parameter, message};
 }

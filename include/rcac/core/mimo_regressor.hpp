@@ -66,6 +66,8 @@ class PidChannels {
 }  // namespace detail
 
 /// l_u PID regressors of the same kind, one per error channel, stacked as Φ = blkdiag(φ¹, …, φ^{l_u}).
+/// configure(p) (the same PidRegressor::Params for every channel; on error nothing changes), reset()
+/// and channel(i) (the i-th PidRegressor, read-only) are those of the shared base.
 template <class Scalar, RegressorKind Kind, int LU>
 class BlockPidRegressor : public detail::PidChannels<Scalar, Kind, LU> {
   using Base = detail::PidChannels<Scalar, Kind, LU>;
@@ -75,8 +77,8 @@ class BlockPidRegressor : public detail::PidChannels<Scalar, Kind, LU> {
   using Base::per_channel;
   /// lθ of the MIMO updater: l_u · n.
   static constexpr int size = LU * per_channel;
-  using Error = Eigen::Matrix<Scalar, LU, 1>;
-  using Phi = Eigen::Matrix<Scalar, LU, size>;
+  using Error = Eigen::Matrix<Scalar, LU, 1>;  ///< e_k, one error per control
+  using Phi = Eigen::Matrix<Scalar, LU, size>;  ///< Φ_k, l_u × lθ
 
   /// Φ_k from e_k, and advance every channel.
   Phi step(const Error& e) noexcept {
@@ -88,6 +90,7 @@ class BlockPidRegressor : public detail::PidChannels<Scalar, Kind, LU> {
 
 /// l_e PID regressors (one per error channel) whose rows, side by side, form φ̄ = [φ¹ … φ^{l_e}];
 /// every one of the l_u controls sees φ̄: Φ = I_{l_u} ⊗ φ̄ (control i has its own gains on every error).
+/// configure(p), reset() and channel(i) as for BlockPidRegressor.
 template <class Scalar, RegressorKind Kind, int LE, int LU>
 class SharedPidRegressor : public detail::PidChannels<Scalar, Kind, LE> {
   using Base = detail::PidChannels<Scalar, Kind, LE>;
@@ -98,8 +101,8 @@ class SharedPidRegressor : public detail::PidChannels<Scalar, Kind, LE> {
   static constexpr int shared = LE * per_channel;  ///< entries of φ̄
   /// lθ of the MIMO updater: l_u · l_e · n.
   static constexpr int size = LU * shared;
-  using Error = Eigen::Matrix<Scalar, LE, 1>;
-  using Phi = Eigen::Matrix<Scalar, LU, size>;
+  using Error = Eigen::Matrix<Scalar, LE, 1>;  ///< e_k, the l_e errors
+  using Phi = Eigen::Matrix<Scalar, LU, size>;  ///< Φ_k, l_u × lθ
 
   /// Φ_k from e_k (all l_e errors), and advance every channel.
   Phi step(const Error& e) noexcept {

@@ -35,9 +35,9 @@ namespace rcac {
 /// sign and delay of the plant's response and must be chosen).
 template <class Scalar, int LZ, int LU, int LTheta, int NF>
 struct MimoRcacConfig {
-  using Vector = Eigen::Matrix<Scalar, LTheta, 1>;
-  using Matrix = Eigen::Matrix<Scalar, LTheta, LTheta>;
-  using Tap = Eigen::Matrix<Scalar, LZ, LU>;
+  using Vector = Eigen::Matrix<Scalar, LTheta, 1>;       ///< θ's type, lθ × 1
+  using Matrix = Eigen::Matrix<Scalar, LTheta, LTheta>;  ///< P's type, lθ × lθ
+  using Tap = Eigen::Matrix<Scalar, LZ, LU>;             ///< one tap N_i, l_z × l_u
   /// The taps side by side: [N_1 N_2 … N_nf], l_z × (n_f·l_u).
   using Filter = Eigen::Matrix<Scalar, LZ, LU * NF>;
 
@@ -51,18 +51,22 @@ struct MimoRcacConfig {
 
   /// N_i, i = 1 … n_f (a writable block of `filter`).
   auto tap(int i) noexcept { return filter.template block<LZ, LU>(0, (i - 1) * LU); }
+  /// N_i, i = 1 … n_f (a read-only block of `filter`).
   auto tap(int i) const noexcept { return filter.template block<LZ, LU>(0, (i - 1) * LU); }
+  /// P₀ = p·I (p > 0 for configure() to accept it); returns *this for chaining.
   MimoRcacConfig& set_p0(Scalar p) {
     p0 = p * Matrix::Identity();
     return *this;
   }
 };
 
+/// The controls and status one MimoRcac::step() returns.
 template <class Scalar, int LU>
 struct MimoStepResult {
   Eigen::Matrix<Scalar, LU, 1> u;  ///< control to apply: Φ_k θ_k (an entry whose row of Φ_k is not finite: 0)
   StepStatus status;               ///< what the step did
 
+  /// True when θ and P were updated (status == StepStatus::updated).
   bool updated() const noexcept { return status == StepStatus::updated; }
 };
 
@@ -75,22 +79,26 @@ class MimoRcac {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
 
  public:
-  using Config = MimoRcacConfig<Scalar, LZ, LU, LTheta, NF>;
-  using Vector = typename Config::Vector;
-  using Matrix = typename Config::Matrix;
+  using Config = MimoRcacConfig<Scalar, LZ, LU, LTheta, NF>;  ///< the hyperparameters configure() takes
+  using Vector = typename Config::Vector;                     ///< θ's type, lθ × 1
+  using Matrix = typename Config::Matrix;                     ///< P's type, lθ × lθ
   using Regressor = Eigen::Matrix<Scalar, LU, LTheta>;  ///< Φ_k
-  using ZVector = Eigen::Matrix<Scalar, LZ, 1>;
-  using UVector = Eigen::Matrix<Scalar, LU, 1>;
-  using Result = MimoStepResult<Scalar, LU>;
-  using scalar_type = Scalar;
-  static constexpr int n_z = LZ;
-  static constexpr int n_u = LU;
-  static constexpr int n_theta = LTheta;
-  static constexpr int n_filter = NF;
+  using ZVector = Eigen::Matrix<Scalar, LZ, 1>;         ///< z_k, l_z × 1
+  using UVector = Eigen::Matrix<Scalar, LU, 1>;         ///< u_k, l_u × 1
+  using Result = MimoStepResult<Scalar, LU>;            ///< what step() returns
+  using scalar_type = Scalar;                           ///< float or double
+  static constexpr int n_z = LZ;         ///< l_z, the number of performance variables
+  static constexpr int n_u = LU;         ///< l_u, the number of controls
+  static constexpr int n_theta = LTheta;  ///< lθ, the number of gains
+  static constexpr int n_filter = NF;    ///< n_f, the number of taps of the target filter
   static constexpr int n_rows = LZ + LU;  ///< r, the size of S with R_u ≠ 0
 
+  /// Not configured: step() returns u = 0, StepStatus::not_configured until configure() succeeds.
   MimoRcac() = default;
   /// Validates and applies a configuration; on error the updater keeps its previous configuration.
+  /// Accepted: everything finite; λ ∈ (0, 1]; some entry of the filter ≠ 0; warmup ≥ 0; P₀ and R_z
+  /// symmetric positive definite, R_u symmetric positive semi-definite (to rounding); and the factors
+  /// of R_z, R_u and the taps W_z N_i finite.
   ConfigError configure(const Config& config) noexcept;
 
   /// One step (docs/algorithm.md §3 and §8): z = z_k, phi = Φ_k, u_prev = u_{k−1} as applied.
@@ -103,21 +111,26 @@ class MimoRcac {
     frozen_ = frozen;
     set_mode();
   }
+  /// True while adaptation is frozen (freeze()).
   bool frozen() const noexcept { return frozen_; }
 
   /// Applies f(θ, P) to copies and keeps the result only if finite with a positive diagonal of P.
   template <class F>
   bool adjust(F&& f) noexcept;
 
+  /// θ_k.
   const Vector& theta() const noexcept { return theta_; }
   /// P_k, exactly symmetric (the step writes both triangles from one computation).
   const Matrix& covariance() const noexcept { return P_; }
   /// ẑ_k(θ_{k−1}) of the last updating step (recovered from W_z ẑ by a triangular solve).
   ZVector residual() const noexcept;
+  /// The configuration of the last successful configure() (P₀ symmetrised), the defaults before.
   const Config& config() const noexcept { return config_; }
+  /// True once configure() has succeeded.
   bool configured() const noexcept { return configured_; }
   /// True when R_u ≠ 0: S has l_z + l_u rows (else l_z).
   bool control_rows() const noexcept { return ru_rank_ > 0; }
+  /// Finite samples since the last (re)start of the filter state (saturates at the warm-up).
   int samples() const noexcept { return samples_; }
 
  private:

@@ -81,12 +81,14 @@ class SaturatingMapBase {
 template <class Scalar>
 class IdentityNormalization : public detail::ElementwiseMap<IdentityNormalization<Scalar>, Scalar> {
  public:
-  using scalar_type = Scalar;
-  using Params = NormalizationParams<Scalar>;
+  using scalar_type = Scalar;                    ///< float or double
+  using Params = NormalizationParams<Scalar>;  ///< accepted for interface parity; ignored
   using detail::ElementwiseMap<IdentityNormalization<Scalar>, Scalar>::operator();
   /// Accepts anything: the identity has no parameters (μ, ν are ignored).
   ConfigError configure(const Params&) noexcept { return config_ok(); }
+  /// z itself (NaN and ±inf included).
   Scalar operator()(Scalar z) const noexcept { return z; }
+  /// 1 everywhere.
   Scalar derivative(Scalar) const noexcept { return Scalar(1); }
 };
 
@@ -97,13 +99,17 @@ class RationalNormalization : public detail::SaturatingMapBase<Scalar>,
   using Base = detail::SaturatingMapBase<Scalar>;
 
  public:
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using typename Base::Params;
   using detail::ElementwiseMap<RationalNormalization<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params (μ = ν = 1).
   RationalNormalization() noexcept { (void)configure(Params{}); }
+  /// μ, ν finite and > 0, and ν/μ finite and nonzero (ErrorCode::out_of_range, named `nu`); on error
+  /// nothing changes.
   ConfigError configure(const Params& p) noexcept { return this->set(p, Scalar(1), Scalar(1)); }
 
+  /// g(z), |g(z)| ≤ μ; a non-finite z is returned unchanged.
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
     // Beyond 1/ε² the quotient rounds to 1 anyway; clamping keeps 1 + w from overflowing to inf/inf.
@@ -115,6 +121,7 @@ class RationalNormalization : public detail::SaturatingMapBase<Scalar>,
     const Scalar y = this->c_ * (w / (Scalar(1) + w));
     return z < Scalar(0) ? -y : y;
   }
+  /// g′(z) = ν/(1 + w)², w = (ν/μ)|z|: ν at 0, → 0 as |z| → ∞.
   Scalar derivative(Scalar z) const noexcept {
     const Scalar q = Scalar(1) / (Scalar(1) + this->k_ * std::abs(z));
     return this->params_.nu * q * q;
@@ -129,20 +136,25 @@ class AtanNormalization : public detail::SaturatingMapBase<Scalar>,
   static constexpr double kPi = 3.14159265358979323846;
 
  public:
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using typename Base::Params;
   using detail::ElementwiseMap<AtanNormalization<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params (μ = ν = 1).
   AtanNormalization() noexcept { (void)configure(Params{}); }
+  /// μ, ν finite and > 0, and ν/μ finite and nonzero (ErrorCode::out_of_range, named `nu`); on error
+  /// nothing changes.
   ConfigError configure(const Params& p) noexcept {
     return this->set(p, static_cast<Scalar>(kPi / 2.0), static_cast<Scalar>(2.0 / kPi));
   }
 
+  /// g(z), |g(z)| ≤ μ; a non-finite z is returned unchanged.
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
     // (2/π rounded)·(atan's π/2 rounded) can exceed 1 by an ulp; keep the documented bound exact.
     return clamp_abs(this->c_ * std::atan(this->k_ * z), this->params_.mu);
   }
+  /// g′(z) = ν/(1 + (πνz/(2μ))²).
   Scalar derivative(Scalar z) const noexcept {
     const Scalar kz = this->k_ * z;
     return this->params_.nu / (Scalar(1) + kz * kz);
@@ -156,13 +168,17 @@ class AlgebraicNormalization : public detail::SaturatingMapBase<Scalar>,
   using Base = detail::SaturatingMapBase<Scalar>;
 
  public:
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using typename Base::Params;
   using detail::ElementwiseMap<AlgebraicNormalization<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params (μ = ν = 1).
   AlgebraicNormalization() noexcept { (void)configure(Params{}); }
+  /// μ, ν finite and > 0, and ν/μ finite and nonzero (ErrorCode::out_of_range, named `nu`); on error
+  /// nothing changes.
   ConfigError configure(const Params& p) noexcept { return this->set(p, Scalar(1), Scalar(1)); }
 
+  /// g(z), |g(z)| ≤ μ; a non-finite z is returned unchanged.
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
     // Beyond 1/ε the quotient rounds to 1; clamping keeps w² finite (w/√(inf) would give 0).
@@ -174,6 +190,7 @@ class AlgebraicNormalization : public detail::SaturatingMapBase<Scalar>,
     const Scalar y = this->c_ * q;
     return z < Scalar(0) ? -y : y;
   }
+  /// g′(z) = ν/(1 + w²)^{3/2}, w = νz/μ.
   Scalar derivative(Scalar z) const noexcept {
     const Scalar kz = this->k_ * z;
     const Scalar s = Scalar(1) + kz * kz;
@@ -188,17 +205,22 @@ class TanhNormalization : public detail::SaturatingMapBase<Scalar>,
   using Base = detail::SaturatingMapBase<Scalar>;
 
  public:
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using typename Base::Params;
   using detail::ElementwiseMap<TanhNormalization<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params (μ = ν = 1).
   TanhNormalization() noexcept { (void)configure(Params{}); }
+  /// μ, ν finite and > 0, and ν/μ finite and nonzero (ErrorCode::out_of_range, named `nu`); on error
+  /// nothing changes.
   ConfigError configure(const Params& p) noexcept { return this->set(p, Scalar(1), Scalar(1)); }
 
+  /// g(z), |g(z)| ≤ μ; a non-finite z is returned unchanged.
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
     return this->c_ * std::tanh(this->k_ * z);
   }
+  /// g′(z) = ν(1 − tanh²(νz/μ)).
   Scalar derivative(Scalar z) const noexcept {
     const Scalar t = std::tanh(this->k_ * z);
     return this->params_.nu * (Scalar(1) - t * t);
@@ -213,27 +235,41 @@ class ErfNormalization : public detail::SaturatingMapBase<Scalar>,
   static constexpr double kSqrtPiOver2 = 0.88622692545275801365;  // √π/2
 
  public:
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
   using typename Base::Params;
   using detail::ElementwiseMap<ErfNormalization<Scalar>, Scalar>::operator();
 
+  /// Configured with the default Params (μ = ν = 1).
   ErfNormalization() noexcept { (void)configure(Params{}); }
+  /// μ, ν finite and > 0, and ν/μ finite and nonzero (ErrorCode::out_of_range, named `nu`); on error
+  /// nothing changes.
   ConfigError configure(const Params& p) noexcept {
     return this->set(p, static_cast<Scalar>(kSqrtPiOver2), Scalar(1));
   }
 
+  /// g(z), |g(z)| ≤ μ; a non-finite z is returned unchanged.
   Scalar operator()(Scalar z) const noexcept {
     if (!all_finite(z)) return z;
     return this->c_ * rcac::erf(this->k_ * z);  // float: rcac's polynomial (erf.hpp)
   }
+  /// g′(z) = ν·exp(−(√π νz/(2μ))²).
   Scalar derivative(Scalar z) const noexcept {
     const Scalar kz = this->k_ * z;
     return this->params_.nu * std::exp(-kz * kz);
   }
 };
 
-enum class NormalizationKind { none, rational, arctangent, algebraic, tanh, erf };
+/// Which normalisation a run-time-configured loop uses.
+enum class NormalizationKind {
+  none,        ///< IdentityNormalization
+  rational,    ///< RationalNormalization
+  arctangent,  ///< AtanNormalization
+  algebraic,   ///< AlgebraicNormalization
+  tanh,        ///< TanhNormalization
+  erf          ///< ErfNormalization (the flown choice)
+};
 
+/// "none", "rational", "arctangent", "algebraic", "tanh" or "erf".
 constexpr const char* to_string(NormalizationKind k) noexcept {
   switch (k) {
     case NormalizationKind::none: return "none";
@@ -251,15 +287,17 @@ constexpr const char* to_string(NormalizationKind k) noexcept {
 template <class Scalar>
 class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scalar> {
  public:
-  using scalar_type = Scalar;
+  using scalar_type = Scalar;  ///< float or double
+  /// The kind and the μ, ν of the selected map; the defaults are valid (none).
   struct Params {
-    NormalizationKind kind = NormalizationKind::none;
-    Scalar mu = Scalar(1);
-    Scalar nu = Scalar(1);
+    NormalizationKind kind = NormalizationKind::none;  ///< which map operator() applies
+    Scalar mu = Scalar(1);                             ///< μ > 0: the bound (unused for none)
+    Scalar nu = Scalar(1);                             ///< ν > 0: the slope at 0 (unused for none)
   };
   using detail::ElementwiseMap<Normalization<Scalar>, Scalar>::operator();
 
-  /// μ and ν are validated for every kind but `none`; on error nothing changes.
+  /// μ and ν are validated for every kind but `none`, as by the selected map's configure() (a
+  /// `kind` outside NormalizationKind is ErrorCode::out_of_range); on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     const NormalizationParams<Scalar> mn{p.mu, p.nu};
     Normalization next = *this;
@@ -278,8 +316,10 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
     *this = next;
     return config_ok();
   }
+  /// The kind of the last successful configure() (none before).
   NormalizationKind kind() const noexcept { return kind_; }
 
+  /// g(z) of the selected kind (z itself for none; a non-finite z is returned unchanged).
   // The identity inline (no call on a loop without normalisation); the maps out of line, erf (the
   // flown map) tested first. On 32-bit Arm erf is inlined into the caller instead: that saves a call
   // and apply()'s prologue (−84 instructions per autopilot tick on the Cortex-M7 with libm's erff,
@@ -294,6 +334,7 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
 #else
   Scalar operator()(Scalar z) const noexcept { return kind_ == NormalizationKind::none ? z : apply(z); }
 #endif
+  /// g′(z) of the selected kind (1 for none).
   Scalar derivative(Scalar z) const noexcept {
     switch (kind_) {
       case NormalizationKind::rational: return rational_.derivative(z);
@@ -333,23 +374,30 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
 template <class Outer, class Inner>
 class Composed : public detail::ElementwiseMap<Composed<Outer, Inner>, typename Outer::scalar_type> {
  public:
-  using scalar_type = typename Outer::scalar_type;
+  using scalar_type = typename Outer::scalar_type;  ///< the Scalar both maps share
   static_assert(std::is_same<scalar_type, typename Inner::scalar_type>::value,
                 "composed maps must share their Scalar");
   using detail::ElementwiseMap<Composed<Outer, Inner>, scalar_type>::operator();
 
+  /// Both maps default-constructed (each in its valid default state).
   Composed() = default;
+  /// Copies of `outer` and `inner`, as configured.
   Composed(Outer outer, Inner inner) noexcept : outer_(std::move(outer)), inner_(std::move(inner)) {}
 
+  /// outer(inner(z)).
   scalar_type operator()(scalar_type z) const noexcept { return outer_(inner_(z)); }
   /// Chain rule; needs derivative() on both.
   scalar_type derivative(scalar_type z) const noexcept {
     return outer_.derivative(inner_(z)) * inner_.derivative(z);
   }
 
+  /// The held outer map, e.g. to configure() it.
   Outer& outer() noexcept { return outer_; }
+  /// The held outer map.
   const Outer& outer() const noexcept { return outer_; }
+  /// The held inner map, e.g. to configure() it.
   Inner& inner() noexcept { return inner_; }
+  /// The held inner map.
   const Inner& inner() const noexcept { return inner_; }
 
  private:

@@ -16,6 +16,7 @@ inline bool all_finite(Scalar x) noexcept {
   return !std::isnan(x * Scalar(0));
 }
 
+/// True when every entry of m is finite (one NaN test of Σ m_ij·0; same IEEE requirement).
 template <class Derived>
 inline bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
   using Scalar = typename Derived::Scalar;
@@ -60,6 +61,7 @@ inline Scalar clamp_abs_ordered(Scalar x, Scalar limit) noexcept {
 #endif
 }
 
+/// sign(x): 1 for x > 0, −1 for x < 0, 0 for ±0 and for NaN.
 template <class Scalar>
 constexpr Scalar sign_of(Scalar x) noexcept {
   return x > Scalar(0) ? Scalar(1) : (x < Scalar(0) ? Scalar(-1) : Scalar(0));

@@ -36,11 +36,14 @@ namespace rcac {
 template <class Scalar>
 class Leakage {
  public:
+  /// float or double.
   using scalar_type = Scalar;
+  /// What configure() accepts; the default is valid.
   struct Params {
     Scalar sigma = Scalar(1e-4);  ///< σ ∈ (0, 1]: fraction of θ − θ₀ removed per updating step
   };
 
+  /// σ finite and in (0, 1] (σ > 1 would overshoot θ₀); on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (auto e = check_positive(p.sigma, "sigma")) return e;
     if (p.sigma > Scalar(1)) {
@@ -49,8 +52,10 @@ class Leakage {
     params_ = p;
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
+  /// θ ← θ − σ(θ − θ₀); P and z are not used.
   template <class Vec, class Mat>
   void operator()(Vec& theta, Mat&, const Vec& theta0, const Mat&, typename Vec::Scalar) const noexcept {
     static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
@@ -68,16 +73,20 @@ class Leakage {
 template <class Scalar>
 class EModification {
  public:
+  /// float or double.
   using scalar_type = Scalar;
+  /// What configure() accepts; the default is valid.
   struct Params {
     Scalar sigma = Scalar(1e-3);  ///< σ > 0: leak per unit |z| per updating step
   };
 
+  /// σ finite and > 0; on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (auto e = check_positive(p.sigma, "sigma")) return e;
     params_ = p;
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
   /// The fraction of θ − θ₀ removed for this z (NaN for a NaN z).
@@ -86,6 +95,7 @@ class EModification {
     return f > Scalar(1) ? Scalar(1) : f;  // written so that NaN propagates
   }
 
+  /// θ ← θ − factor(z)(θ − θ₀); P is not used.
   template <class Vec, class Mat>
   void operator()(Vec& theta, Mat&, const Vec& theta0, const Mat&, typename Vec::Scalar z) const noexcept {
     static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
@@ -102,13 +112,19 @@ class EModification {
 template <class Scalar, int N>
 class BoxProjection {
  public:
+  /// float or double.
   using scalar_type = Scalar;
+  /// θ's type (N = lθ).
   using Vector = Eigen::Matrix<Scalar, N, 1>;
+  /// The bounds; the default (−inf, +inf) is valid and leaves θ unconstrained.
   struct Params {
+    /// Per-gain lower bound, < +inf (−inf: none).
     Vector lower = Vector::Constant(-std::numeric_limits<Scalar>::infinity());
+    /// Per-gain upper bound, ≥ lower and > −inf (+inf: none).
     Vector upper = Vector::Constant(std::numeric_limits<Scalar>::infinity());
   };
 
+  /// No NaN, lower_i < +inf, upper_i > −inf and lower_i ≤ upper_i for every i; on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (p.lower.hasNaN()) return config_error(ErrorCode::non_finite, "lower", "must not be NaN");
     if (p.upper.hasNaN()) return config_error(ErrorCode::non_finite, "upper", "must not be NaN");
@@ -122,6 +138,7 @@ class BoxProjection {
     params_ = p;
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
   /// True when θ satisfies the bounds.
@@ -130,6 +147,8 @@ class BoxProjection {
     return (theta.array() >= params_.lower.array()).all() && (theta.array() <= params_.upper.array()).all();
   }
 
+  /// Clamps each θ_i into [lower_i, upper_i] (a NaN θ_i stays NaN, for adjust() to reject); P, θ₀ and
+  /// z are not used.
   template <class Vec, class Mat>
   void operator()(Vec& theta, Mat&, const Vec&, const Mat&, typename Vec::Scalar) const noexcept {
     static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
@@ -155,16 +174,22 @@ class BoxProjection {
 template <class Scalar, int N>
 class EllipsoidProjection {
  public:
+  /// float or double.
   using scalar_type = Scalar;
+  /// θ's type (N = lθ).
   using Vector = Eigen::Matrix<Scalar, N, 1>;
+  /// The ellipsoid; the default (r = +inf) is valid and leaves θ unconstrained.
   struct Params {
     Vector center = Vector::Zero();                           ///< c
     Vector weights = Vector::Ones();                          ///< diagonal of W, each > 0
     Scalar radius = std::numeric_limits<Scalar>::infinity();  ///< r > 0
   };
 
+  /// Configured with the default Params (unconstrained).
   EllipsoidProjection() noexcept { (void)configure(Params{}); }
 
+  /// center and weights finite, every weight in (0, weight_max()], radius > 0 and not NaN (+inf: no
+  /// constraint); on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (auto e = check_finite(p.center, "center")) return e;
     if (auto e = check_finite(p.weights, "weights")) return e;
@@ -183,6 +208,7 @@ class EllipsoidProjection {
     radius_sq_ = p.radius * p.radius;  // overflows to inf for an enormous r: still "no constraint"
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
   /// (θ − c)ᵀ W (θ − c), computed as Σ (√w_i (θ_i − c_i))²: finite whenever the level is, also for a
@@ -191,11 +217,14 @@ class EllipsoidProjection {
   Scalar level(const Vec& theta) const noexcept {
     return ((theta - params_.center).array() * sqrt_weights_.array()).square().sum();
   }
+  /// True when θ is inside or on the ellipsoid, level(θ) ≤ r² (false for a NaN θ).
   template <class Vec>
   bool contains(const Vec& theta) const noexcept {
     return level(theta) <= radius_sq_;
   }
 
+  /// A θ outside is scaled radially toward c to just inside the boundary (see the class comment); θ
+  /// inside, or NaN, is left as it is. P, θ₀ and z are not used.
   template <class Vec, class Mat>
   void operator()(Vec& theta, Mat&, const Vec&, const Mat&, typename Vec::Scalar) const noexcept {
     static_assert(std::is_same<typename Vec::Scalar, Scalar>::value, "Scalar mismatch");
@@ -254,14 +283,20 @@ enum class CovarianceAction {
 template <class Scalar>
 class CovarianceBound {
  public:
+  /// float or double.
   using scalar_type = Scalar;
+  /// The bounds; the default (no bound, no floor) is valid.
   struct Params {
     Scalar max = std::numeric_limits<Scalar>::infinity();  ///< upper bound on m(P), > 0 (inf: none)
     Scalar min = Scalar(0);                                ///< floor on m(P), ≥ 0 and < max (0: none)
+    /// m(P): what is compared with max and min.
     CovarianceMeasure measure = CovarianceMeasure::trace;
+    /// What is done when m(P) > max.
     CovarianceAction action = CovarianceAction::rescale;
   };
 
+  /// max not NaN and at least min_bound() (+inf: no bound), min finite with 0 ≤ min < max, measure
+  /// and action valid enumerators; on error nothing changes.
   ConfigError configure(const Params& p) noexcept {
     if (std::isnan(p.max)) return config_error(ErrorCode::non_finite, "max", "must not be NaN");
     if (!(p.max > Scalar(0))) return config_error(ErrorCode::not_positive, "max", "must be > 0");
@@ -281,6 +316,7 @@ class CovarianceBound {
     params_ = p;
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
   /// The smallest upper bound configure() accepts: 2^−e, e = half the exponent range.
@@ -294,6 +330,8 @@ class CovarianceBound {
     return params_.measure == CovarianceMeasure::trace ? P.trace() : P.diagonal().maxCoeff();
   }
 
+  /// m(P) > max: P rescaled to m = max, or (action reset) P ← P₀, rescaled if P₀ exceeds max too;
+  /// m(P) < min: P ← P + δI with m(P + δI) = min. θ and z are not used.
   template <class Vec, class Mat>
   void operator()(Vec&, Mat& P, const Vec&, const Mat& p0, typename Vec::Scalar) const noexcept {
     static_assert(std::is_same<typename Mat::Scalar, Scalar>::value, "Scalar mismatch");
@@ -338,17 +376,28 @@ class CovarianceBound {
 template <class Updater, class... Protections>
 class Protected {
  public:
+  /// The wrapped updater (e.g. Rcac<float, 2>).
   using updater_type = Updater;
+  /// θ's type, the updater's.
   using Vector = typename Updater::Vector;
+  /// P's type, the updater's.
   using Matrix = typename Updater::Matrix;
+  /// The updater's configuration (the protections have their own Params).
   using Config = typename Updater::Config;
+  /// float or double.
   using scalar_type = typename Vector::Scalar;
 
+  /// Updater and protections default-constructed (not configured; every protection in its valid default).
   Protected() = default;
+  /// Copies of already configured protections, in the order of the template arguments.
   explicit Protected(const Protections&... protections) noexcept : protections_(protections...) {}
 
+  /// Configures the updater (Updater::configure(); on error it keeps its previous configuration).
+  /// The protections are configured separately, through protection<I>().
   ConfigError configure(const Config& config) noexcept { return updater_.configure(config); }
 
+  /// Updater::step(), then, if the step updated, every protection in order through adjust(), and u
+  /// recomputed as φ_k θ_k with the protected θ_k. The status is the updater's.
   template <class Derived>
   StepResult<scalar_type> step(scalar_type z, const Eigen::MatrixBase<Derived>& phi,
                                scalar_type u_prev) noexcept {
@@ -362,24 +411,36 @@ class Protected {
     return result;
   }
 
+  /// Updater::reset(): θ = θ₀, P = P₀, filter state cleared (rejected() keeps its count).
   void reset() noexcept { updater_.reset(); }
+  /// Updater::freeze(): keep u = φθ but stop adapting (no update, so no protection is applied).
   void freeze(bool frozen = true) noexcept { updater_.freeze(frozen); }
+  /// Updater::frozen().
   bool frozen() const noexcept { return updater_.frozen(); }
+  /// θ_k, after the protections.
   Vector theta() const noexcept { return updater_.theta(); }
+  /// P_k, after the protections.
   Matrix covariance() const noexcept { return updater_.covariance(); }
+  /// The updater's configuration.
   const Config& config() const noexcept { return updater_.config(); }
+  /// Updater::configured().
   bool configured() const noexcept { return updater_.configured(); }
+  /// Updater::residual(): ẑ_k(θ_{k−1}) of the last updating step.
   scalar_type residual() const noexcept { return updater_.residual(); }
 
   /// Protection applications that adjust() refused since construction (each one left θ, P as they were).
   long rejected() const noexcept { return rejected_; }
 
+  /// The wrapped updater. A step taken on it directly bypasses the protections.
   Updater& updater() noexcept { return updater_; }
+  /// The wrapped updater.
   const Updater& updater() const noexcept { return updater_; }
+  /// The I-th protection (template order), e.g. to configure() it.
   template <std::size_t I>
   auto& protection() noexcept {
     return std::get<I>(protections_);
   }
+  /// The I-th protection (template order).
   template <std::size_t I>
   const auto& protection() const noexcept {
     return std::get<I>(protections_);

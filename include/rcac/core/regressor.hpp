@@ -1,22 +1,4 @@
-// Digital PID regressors φ_k (docs/algorithm.md §6.3), built per axis from the (possibly deadzoned) error e:
-//
-//     φ_k = [ e_k,  γ_k,  e_k − e_{k−1},  r_k ]     entries present by kind, always in this order
-//     γ_k = clamp(γ_{k−1} + e_{k−1}·Δt, ±γ_max)
-//
-// so θ holds (K_p, K_i, K_d[, K_ff]) of the adaptive part and u_k = φ_k θ_k. The integrator uses the
-// previous error: γ_k is known before e_k arrives, which is what makes the discrete PI/PID strictly
-// causal in its integral term (as flown). The size of φ is a compile-time constant of the kind, so the
-// updater's lθ follows from the regressor type:
-//
-//     using Phi = PidRegressor<float, RegressorKind::PI>;   // Phi::size == 2
-//     Rcac<float, Phi::size> rcac;
-//
-// Start-up (after construction or reset()): e_{−1} is taken as 0 for the integrator (γ₀ = 0) and as e₀
-// for the difference (Δe₀ = 0), so the first sample causes no derivative kick.
-//
-// A non-finite e (or r) must not poison the state: step() then returns a φ that contains the non-finite
-// value (the updater rejects the step and leaves θ, P untouched) and commits nothing, so the next finite
-// sample continues from the last finite one.
+// PidRegressor: the digital PID regressor φ_k of one axis (the class comment below).
 #pragma once
 
 #include <Eigen/Core>
@@ -26,8 +8,15 @@
 
 namespace rcac {
 
-enum class RegressorKind { P, PI, PD, PID };
+/// Which entries φ_k has besides e_k (and the feedforward r_k, a separate template flag).
+enum class RegressorKind {
+  P,    ///< φ = [e]
+  PI,   ///< φ = [e, γ]
+  PD,   ///< φ = [e, Δe]
+  PID   ///< φ = [e, γ, Δe]
+};
 
+/// "P", "PI", "PD" or "PID".
 constexpr const char* to_string(RegressorKind k) noexcept {
   switch (k) {
     case RegressorKind::P: return "P";
@@ -38,25 +27,52 @@ constexpr const char* to_string(RegressorKind k) noexcept {
   return "unknown";
 }
 
+/// The digital PID regressor φ_k of one axis (docs/algorithm.md §6.3), from the (possibly deadzoned) error e:
+///
+///     φ_k = [ e_k,  γ_k,  e_k − e_{k−1},  r_k ]     entries present by kind, always in this order
+///     γ_k = clamp(γ_{k−1} + e_{k−1}·Δt, ±γ_max)
+///
+/// so θ holds (K_p, K_i, K_d[, K_ff]) of the adaptive part and u_k = φ_k θ_k. The integrator uses the
+/// previous error: γ_k is known before e_k arrives, which is what makes the discrete PI/PID strictly
+/// causal in its integral term (as flown). The size of φ is a compile-time constant of the kind, so the
+/// updater's lθ follows from the regressor type:
+///
+///     using Phi = PidRegressor<float, RegressorKind::PI>;   // Phi::size == 2
+///     Rcac<float, Phi::size> rcac;
+///
+/// Start-up (after construction or reset()): e_{−1} is taken as 0 for the integrator (γ₀ = 0) and as e₀
+/// for the difference (Δe₀ = 0), so the first sample causes no derivative kick.
+///
+/// A non-finite e (or r) must not poison the state: step() then returns a φ that contains the non-finite
+/// value (the updater rejects the step and leaves θ, P untouched) and commits nothing, so the next finite
+/// sample continues from the last finite one.
 template <class Scalar, RegressorKind Kind, bool Feedforward = false>
 class PidRegressor {
  public:
-  using scalar_type = Scalar;
-  static constexpr RegressorKind kind = Kind;
+  using scalar_type = Scalar;                ///< float or double
+  static constexpr RegressorKind kind = Kind;  ///< the template's kind
+  /// True when φ has the integral γ (PI, PID).
   static constexpr bool has_integral = Kind == RegressorKind::PI || Kind == RegressorKind::PID;
+  /// True when φ has the difference Δe (PD, PID).
   static constexpr bool has_derivative = Kind == RegressorKind::PD || Kind == RegressorKind::PID;
+  /// True when φ ends with the set point r (then call step(e, r)).
   static constexpr bool has_feedforward = Feedforward;
   /// lθ: the number of entries of φ (and of gains θ).
   static constexpr int size = 1 + int{has_integral} + int{has_derivative} + int{has_feedforward};
 
-  /// Position of each entry in φ, or −1 when the kind has none; in the order [e, γ, Δe, r].
+  /// Position of e_k in φ: always 0. Each index_* is an entry's position in φ, in the order
+  /// [e, γ, Δe, r], or −1 when the kind has none.
   static constexpr int index_error = 0;
+  /// Position of γ_k in φ, or −1 (P, PD).
   static constexpr int index_integral = has_integral ? 1 : -1;
+  /// Position of Δe_k in φ, or −1 (P, PI).
   static constexpr int index_derivative = has_derivative ? 1 + int{has_integral} : -1;
+  /// Position of r_k in φ (the last), or −1 without feedforward.
   static constexpr int index_feedforward = has_feedforward ? size - 1 : -1;
 
-  using Row = Eigen::Matrix<Scalar, 1, size>;
+  using Row = Eigen::Matrix<Scalar, 1, size>;  ///< φ_k, a 1 × lθ row
 
+  /// What configure() accepts; the defaults are valid.
   struct Params {
     Scalar dt = Scalar(0.0025);             ///< Δt > 0 [s]; PX4's rate loop runs at 400 Hz
     Scalar integrator_limit = Scalar(0.3);  ///< γ_max > 0: |γ| ≤ γ_max (flown rate loop: ±0.3)
@@ -70,6 +86,7 @@ class PidRegressor {
     params_ = p;
     return config_ok();
   }
+  /// The parameters of the last successful configure() (the defaults before).
   const Params& params() const noexcept { return params_; }
 
   /// φ_k from e_k, and advance the state. For regressors without feedforward.

@@ -52,6 +52,10 @@ namespace rcac {
 /// SSE lanes (`sse`: float, 2 ≤ lθ ≤ 4, x86-64, P held as full 4 × 4 columns padded with zeros).
 /// The results agree to rounding (the lanes sum in a different order), not bit for bit.
 enum class Kernel : std::uint8_t { scalar, sse };
+/// \var Kernel::scalar
+/// Element-by-element loops: every target, float and double, any lθ.
+/// \var Kernel::sse
+/// Four SSE lanes: float with 2 ≤ lθ ≤ 4 on x86-64 (SSE2) builds without RCAC_NO_SIMD.
 
 /// `sse` for float with 2 ≤ lθ ≤ 4 on x86-64 (unless RCAC_NO_SIMD is defined), else `scalar`. At
 /// lθ = 3, 4 the sse kernel is the faster; at lθ = 2 it takes fewer instructions (164 vs 224) in the
@@ -76,6 +80,7 @@ enum class StepStatus : std::uint8_t {
   not_configured,    ///< configure() has not succeeded; u = 0
 };
 
+/// The enumerator's name, e.g. "updated".
 constexpr const char* to_string(StepStatus s) noexcept {
   switch (s) {
     case StepStatus::updated: return "updated";
@@ -88,11 +93,13 @@ constexpr const char* to_string(StepStatus s) noexcept {
   return "unknown";
 }
 
+/// The control and status one Rcac::step() returns.
 template <class Scalar>
 struct StepResult {
   Scalar u;           ///< control to apply: φ_k θ_k (0 when φ_k is not finite)
   StepStatus status;  ///< what the step did
 
+  /// True when θ and P were updated (status == StepStatus::updated).
   constexpr bool updated() const noexcept { return status == StepStatus::updated; }
 };
 
@@ -100,8 +107,11 @@ struct StepResult {
 /// no sensible default: its sign encodes the sign of the plant's response and must be chosen.
 template <class Scalar, int NTheta, int NF>
 struct RcacConfig {
+  /// θ's type, lθ × 1.
   using Vector = Eigen::Matrix<Scalar, NTheta, 1>;
+  /// P's type, lθ × lθ.
   using Matrix = Eigen::Matrix<Scalar, NTheta, NTheta>;
+  /// The target filter's taps N_1 … N_nf.
   using Filter = Eigen::Matrix<Scalar, NF, 1>;
 
   Matrix p0 = Matrix::Identity();   ///< P₀ ≻ 0, the initial covariance (inverse regularisation)
@@ -112,6 +122,7 @@ struct RcacConfig {
   Filter filter = Filter::Zero();   ///< N_1 … N_nf of G_f(q) = Σ N_i q^{−i}; at least one ≠ 0
   int warmup = NF;                  ///< steps without update after (re)start; ≥ 0
 
+  /// P₀ = p·I (p > 0 for configure() to accept it); returns *this for chaining.
   RcacConfig& set_p0(Scalar p) {
     p0 = p * Matrix::Identity();
     return *this;
@@ -133,16 +144,26 @@ class Rcac {
 #endif
 
  public:
+  /// The hyperparameters configure() takes.
   using Config = RcacConfig<Scalar, NTheta, NF>;
+  /// θ's type, lθ × 1.
   using Vector = typename Config::Vector;
+  /// P's type, lθ × lθ.
   using Matrix = typename Config::Matrix;
+  /// The target filter's taps N_1 … N_nf.
   using Filter = typename Config::Filter;
+  /// φ_k, 1 × lθ (step() takes any fixed-size vector expression of lθ entries).
   using Regressor = Eigen::Matrix<Scalar, 1, NTheta>;
+  /// float or double.
   using scalar_type = Scalar;
+  /// lθ, the number of gains.
   static constexpr int n_theta = NTheta;
+  /// n_f, the number of taps of the target filter.
   static constexpr int n_filter = NF;
+  /// The kernel this instance uses.
   static constexpr Kernel kernel = K;
 
+  /// Not configured: step() returns u = 0, StepStatus::not_configured until configure() succeeds.
   Rcac() = default;
   /// Validates and applies a configuration; on error the updater keeps its previous configuration.
   /// Accepted: everything finite; P₀ symmetric positive definite; R_z > 0, R_u = 0 or > 0; λ ∈ [0.5, 1];
@@ -169,6 +190,7 @@ class Rcac {
     frozen_ = frozen;
     set_mode();
   }
+  /// True while adaptation is frozen (freeze()).
   bool frozen() const noexcept { return frozen_; }
 
   /// Applies f(θ, P) to copies of θ and P, and keeps the result only if θ and P are finite and P,
@@ -188,8 +210,11 @@ class Rcac {
   }
   /// ẑ_k(θ_{k−1}): the retrospective performance of the last updating step, before its update.
   Scalar residual() const noexcept { return residual_; }
+  /// The configuration of the last successful configure() (P₀ symmetrised), the defaults before.
   const Config& config() const noexcept { return config_; }
+  /// True once configure() has succeeded.
   bool configured() const noexcept { return configured_; }
+  /// True when R_u > 0: the step uses the two-row form (else the one-row form).
   bool two_row() const noexcept { return config_.ru > Scalar(0); }
   /// Finite samples since the last (re)start of the filter state (saturates at the warm-up).
   int samples() const noexcept { return samples_; }
