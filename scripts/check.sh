@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test suite in another build: the same CTest run as scripts/test.sh.
-#   scripts/check.sh sanitize   GCC, -fsanitize=address,undefined (any report fails the test), -O1;
+#   scripts/check.sh sanitize   GCC, -fsanitize=address,undefined (any report fails the test), -O1 -g1;
 #                               the library's tests (SANITIZE_ALL=1: every test executable)
 #   scripts/check.sh clang      clang++ (Debian clang), Release, every test executable
 # Build directories build-sanitize/ and build-clang/ (BUILD_DIR overrides); extra arguments go to ctest.
@@ -13,8 +13,9 @@ case "$mode" in
   sanitize)
     scripts/deps.sh test
     BUILD=${BUILD_DIR:-build-sanitize}
-    # -O1: the sanitizers' cost is in the run time; -fno-sanitize-recover: a UBSan report aborts.
-    flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
+    # -O1: the sanitizers' cost is in the run time; -g1: line tables for the reports' stack traces
+    # (full -g nearly doubled the compile time); -fno-sanitize-recover: a UBSan report aborts.
+    flags="-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
     cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=g++ -DCMAKE_CXX_FLAGS="$flags" \
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DRCAC_BUILD_TESTS=ON -DRCAC_BUILD_EXAMPLES=ON \
       -DRCAC_BUILD_BENCHMARKS=OFF >/dev/null

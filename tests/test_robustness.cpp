@@ -307,3 +307,107 @@ TEMPLATE_TEST_CASE("the ellipsoid projection and the covariance bound survive hu
   CHECK(big.trace() <= Scalar(10));
   CHECK(big.trace() > Scalar(9));
 }
+
+// configure() (P₀) and adjust() (a protection's P) accept only what a step's test accepts. A plain
+// float Cholesky accepted P₀ = A·Aᵀ for a nearly rank-deficient A (lθ = 3) that is not positive
+// definite in exact arithmetic. Randomised over such A, at several distances from rank 2.
+TEMPLATE_TEST_CASE("configure and adjust accept no P that is indefinite in exact arithmetic", "[robust][pd]",
+                   float, double) {
+  using Scalar = TestType;
+  using R = rcac::Rcac<Scalar, 3, 2>;
+  using Mat = Eigen::Matrix<Scalar, 3, 3>;
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  long accepted = 0, rejected = 0, bad = 0, adjusted = 0, bad_adjust = 0;
+  const double eps = static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+  for (int k = 0; k < 20000; ++k) {
+    // Columns c0, c1 and c2 = a·c0 + b·c1 + δ·w, δ from 1e-3 to 1e3 times √ε.
+    Mat A;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 2; ++j) A(i, j) = static_cast<Scalar>(n01(rng));
+    const double a = n01(rng), b = n01(rng), delta = std::sqrt(eps) * std::pow(10.0, -3.0 + 6.0 * u01(rng));
+    for (int i = 0; i < 3; ++i)
+      A(i, 2) = static_cast<Scalar>(a * double(A(i, 0)) + b * double(A(i, 1)) + delta * n01(rng));
+    const Mat P0 = A * A.transpose();
+    const Mat sym = Scalar(0.5) * P0 + Scalar(0.5) * Mat(P0.transpose());
+    auto cfg = flown_config<Scalar, 3>();
+    cfg.p0 = P0;
+    R r;
+    if (r.configure(cfg)) {
+      ++rejected;
+    } else {
+      ++accepted;
+      if (!finite_symmetric_pd(r.covariance())) ++bad;
+    }
+    R s;
+    REQUIRE_FALSE(s.configure(flown_config<Scalar, 3>()));
+    if (s.adjust([&](auto&, auto& p) { p = sym; })) {
+      ++adjusted;
+      if (!finite_symmetric_pd(s.covariance())) ++bad_adjust;
+    }
+  }
+  INFO("accepted " << accepted << ", rejected " << rejected << ", adjusted " << adjusted);
+  CHECK(bad == 0);
+  CHECK(bad_adjust == 0);
+  CHECK(accepted > 2000);  // the test is not vacuous: both outcomes occur
+  CHECK(rejected > 2000);
+}
+
+// The ellipsoid projection lands inside by its own contains() in the corners the fuzz target found:
+// a subnormal weight with a huge offset (w·(θ − c)² overflowed on the way though the level is
+// finite), and a centre so large that c + f·(θ − c) rounds outside the radius.
+TEMPLATE_TEST_CASE("the ellipsoid projection lands inside despite overflow on the way and rounding at c",
+                   "[robust][protection]", float, double) {
+  using Scalar = TestType;
+  using Vec = Eigen::Matrix<Scalar, 2, 1>;
+  using Mat = Eigen::Matrix<Scalar, 2, 2>;
+  const Mat eye = Mat::Identity();
+  const Vec zero = Vec::Zero();
+  {
+    rcac::EllipsoidProjection<Scalar, 2> ell;
+    typename rcac::EllipsoidProjection<Scalar, 2>::Params p;
+    const int e = std::numeric_limits<Scalar>::max_exponent;
+    p.weights << std::numeric_limits<Scalar>::denorm_min(), Scalar(7);
+    p.radius = std::ldexp(Scalar(1), e / 3);
+    REQUIRE_FALSE(ell.configure(p));
+    // θ₀'s level is √w₀·2^(e−2) squared: finite, far beyond r², although (2^(e−2))² overflows.
+    Vec theta(std::ldexp(Scalar(1), e - 2), Scalar(-0.5));
+    REQUIRE(std::isfinite(ell.level(theta)));
+    REQUIRE_FALSE(ell.contains(theta));
+    Mat P = eye;
+    ell(theta, P, zero, eye, Scalar(0));
+    CHECK(theta.allFinite());
+    CHECK(ell.contains(theta));
+    CHECK(ell.level(theta) > Scalar(0.9) * p.radius * p.radius);  // on the boundary, not at c
+  }
+  {
+    rcac::EllipsoidProjection<Scalar, 2> ell;
+    typename rcac::EllipsoidProjection<Scalar, 2>::Params p;
+    const Scalar c = std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 4);
+    const Scalar ulp = c * std::numeric_limits<Scalar>::epsilon();
+    p.center << c, Scalar(0);
+    p.radius = Scalar(0.8) * ulp;  // the nearest representable θ_0 beyond c is outside
+    REQUIRE_FALSE(ell.configure(p));
+    Vec theta(c + Scalar(64) * ulp, Scalar(0));
+    Mat P = eye;
+    ell(theta, P, zero, eye, Scalar(0));
+    CHECK(ell.contains(theta));
+    CHECK(std::fpclassify(theta(1)) == FP_ZERO);
+  }
+  {
+    // The covariance bound refuses a bound too small for P's products (a subnormal one made P_00·P_11
+    // underflow to 0), naming it, and accepts the smallest it documents.
+    using CB = rcac::CovarianceBound<Scalar>;
+    CB bound;
+    typename CB::Params bp;
+    bp.max = CB::min_bound() / Scalar(2);
+    const auto err = bound.configure(bp);
+    CHECK(err);
+    CHECK(std::string(err.parameter) == "max");
+    bp.max = std::numeric_limits<Scalar>::denorm_min();
+    CHECK(bound.configure(bp));
+    bp.max = CB::min_bound();
+    CHECK_FALSE(bound.configure(bp));
+  }
+}
