@@ -8,6 +8,9 @@
 // reads naturally. The strings are static: no allocation, usable with -fno-exceptions.
 #pragma once
 
+#include <cmath>
+#include <limits>
+
 #include "rcac/core/numeric.hpp"
 
 /// rcac's core (include/rcac/core, Eigen only): the RCAC updaters Rcac and MimoRcac, the PID
@@ -66,6 +69,14 @@ ConfigError check_positive(Scalar x, const char* parameter) noexcept {
   if (auto e = check_finite(x, parameter)) return e;
   if (!(x > Scalar(0))) return config_error(ErrorCode::not_positive, parameter, "must be > 0");
   return config_ok();
+}
+
+/// The magnitude bound h of the accepted parameter ranges (docs/algorithm.md §4): 2^e, e = half the
+/// exponent range of Scalar (float 2^64 ≈ 1.8e19, double 2^512 ≈ 1.3e154), so that the product of two
+/// magnitudes within [1/h, h] is a finite normal number.
+template <class Scalar>
+Scalar config_bound() noexcept {
+  return std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 2);
 }
 
 /// x must be finite and >= 0 (for an Eigen matrix: every entry).

@@ -244,18 +244,20 @@ class EllipsoidProjection {
         factor = shrink * params_.radius / std::sqrt(q);
       }
       theta = params_.center + factor * dir;
-      for (int i = 0; i < 4 && !contains(theta); ++i) {  // rounding of c + f·dir (see the class note)
+      // Rounding of c + f·dir can leave θ outside (see the class note): halve f, at most 4 times.
+      for (int halvings = 0; !contains(theta); ++halvings) {
+        if (halvings == 4) {
+          theta = params_.center;
+          break;
+        }
         factor *= Scalar(0.5);
         theta = params_.center + factor * dir;
       }
-      if (!contains(theta)) theta = params_.center;
     }
   }
 
   /// The largest weight configure() accepts: 2^e, e = half the exponent range (float ≈ 1.8e19).
-  static Scalar weight_max() noexcept {
-    return std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 2);
-  }
+  static Scalar weight_max() noexcept { return config_bound<Scalar>(); }
 
  private:
   Params params_{};
@@ -320,9 +322,7 @@ class CovarianceBound {
   const Params& params() const noexcept { return params_; }
 
   /// The smallest upper bound configure() accepts: 2^−e, e = half the exponent range.
-  static Scalar min_bound() noexcept {
-    return std::ldexp(Scalar(1), -std::numeric_limits<Scalar>::max_exponent / 2);
-  }
+  static Scalar min_bound() noexcept { return Scalar(1) / config_bound<Scalar>(); }
 
   /// m(P) as configured.
   template <class Mat>

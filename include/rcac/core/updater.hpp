@@ -173,9 +173,7 @@ class Rcac {
   ConfigError configure(const Config& config) noexcept;
   /// 2^e, e = half the exponent range of Scalar (float 2^64 ≈ 1.8e19, double 2^512 ≈ 1.3e154): the
   /// largest parameter magnitude configure() accepts, so that the product of two parameters is finite.
-  static Scalar config_max() noexcept {
-    return std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 2);
-  }
+  static Scalar config_max() noexcept { return config_bound<Scalar>(); }
 
   /// One RCAC step (docs/algorithm.md §3): z = z_k (performance variable, possibly deadzoned),
   /// phi = φ_k, u_prev = u_{k−1}, the control that was actually applied at the previous step
