@@ -13,13 +13,23 @@ extern "C" RCAC_BENCH_NOINLINE void kernel_autopilot_f(void* s, const void* in, 
 
 namespace rcac_bench {
 
-void AutopilotCase::init(KernelFn kernel, const char* symbol, bool every_tick) noexcept {
+void AutopilotCase::init(KernelFn kernel, const char* symbol, bool every_tick, bool supervised) noexcept {
   using namespace rcac::vehicle;
   fn = kernel;
-  info = {"autopilot_step", "rcac", "float", 18, "two-row", every_tick ? "all-loops-400Hz" : "px4-schedule",
-          0, symbol};
+  info = {"autopilot_step", "rcac", "float", 18, "two-row",
+          supervised ? "px4-schedule-supervised" : (every_tick ? "all-loops-400Hz" : "px4-schedule"), 0,
+          symbol};
   AutopilotParams<float> p;
   if (every_tick) p.position_rate_hz = p.velocity_rate_hz = 400.0f;
+  if (supervised) {
+    // The program's supervisor and gyro check (supervise_adaptation). The inputs below are
+    // independent random samples, whose attitude jumps from tick to tick: with the flown threshold
+    // the check would raise the alarm at once. A threshold no residual reaches keeps the nominal
+    // path (every tick's filter update and the checkpoints), whose cost does not depend on the
+    // values.
+    supervise_adaptation(p);
+    p.consistency.threshold = 1e30f;
+  }
   const RotorGeometry<double> g = geometry(x500());
   p.geometry.x = g.x.cast<float>();
   p.geometry.y = g.y.cast<float>();

@@ -56,6 +56,8 @@ RCAC_BENCH_NOINLINE void visit_autopilot(Visitor& v) {
   v(c);
   c.init(&kernel_autopilot_f, "kernel_autopilot_f", false);
   v(c);
+  c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, true);
+  v(c);
 }
 
 #ifndef RCAC_BENCH_NO_PLANT

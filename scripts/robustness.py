@@ -21,19 +21,30 @@ import sys
 # The paper's configuration: every protection the program adds switched off.
 def paper(gate="off", att_box="0", rate_box="0"):
     return ["--controller", "adaptive", "--gate", gate, "--dz-att", "0", "--att-box", att_box,
-            "--rate-box", rate_box, "--cascade-hold", "off"]
+            "--rate-box", rate_box, "--vel-leak", "0", "--cascade-hold", "off", "--supervisor", "off"]
 
 
 PAPER = paper()
+DEFAULT = ["--controller", "adaptive"]
 CONFIGS = [
     ("fixed", ["--controller", "fixed"]),
+    ("fixed + gyro check", ["--controller", "fixed", "--gyro-check", "on"]),
+    ("adaptive (paper)", PAPER),
+    ("default, no supervisor", DEFAULT + ["--supervisor", "off"]),
+    ("adaptive (default)", DEFAULT),
+]
+# The rotor cap sweep keeps the protections apart, to show which does what.
+CAP_CONFIGS = [
+    ("fixed", ["--controller", "fixed"]),
+    ("fixed + gyro check", ["--controller", "fixed", "--gyro-check", "on"]),
     ("adaptive (paper)", PAPER),
     ("paper + gate", paper(gate="on")),
-    ("paper + boxes", paper(att_box="4", rate_box="0.2")),
-    ("adaptive (default)", ["--controller", "adaptive"]),
+    ("paper + boxes", paper(att_box="0.5", rate_box="0.2")),
+    ("adaptive (default)", DEFAULT),
 ]
+SEEDS = [1, 2, 3]
 
-# Rows: the faults (order-2 mission, fault at t = 30 s, mid-leg).
+# Rows: sensor faults (order-2 mission, fault at t = 30 s, mid-leg, unless the row says otherwise).
 FAULTS = [
     ("none", []),
     ("pitch gyro spike 20 rad/s, 1 sample", ["--gyro-spike", "pitch,20,30"]),
@@ -44,12 +55,37 @@ FAULTS = [
     ("pitch gyro NaN, 3 s", ["--sensor-nan", "gyro-q,30,33"]),
     ("attitude NaN, 1 s", ["--sensor-nan", "attitude,30,31"]),
     ("pitch gyro stuck, 1 s", ["--sensor-stuck", "gyro-q,30,31"]),
+    ("roll gyro stuck, 1.5 s at 63 s, gyro sigma 0.02", ["--sensor-stuck", "gyro-p,63,64.5",
+                                                         "--gyro-noise", "0.02"]),
     ("attitude stuck, 1 s", ["--sensor-stuck", "attitude,30,31"]),
     ("gyro bias step 0.1 rad/s pitch", ["--gyro-bias-step", "0,0.1,0,30"]),
+    ("gyro scale factor +20 %, all axes", ["--gyro-scale", "0.2,0.2,0.2,30"]),
+    ("gyro scale factor -30 %, roll and pitch", ["--gyro-scale", "-0.3,-0.3,0,30"]),
+    ("gyro lag 12 periods (30 ms), pitch, 10 s", ["--gyro-lag", "pitch,12,30,40"]),
+    ("gyro lag 8 periods (20 ms), all axes, 10 s", ["--gyro-lag", "all,8,30,40"]),
+    ("attitude estimate bias 0.05 rad roll and pitch", ["--attitude-bias", "0.05,0.05,0,30"]),
+]
+# Rows: the vehicle is not the one the gains (and the mixer, the hover thrust) were set up for.
+CHANGES = [
+    ("payload +25 %", ["--payload", "0.25"]),
+    ("payload +50 %", ["--payload", "0.5"]),
+    ("centre of mass 3 cm forward, 2 cm right", ["--com-offset", "0.03,0.02"]),
+    ("inertia +30 %", ["--inertia-scale", "1.3"]),
+    ("inertia -30 %", ["--inertia-scale", "0.7"]),
+    ("rotor 0 loses 20 % at 30 s", ["--rotor-loss", "0,0.2,30"]),
+    ("rotor 0 loses 40 % at 30 s", ["--rotor-loss", "0,0.4,30"]),
+    ("motor time constants x2", ["--motor-tau-scale", "2"]),
+    ("battery sag: -20 % thrust over the mission", ["--battery-sag", "0.2,0,87"]),
+    ("X500 gains on the SIH preset", ["--preset", "sih"]),
+    ("X500 gains on the jMAVSim preset", ["--preset", "jmavsim"]),
 ]
 
 # The rotor cap sweep: rotor 0 capped at beta from t = 30 s.
 BETAS = [0.7, 0.65, 0.6, 0.575, 0.55, 0.525, 0.5, 0.45, 0.4]
+
+# The goal: the default configuration within 10 % of the fixed gains (or better) in mean J_r and
+# mean max error, with no more crashes; on a vehicle change, better than them in both.
+TOLERANCE = 1.10
 
 
 def fly(program, args):
@@ -77,33 +113,90 @@ def text(c):
     return "%.3f / %.2f" % (c["J_r"], c["max_position_error_m"])
 
 
+def mean(v):
+    return sum(v) / len(v)
+
+
+def summary3(cells):
+    """Mean J_r, mean and worst max error, crashes over the seeds."""
+    up = [c for c in cells if survived(c)]
+    return {"J_r": mean([c["J_r"] for c in cells]),
+            "max_error": mean([c["max_position_error_m"] for c in cells]),
+            "worst_max_error": max(c["max_position_error_m"] for c in cells),
+            "crashes": len(cells) - len(up)}
+
+
+def text3(m):
+    t = "%.3f / %.2f" % (m["J_r"], m["max_error"])
+    if m["crashes"]:
+        t += " (**%d crash%s**)" % (m["crashes"], "es" if m["crashes"] > 1 else "")
+    return t
+
+
+def goal(fixed, default, change):
+    if default["crashes"] > fixed["crashes"]:
+        return "no"
+    if change:
+        ok = default["J_r"] < fixed["J_r"] and default["max_error"] < fixed["max_error"]
+    else:
+        ok = (default["J_r"] <= TOLERANCE * fixed["J_r"] and
+              default["max_error"] <= TOLERANCE * fixed["max_error"])
+    return "yes" if ok else "**no**"
+
+
 def faults(program, out_dir):
     jobs = {}
+    rows = [(n, a, False) for n, a in FAULTS] + [(n, a, True) for n, a in CHANGES]
     with cf.ThreadPoolExecutor(max_workers=2) as ex:
-        for fname, fargs in FAULTS:
+        for fname, fargs, _ in rows:
             for cname, cargs in CONFIGS:
-                jobs[(fname, cname)] = ex.submit(fly, program, cargs + fargs)
+                for seed in SEEDS:
+                    jobs[(fname, cname, seed)] = ex.submit(
+                        fly, program, cargs + fargs + ["--seed", str(seed)])
         for beta in BETAS:
-            for cname, cargs in CONFIGS:
-                jobs[("beta %g" % beta, cname)] = ex.submit(
+            for cname, cargs in CAP_CONFIGS:
+                jobs[("beta %g" % beta, cname, 1)] = ex.submit(
                     fly, program, cargs + ["--rotor-fault", "0,%g,30" % beta])
     res = {k: cell(v.result()) for k, v in jobs.items()}
+    for k, v in jobs.items():
+        res[k]["supervisor_alarms"] = v.result().get("supervisor_alarms", 0)
     names = [c for c, _ in CONFIGS]
-    md = ["Order-2 Hilbert mission (X500, double, seed 1, gyro sigma 0.01 rad/s), fault at t = 30 s.",
-          "Cell: J_r (m) / max position error (m) when the vehicle stayed in the air; **crash**: first",
-          "unplanned touchdown time and the largest impact speed.", "",
-          "| fault | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
-    for fname, _ in FAULTS:
-        md.append("| %s | %s |" % (fname, " | ".join(text(res[(fname, c)]) for c in names)))
-    md += ["", "Rotor 0 capped at beta x max thrust from t = 30 s (commands peak at 0.69 without a fault):",
-           "", "| beta | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    per = {}
+    for fname, _, _ in rows:
+        for c in names:
+            per[(fname, c)] = summary3([res[(fname, c, s)] for s in SEEDS])
+    md = ["Order-2 Hilbert mission (X500 preset unless the row says otherwise, double, gyro sigma",
+          "0.01 rad/s unless the row says otherwise), seeds %s. Cell: mean J_r (m) / mean max"
+          % ", ".join(str(s) for s in SEEDS),
+          "position error (m) over the seeds, and the crashes (unplanned touchdowns) among them.",
+          "Goal: adaptive (default) within 10 % of the fixed gains (or better) in both, with no more",
+          "crashes; on a vehicle change, better than the fixed gains in both. Alarms: flights of",
+          "adaptive (default) in which the supervisor raised an alarm.", "",
+          "| fault | " + " | ".join(names) + " | alarms | goal |",
+          "|---|" + "---|" * (len(names) + 2)]
+    verdicts = {}
+    for fname, _, change in rows:
+        if fname == CHANGES[0][0]:
+            md += ["", "| vehicle change | " + " | ".join(names) + " | alarms | goal |",
+                   "|---|" + "---|" * (len(names) + 2)]
+        alarms = sum(1 for s in SEEDS if res[(fname, "adaptive (default)", s)]["supervisor_alarms"])
+        verdicts[fname] = goal(per[(fname, "fixed")], per[(fname, "adaptive (default)")], change)
+        md.append("| %s | %s | %d | %s |" % (fname, " | ".join(text3(per[(fname, c)]) for c in names),
+                                            alarms, verdicts[fname]))
+    missed = [f for f, v in verdicts.items() if v != "yes"]
+    md += ["", "Rows that miss the goal: %s." % (", ".join(missed) if missed else "none")]
+    cap_names = [c for c, _ in CAP_CONFIGS]
+    md += ["", "Rotor 0 capped at beta x max thrust from t = 30 s (seed 1; commands peak at 0.69"
+           " without a fault). Cell: J_r (m) / max position error (m), or **crash**: first unplanned"
+           " touchdown time and the largest impact speed:",
+           "", "| beta | " + " | ".join(cap_names) + " |", "|---|" + "---|" * len(cap_names)]
     for beta in BETAS:
-        md.append("| %g | %s |" % (beta, " | ".join(text(res[("beta %g" % beta, c)]) for c in names)))
+        md.append("| %g | %s |" % (beta, " | ".join(text(res[("beta %g" % beta, c, 1)]) for c in cap_names)))
     md += ["", "Largest cap at which each configuration is lost (crash, or max error above 5 m):", ""]
     lost = {}
-    for c in names:
-        bad = [b for b in BETAS if not survived(res[("beta %g" % b, c)])
-               or res[("beta %g" % b, c)]["max_position_error_m"] > 5.0]
+    for c in cap_names:
+        bad = [b for b in BETAS if not survived(res[("beta %g" % b, c, 1)])
+               or res[("beta %g" % b, c, 1)]["max_position_error_m"] > 5.0]
         lost[c] = max(bad) if bad else None
         md.append("- %s: %s" % (c, "beta = %g" % lost[c] if bad else "not lost down to %g" % BETAS[-1]))
     nominal = nominal_cost(program)
@@ -115,10 +208,12 @@ def faults(program, out_dir):
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "faults.md"), "w") as f:
         f.write("\n".join(md) + "\n")
-    table = {"configs": dict(CONFIGS), "faults": dict(FAULTS), "betas": BETAS, "lost_at_beta": lost,
-             "nominal": nominal["runs"], "attitude_gain_sweep": sweep["runs"],
+    table = {"configs": dict(CONFIGS), "cap_configs": dict(CAP_CONFIGS), "seeds": SEEDS,
+             "faults": dict(FAULTS), "changes": dict(CHANGES), "betas": BETAS, "lost_at_beta": lost,
+             "goal": verdicts, "nominal": nominal["runs"], "attitude_gain_sweep": sweep["runs"],
              "cascade_hold": hold["runs"],
-             "cells": [{"fault": k[0], "config": k[1], **v} for k, v in res.items()]}
+             "rows": [{"row": f, "config": c, **per[(f, c)]} for f, _, _ in rows for c in names],
+             "cells": [{"row": k[0], "config": k[1], "seed": k[2], **v} for k, v in res.items()]}
     with open(os.path.join(out_dir, "faults.json"), "w") as f:
         json.dump(table, f, indent=2)
     print("\n".join(md))
@@ -127,6 +222,7 @@ def faults(program, out_dir):
 # The soak: a long hover (step flight of size 0: hover at 10 m) and the order-6 mission.
 SOAK_CONFIGS = [
     ("fixed", ["--controller", "fixed"]),
+    ("fixed + gyro check", ["--controller", "fixed", "--gyro-check", "on"]),
     ("adaptive (paper)", PAPER),
     ("paper + n1 (3 sigma) on pitch rate", PAPER + ["--deadzone", "n1", "--dz-s", "0.15"]),
     ("adaptive (default)", ["--controller", "adaptive"]),
@@ -138,7 +234,7 @@ SOAK_COLUMNS = ["th_att_pitch", "th_rate_pitch_p", "th_rate_pitch_i", "th_vel_x_
 
 def soak_one(program, args, log, duration):
     s = fly(program, args + ["--duration", str(duration), "--gyro-noise", "0.05", "--log", log,
-                             "--log-every", "400"])
+                             "--log-every", "37"])
     rows = list(csv.DictReader(open(log)))
     windows = 6
     span = duration / windows
@@ -154,6 +250,49 @@ def soak_one(program, args, log, duration):
     return out
 
 
+# Which loop's adaptation makes the pitch-rate error of a long mission rise: each loop adapting
+# alone (the paper's hyperparameters, from a file the program writes; no protections), the
+# default configuration before and after its long-mission protections, and the fixed gains.
+ATTRIBUTION_LOOPS = ["position", "velocity", "attitude", "rate"]
+
+
+def long_mission_attribution(program, out_dir, duration):
+    base = os.path.join(out_dir, "rcac_base_%d.json" % os.getpid())
+    subprocess.run([program, "--controller", "adaptive", "--write-rcac-config", base], check=True,
+                   capture_output=True)
+    cfg = json.load(open(base))
+    os.remove(base)
+    flights = [("fixed", ["--controller", "fixed"]),
+               ("default before (G_q box 4, no G_v leakage)",
+                ["--controller", "adaptive", "--att-box", "4", "--vel-leak", "0"]),
+               ("adaptive (default)", ["--controller", "adaptive"])]
+    files = []
+    for loop in ATTRIBUTION_LOOPS:
+        c = json.loads(json.dumps(cfg))
+        for other in ATTRIBUTION_LOOPS:
+            for axis in c[other].values():
+                axis["enabled"] = other == loop
+        f = os.path.join(out_dir, "rcac_%s_%d.json" % (loop, os.getpid()))
+        json.dump(c, open(f, "w"))
+        files.append(f)
+        flights.append(("%s alone (paper's values)" % {"position": "G_r", "velocity": "G_v",
+                                                        "attitude": "G_q", "rate": "G_omega"}[loop],
+                        ["--rcac-config", f]))
+    common = ["--order", "6", "--duration", str(duration), "--gyro-noise", "0.05"]
+    with cf.ThreadPoolExecutor(max_workers=2) as ex:
+        jobs = [(n, ex.submit(fly, program, a + common)) for n, a in flights]
+        runs = [{"flight": n, **cell(j.result())} for n, j in jobs]
+    for f in files:
+        os.remove(f)
+    md = ["Order-6 mission, %g s, gyro sigma 0.05 rad/s, seed 1: which loop's adaptation raises the"
+          " pitch-rate error (J_omega, every step) and which lowers J_r:" % duration, "",
+          "| flight | J_r (m) | J_omega (rad/s) |", "|---|---|---|"]
+    for r in runs:
+        md.append("| %s | %s |" % (r["flight"], "%.4f | %.4f" % (r["J_r"], r["J_omega"])
+                                   if survived(r) else "**crash** | |"))
+    return {"md": md, "runs": runs}
+
+
 def soak(program, out_dir, duration):
     os.makedirs(out_dir, exist_ok=True)
     jobs = {}
@@ -163,9 +302,10 @@ def soak(program, out_dir, duration):
                 log = os.path.join(out_dir, "soak_%d_%d.csv" % (len(jobs), os.getpid()))
                 jobs[(fname, cname)] = ex.submit(soak_one, program, cargs + fargs, log, duration)
     res = {k: v.result() for k, v in jobs.items()}
-    md = ["%g s, gyro sigma 0.05 rad/s, X500, double, seed 1. Values at the end of each sixth of the"
-          " flight (the log keeps one sample per second); pitch-rate error RMS over that sixth (true"
-          " rates, rad/s). After an unplanned touchdown the vehicle takes off again and RCAC restarts"
+    attribution = long_mission_attribution(program, out_dir, min(duration, 1200.0))
+    md = attribution["md"] + ["", "%g s, gyro sigma 0.05 rad/s, X500, double, seed 1. Values at the end of each sixth of the"
+          " flight; pitch-rate error RMS over that sixth (true rates, rad/s, from every 37th step of the"
+          " log: a period prime to the mission's and the log's whole seconds). After an unplanned touchdown the vehicle takes off again and RCAC restarts"
           " from theta0." % duration, ""]
     for fname, _ in SOAK_FLIGHTS:
         for cname, _ in SOAK_CONFIGS:
@@ -185,7 +325,7 @@ def soak(program, out_dir, duration):
     with open(os.path.join(out_dir, "soak.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     with open(os.path.join(out_dir, "soak.json"), "w") as f:
-        json.dump({"duration_s": duration,
+        json.dump({"duration_s": duration, "attribution": attribution["runs"],
                    "runs": [{"flight": k[0], "config": k[1], **v} for k, v in res.items()]}, f, indent=2)
     print("\n".join(md))
 
@@ -200,7 +340,8 @@ NOMINAL_SEEDS = [1, 2, 3]
 
 
 def nominal_cost(program):
-    cfgs = [("adaptive (paper)", PAPER), ("adaptive (default)", ["--controller", "adaptive"])]
+    cfgs = [("fixed", ["--controller", "fixed"]), ("adaptive (paper)", PAPER),
+            ("adaptive (default)", ["--controller", "adaptive"])]
     with cf.ThreadPoolExecutor(max_workers=2) as ex:
         jobs = {(f, c, sd): ex.submit(fly, program, ca + fa + ["--seed", str(sd)])
                 for f, fa in NOMINAL for c, ca in cfgs for sd in NOMINAL_SEEDS}
@@ -269,14 +410,17 @@ def cascade_hold_effect(program, out_dir):
     for fname, spec in HOLD_FAULTS:
         for hold in ("on", "off"):
             log = os.path.join(out_dir, "hold_%d.csv" % os.getpid())
-            s = fly(program, ["--controller", "adaptive", "--cascade-hold", hold, "--sensor-nan", spec,
+            s = fly(program, ["--controller", "adaptive", "--supervisor", "off", "--cascade-hold", hold,
+                              "--sensor-nan", spec,
                               "--log", log, "--log-every", "40"])
             rows = [r for r in csv.DictReader(open(log)) if 29.0 < float(r["t"]) < 40.0]
             os.remove(log)
             runs.append({"fault": fname, "cascade_hold": hold, **cell(s),
                          "max_theta_att_pitch": max(abs(float(r["th_att_pitch"])) for r in rows),
                          "max_theta_vel_x_p": max(abs(float(r["th_vel_x_p"])) for r in rows)})
-    md = ["The default configuration with and without the cascade hold (`--cascade-hold`): largest"
+    md = ["The default configuration without its supervisor (whose gyro check would fly the NaN axis"
+          " on the observed rate, so that no loop distrusts its measurement), with and without the"
+          " cascade hold (`--cascade-hold`): largest"
           " |theta| of G_q pitch and of G_v x's K_p between 29 and 40 s, and J_r / max error (m):", "",
           "| fault | cascade hold | max G_q pitch theta | max G_v x theta_p | J_r / max error |",
           "|---|---|---|---|---|"]

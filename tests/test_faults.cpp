@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "hover_start.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
@@ -395,4 +396,115 @@ TEST_CASE("adaptive autopilot: the rate loop's default gate is on and rides out 
       CHECK(worst > 1.0);  // without it the same sample throws the vehicle off
     }
   }
+}
+
+TEST_CASE("faults: gyro scale factor, gyro lag and attitude bias", "[faults]") {
+  FaultParams p;
+  p.gyro_scale.error = Vec3<double>(0.2, -0.3, 0.0);
+  p.gyro_scale.time = 0.01;
+  p.gyro_lag.axis = 1;
+  p.gyro_lag.samples = 3;
+  p.gyro_lag.start_time = 0.02;
+  p.gyro_lag.end_time = 0.05;
+  p.attitude_bias.angle = Vec3<double>(0.05, 0.0, 0.0);
+  p.attitude_bias.time = 0.03;
+  Faults f;
+  REQUIRE(f.configure(p).ok());
+  std::vector<Estimate<double>> seen;
+  for (int k = 0; k < 30; ++k) {
+    const double t = k * kDt;
+    Estimate<double> e = sample(k);
+    f.apply(e, t);
+    const Estimate<double> in = sample(k);
+    const double scale_q = t >= 0.01 ? 0.7 : 1.0;
+    CHECK(e.rates[0] == Approx(in.rates[0] * (t >= 0.01 ? 1.2 : 1.0)).epsilon(1e-15));
+    if (t >= 0.02 && t < 0.05) {
+      // Pitch reads its (scaled) value of 3 periods earlier; the other axes are current.
+      const double t3 = (k - 3) * kDt;
+      CHECK(e.rates[1] == Approx(sample(k - 3).rates[1] * (t3 >= 0.01 ? 0.7 : 1.0)).epsilon(1e-15));
+    } else {
+      CHECK(e.rates[1] == Approx(in.rates[1] * scale_q).epsilon(1e-15));
+    }
+    const double angle = 2.0 * std::acos(std::min(1.0, std::abs(e.attitude.dot(in.attitude))));
+    CHECK(angle == Approx(t >= 0.03 ? 0.05 : 0.0).margin(1e-7));
+  }
+  const auto name = [](const FaultParams& q) { return std::string(validate(q).parameter); };
+  FaultParams q;
+  q.gyro_scale.error[2] = -1.0;
+  CHECK(name(q) == "gyro_scale.error");
+  q = {};
+  q.gyro_lag.axis = 3;
+  q.gyro_lag.samples = 65;
+  CHECK(name(q) == "gyro_lag.samples");
+  q.gyro_lag.samples = 4;
+  q.gyro_lag.end_time = -1.0;
+  CHECK(name(q) == "gyro_lag.end_time");
+  q = {};
+  q.attitude_bias.angle = Vec3<double>(4.0, 0.0, 0.0);
+  CHECK(name(q) == "attitude_bias.angle");
+}
+
+TEST_CASE("vehicle change: the plant flown differs, the autopilot keeps the nominal model",
+          "[faults]") {
+  VehicleChange c;
+  REQUIRE(validate(c).ok());
+  const PlantParams nominal = x500();
+  // No change is the preset bit for bit.
+  const PlantParams same_plant = changed_plant(nominal, c);
+  CHECK(same(same_plant.mass, nominal.mass));
+  CHECK(same(same_plant.rotor_x[2], nominal.rotor_x[2]));
+  c.mass_scale = 1.5;
+  c.inertia_scale = Vec3<double>(1.3, 1.3, 1.3);
+  c.com_offset = Eigen::Vector2d(0.03, -0.02);
+  c.motor_time_constant_scale = 2.0;
+  const PlantParams p = changed_plant(nominal, c);
+  CHECK(p.mass == Approx(3.0));
+  CHECK(p.inertia[1] == Approx(1.3 * nominal.inertia[1]));
+  CHECK(p.rotor_x[0] == Approx(nominal.rotor_x[0] - 0.03));
+  CHECK(p.rotor_y[0] == Approx(nominal.rotor_y[0] + 0.02));
+  CHECK(p.motor_time_constant_down == Approx(2.0 * nominal.motor_time_constant_down));
+  // Loss of effectiveness and battery sag as thrust per command.
+  c = {};
+  c.rotor_loss.rotor = 2;
+  c.rotor_loss.loss = 0.3;
+  c.rotor_loss.time = 5.0;
+  c.battery_sag.loss = 0.2;
+  c.battery_sag.start_time = 0.0;
+  c.battery_sag.end_time = 10.0;
+  REQUIRE(validate(c).ok());
+  CHECK(same(rotor_efficiency(c, 0.0)[2], 1.0));
+  CHECK(rotor_efficiency(c, 5.0)[2] == Approx(0.9 * 0.7));
+  CHECK(rotor_efficiency(c, 5.0)[0] == Approx(0.9));
+  CHECK(rotor_efficiency(c, 20.0)[1] == Approx(0.8));
+  Plant plant;
+  REQUIRE(plant.configure(nominal).ok());
+  PlantState s;
+  s.position.z() = -10.0;
+  s.rotors = plant.rotor_state_for(RotorCommand<double>::Constant(0.5));
+  plant.reset(s);
+  const Vec4<double> full = plant.rotor_thrusts();
+  plant.set_rotor_efficiency(Vec4<double>(1.0, 0.6, 1.0, 1.0));
+  CHECK(plant.rotor_thrusts()[1] == Approx(0.6 * full[1]));
+  CHECK(same(plant.rotor_thrusts()[0], full[0]));
+  // The simulation gives the autopilot the nominal hover thrust, whatever the payload.
+  using AP = Autopilot<double>;
+  SimulationParams sp;
+  sp.change.mass_scale = 1.5;
+  auto sim = std::make_unique<Simulation<AP>>();
+  REQUIRE(sim->configure(sp, AutopilotParams<double>{}).ok());
+  CHECK(sim->plant().params().mass == Approx(3.0));
+  Plant n;
+  REQUIRE(n.configure(x500()).ok());
+  CHECK(sim->autopilot().params().position.hover_thrust == Approx(n.hover_command()));
+  const auto name = [](const VehicleChange& v) { return std::string(validate(v).parameter); };
+  VehicleChange v;
+  v.rotor_loss.rotor = 1;
+  v.rotor_loss.loss = 1.0;
+  CHECK(name(v) == "change.rotor_loss.loss");
+  v = {};
+  v.battery_sag.loss = 0.1;
+  CHECK(name(v) == "change.battery_sag.end_time");
+  v = {};
+  v.mass_scale = 0.0;
+  CHECK(name(v) == "change.mass_scale");
 }

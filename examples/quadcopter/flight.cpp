@@ -28,7 +28,8 @@ namespace {
 // The adaptive autopilot's augmentations: the hyperparameter file if given, else docs/algorithm.md
 // §9 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
 // deadzone as asked, the attitude deadzone (--dz-att, default kAttitudeDeadzone) and the box
-// projections on G_q and G_omega (--att-box, --rate-box; kAttitudeBox, kRateBox).
+// projections on G_q and G_omega (--att-box, --rate-box; kAttitudeBox, kRateBox) and the leakage on
+// G_v (--vel-leak; kVelocityLeakage).
 template <class AP>
 void setup_adaptive(AP& ap, const FlightOptions& o) {
   using S = typename AP::scalar_type;
@@ -56,6 +57,8 @@ void setup_adaptive(AP& ap, const FlightOptions& o) {
   rcac::vehicle::attitude_projection(
       p, S(o.att_box >= 0.0 ? o.att_box : rcac::vehicle::kAttitudeBox));
   rcac::vehicle::rate_projection(p, S(o.rate_box >= 0.0 ? o.rate_box : rcac::vehicle::kRateBox));
+  rcac::vehicle::velocity_leakage(
+      p, S(o.vel_leak >= 0.0 ? o.vel_leak : rcac::vehicle::kVelocityLeakage));
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
 }
 }  // namespace

@@ -63,6 +63,13 @@ struct FlightOptions {
   bool gate = true;
   /// AutopilotParams::cascade_hold (adaptive only): on by default.
   bool cascade_hold = true;
+  /// The adaptation's supervisor and its gyro consistency alarm (adaptive only;
+  /// rcac::vehicle::supervise_adaptation()): on by default.
+  bool supervisor = true;
+  /// The gyro consistency check and its substitute rate alone (rcac::vehicle::RateConsistency),
+  /// also for the fixed-gain autopilot: off by default (the adaptive default has it through the
+  /// supervisor).
+  bool consistency = false;
   /// Hard deadzone half-width on G_q's three axes (adaptive only), rad; < 0: the library's
   /// rcac::vehicle::kAttitudeDeadzone, 0: none.
   double dz_att = -1.0;
@@ -70,6 +77,9 @@ struct FlightOptions {
   /// the library's kAttitudeBox, kRateBox; 0: none.
   double att_box = -1.0;
   double rate_box = -1.0;
+  /// Sigma-modification on G_v's adaptive gains (adaptive only), per velocity-loop step; < 0: the
+  /// library's kVelocityLeakage; 0: none.
+  double vel_leak = -1.0;
   bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
   double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)
   std::uint64_t seed = 1;          ///< sensor noise; the gust uses a seed derived from it
@@ -107,6 +117,23 @@ struct FlightOptions {
   double nan_start = 0.0, nan_end = 0.0;
   std::array<double, 3> bias_step{{0.0, 0.0, 0.0}};  ///< rad/s, body FRD, added from bias_step_time
   double bias_step_time = 0.0;
+  std::array<double, 3> gyro_scale{{0.0, 0.0, 0.0}};  ///< scale-factor error per axis, from time
+  double gyro_scale_time = 0.0;
+  int lag_axis = -1;             ///< 0 roll, 1 pitch, 2 yaw, 3 all; -1 none
+  int lag_samples = 0;           ///< autopilot periods
+  double lag_start = 0.0, lag_end = 0.0;
+  std::array<double, 3> attitude_bias{{0.0, 0.0, 0.0}};  ///< rad, body rotation vector
+  double attitude_bias_time = 0.0;
+
+  // Vehicle changes (rcac::vehicle::VehicleChange, include/rcac/vehicle/vehicle_change.hpp): the
+  // autopilot is set up for the preset, the plant flies the changed vehicle.
+  double mass_scale = 1.0;
+  std::array<double, 3> inertia_scale{{1.0, 1.0, 1.0}};
+  std::array<double, 2> com_offset{{0.0, 0.0}};  ///< body x, y, m
+  double motor_tau_scale = 1.0;
+  int loss_rotor = -1;  ///< 0..3, -1 none
+  double loss_fraction = 0.0, loss_time = 0.0;
+  double sag_loss = 0.0, sag_start = 0.0, sag_end = 0.0;
 
   // Hilbert mission (docs/quadcopter.md "Mission planner").
   int order = 2;
@@ -152,6 +179,7 @@ struct FlightSummary {
   double first_unplanned_touchdown_s = -1.0;  ///< s; -1: none
   double max_impact_speed_mps = 0.0;  ///< largest vertical speed at a touchdown, m/s
   long non_finite_commands = 0;    ///< steps whose rotor command was not finite
+  long supervisor_alarms = 0;      ///< times the supervisor went from nominal to alarm
   double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
   double realtime_factor = 0.0;    ///< duration_s / wall_time_s
   // metrics.hpp (the same code as the experiment's summary.json):

@@ -153,6 +153,10 @@ void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, const Theta& th
   f("u1", r.command[1]);
   f("u2", r.command[2]);
   f("u3", r.command[3]);
+  f("sup_state", double(L.supervisor_state));
+  f("sup_share", double(L.adaptive_share));
+  v3("res_w_roll", "res_w_pitch", "res_w_yaw", L.rate_residual);
+  f("rate_suspect", double(L.rate_suspect));
   for (std::size_t i = 0; i < theta.size(); ++i) f(kThetaColumns[i], theta[i]);
   for (std::size_t i = 0; i < health.size(); ++i) f(kHealthColumns[i], health[i]);
 }
@@ -219,6 +223,24 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   sp.faults.nan.end_time = o.nan_end;
   sp.faults.bias_step.bias = detail::vec(o.bias_step);
   sp.faults.bias_step.time = o.bias_step_time;
+  sp.faults.gyro_scale.error = detail::vec(o.gyro_scale);
+  sp.faults.gyro_scale.time = o.gyro_scale_time;
+  sp.faults.gyro_lag.axis = o.lag_axis;
+  sp.faults.gyro_lag.samples = o.lag_samples;
+  sp.faults.gyro_lag.start_time = o.lag_start;
+  sp.faults.gyro_lag.end_time = o.lag_end;
+  sp.faults.attitude_bias.angle = detail::vec(o.attitude_bias);
+  sp.faults.attitude_bias.time = o.attitude_bias_time;
+  sp.change.mass_scale = o.mass_scale;
+  sp.change.inertia_scale = detail::vec(o.inertia_scale);
+  sp.change.com_offset = Eigen::Vector2d(o.com_offset[0], o.com_offset[1]);
+  sp.change.motor_time_constant_scale = o.motor_tau_scale;
+  sp.change.rotor_loss.rotor = o.loss_rotor;
+  sp.change.rotor_loss.loss = o.loss_fraction;
+  sp.change.rotor_loss.time = o.loss_time;
+  sp.change.battery_sag.loss = o.sag_loss;
+  sp.change.battery_sag.start_time = o.sag_start;
+  sp.change.battery_sag.end_time = o.sag_end;
 
   const bool stepping = !o.step.axis.empty();
   AutopilotParams<Scalar> ap;
@@ -236,6 +258,13 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   ap.attitude.gyro_notch_bandwidth_hz = Scalar(o.gyro_notch_bw_hz);
   ap.attitude.rate_p = detail::vec(o.rate_p).template cast<Scalar>();
   ap.cascade_hold = o.cascade_hold;
+  // The supervisor and its gyro check fly with the adaptive autopilot only: the fixed-gain
+  // autopilot stays PX4's (FlightOptions::consistency flies the check alone, for comparison).
+  if (o.supervisor && o.controller == "adaptive") rcac::vehicle::supervise_adaptation(ap);
+  if (o.consistency) {
+    ap.consistency.enabled = true;
+    ap.consistency.substitute = true;
+  }
   if (detail::attitude_step(o.step)) {
     ap.position.alpha_position = Scalar(0);
     ap.position.alpha_velocity = Scalar(0);
@@ -320,6 +349,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   rate_error.reserve(std::size_t(steps));
   PitchGainDrift drift(steps);
   bool airborne = !sim->plant().landed(), took_off = airborne;
+  std::uint8_t supervisor_state = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
     const double t = sim->time();
@@ -345,6 +375,8 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     }
     airborne = !landed_now;
     took_off = took_off || airborne;
+    if (r.log.supervisor_state == 1 && supervisor_state != 1) ++s.supervisor_alarms;
+    supervisor_state = r.log.supervisor_state;
     moment.push_back(double(r.log.moment_nm[1]));
     const detail::Theta theta = detail::adapted_gains(sim->autopilot());
     drift.add(k, theta[kThetaRatePitch], theta[kThetaRatePitch + 1]);

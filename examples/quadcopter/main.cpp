@@ -49,8 +49,10 @@ struct Cli {
   double alpha = 1.0;
   std::vector<double> gyro_bias, wind, gust, rotor_fault, dropout, gyro_burst, bias_step, gyro_notch,
       rate_p;
-  std::vector<std::string> gyro_spike, sensor_stuck, sensor_nan;
-  std::string step, gate = "on", cascade_hold = "on";
+  std::vector<std::string> gyro_spike, sensor_stuck, sensor_nan, gyro_lag;
+  std::vector<double> gyro_scale, attitude_bias, inertia_scale, com_offset, rotor_loss, battery_sag;
+  double payload = 0.0;
+  std::string step, gate = "on", cascade_hold = "on", supervisor = "on", consistency = "off";
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);
@@ -86,14 +88,32 @@ void add_flight_options(CLI::App& app, Cli& c) {
                      "measurement (non-finite or gated), and 0.1 s after (adaptive): on, off")
           ->check(CLI::IsMember({"on", "off"}))
           ->capture_default_str();
+  c.opt["--supervisor"] =
+      app.add_option("--supervisor", c.supervisor,
+                     "supervise the adaptation (adaptive): on an alarm (a gyro inconsistent with "
+                     "itself or with the attitude, a loop without a finite measurement for 0.2 s) "
+                     "restore the gains learned before it and fly the fixed gains until it "
+                     "clears: on, off")
+          ->check(CLI::IsMember({"on", "off"}))
+          ->capture_default_str();
+  c.opt["--gyro-check"] =
+      app.add_option("--gyro-check", c.consistency,
+                     "the gyro consistency check with its substitute rate (a stale, non-finite or "
+                     "attitude-inconsistent axis is flown on the rate observed from the attitude) "
+                     "for any controller; the adaptive default has it through --supervisor: on, off")
+          ->check(CLI::IsMember({"on", "off"}))
+          ->capture_default_str();
   add("--dz-att", o.dz_att,
       "hard deadzone on G_q's adaptive part (every axis), rad; 0: none (default: the library's)");
   add("--att-box", o.att_box,
       "box projection |theta| <= B on G_q's adaptive gain (every axis); 0: none (default: the "
-      "library's kAttitudeBox, 4)");
+      "library's kAttitudeBox, 0.5)");
   add("--rate-box", o.rate_box,
       "box projection |K_p|, |K_i| <= B on G_omega's adaptive gains (every axis); 0: none "
       "(default: the library's kRateBox, 0.2)");
+  add("--vel-leak", o.vel_leak,
+      "sigma-modification (leakage toward theta0) on G_v's adaptive gains (every axis), per "
+      "100 Hz step; 0: none (default: the library's kVelocityLeakage, 3e-5)");
   add("--preset", o.preset, "plant: x500 (Holybro X500, PX4 Gazebo), sih (PX4 SIH), jmavsim")
       ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
       ->capture_default_str();
@@ -182,6 +202,40 @@ void add_flight_options(CLI::App& app, Cli& c) {
   add("--gyro-bias-step", c.bias_step, "from T s on, gyro bias P,Q,R rad/s is added")
       ->delimiter(',')
       ->type_name("P,Q,R,T");
+  add("--gyro-scale", c.gyro_scale,
+      "from T s on, gyro axis i reads (1 + E_i) times the rate (scale-factor error)")
+      ->delimiter(',')
+      ->type_name("EP,EQ,ER,T");
+  add("--gyro-lag", c.gyro_lag,
+      "during [T0, T1) s, gyro AXIS (roll|pitch|yaw|all) reads its value of N autopilot periods "
+      "earlier (N 1..64)")
+      ->delimiter(',')
+      ->type_name("AXIS,N,T0,T1");
+  add("--attitude-bias", c.attitude_bias,
+      "from T s on, the attitude estimate is off by the body rotation ROLL,PITCH,YAW (rad)")
+      ->delimiter(',')
+      ->type_name("ROLL,PITCH,YAW,T");
+  // Vehicle changes: the autopilot keeps the preset's gains, geometry and hover thrust.
+  add("--payload", c.payload,
+      "extra mass as a fraction of the preset's (0.25: 25 % heavier), > -1");
+  add("--com-offset", c.com_offset, "centre of mass moved by X,Y m (body FRD) from the rotors' centre")
+      ->delimiter(',')
+      ->type_name("X,Y");
+  add("--inertia-scale", c.inertia_scale,
+      "principal moments of inertia times S: one value (all axes) or X,Y,Z")
+      ->delimiter(',')
+      ->type_name("S|X,Y,Z");
+  add("--motor-tau-scale", o.motor_tau_scale, "both motor time constants times S, > 0")
+      ->capture_default_str();
+  add("--rotor-loss", c.rotor_loss,
+      "from T s on, rotor ROTOR (0..3) gives (1 - LOSS) of the thrust every command asks for "
+      "(loss of effectiveness, LOSS in [0, 1))")
+      ->delimiter(',')
+      ->type_name("ROTOR,LOSS,T");
+  add("--battery-sag", c.battery_sag,
+      "thrust per command falls linearly from 1 at T0 to (1 - LOSS) at T1 s, then stays")
+      ->delimiter(',')
+      ->type_name("LOSS,T0,T1");
   // Mission.
   add("--order", o.order, "Hilbert curve order (1..6; 2: 16 waypoints)")->capture_default_str();
   add("--spacing", o.spacing, "Hilbert grid spacing, m")->capture_default_str();
@@ -226,13 +280,16 @@ bool rcac_config_flags(Cli& c) {
     for (const char* flag : {"--deadzone", "--dz-s", "--dz-s1", "--dz-a", "--dz-s2"})
       if (c.given(flag))
         fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzone)");
-    for (const char* flag : {"--dz-att", "--att-box", "--rate-box", "--gate"})
+    for (const char* flag :
+         {"--dz-att", "--att-box", "--rate-box", "--vel-leak", "--gate", "--supervisor"})
       if (c.given(flag))
         fail(std::string(flag) + ": not with --rcac-config (the file gives the deadzones and "
                                  "protections)");
     if (c.given("--controller") && c.o.controller != "adaptive")
       fail("--rcac-config: needs --controller adaptive");
     c.o.controller = "adaptive";
+    // The file's flight is its hyperparameters with nothing of the program's added (as the gate).
+    c.o.supervisor = false;
     try {
       c.o.rcac = read_rcac_config(c.rcac_config);
     } catch (const RcacConfigError& e) {
@@ -304,6 +361,26 @@ std::string flag_for(const std::string& p, const Cli& c) {
       {"nan.end_time", "--sensor-nan"},
       {"bias_step.bias", "--gyro-bias-step"},
       {"bias_step.time", "--gyro-bias-step"},
+      {"gyro_scale.error", "--gyro-scale"},
+      {"gyro_scale.time", "--gyro-scale"},
+      {"gyro_lag.axis", "--gyro-lag"},
+      {"gyro_lag.samples", "--gyro-lag"},
+      {"gyro_lag.start_time", "--gyro-lag"},
+      {"gyro_lag.end_time", "--gyro-lag"},
+      {"attitude_bias.angle", "--attitude-bias"},
+      {"attitude_bias.time", "--attitude-bias"},
+      {"change.mass_scale", "--payload"},
+      {"change.inertia_scale", "--inertia-scale"},
+      {"change.com_offset", "--com-offset"},
+      {"change.motor_time_constant_scale", "--motor-tau-scale"},
+      {"change.rotor_loss.rotor", "--rotor-loss"},
+      {"change.rotor_loss.loss", "--rotor-loss"},
+      {"change.rotor_loss.time", "--rotor-loss"},
+      {"change.battery_sag.loss", "--battery-sag"},
+      {"change.battery_sag.start_time", "--battery-sag"},
+      {"change.battery_sag.end_time", "--battery-sag"},
+      {"inertia", "--inertia-scale"},
+      {"rotor_x", "--com-offset"},
       {"order", "--order"},
       {"spacing", "--spacing"},
       {"altitude", "--altitude"},
@@ -320,6 +397,8 @@ std::string flag_for(const std::string& p, const Cli& c) {
       {"gyro_notch_hz", "--gyro-notch"},
       {"gyro_notch_bandwidth_hz", "--gyro-notch"},
       {"command_latency", "--latency"},
+      {"supervisor.checkpoint_s", "--supervisor"},
+      {"consistency.threshold", "--supervisor"},
       {"rate_p", "--rate-p"},
   };
   const auto it = table.find(p);
@@ -368,6 +447,71 @@ void channel_window(const std::vector<std::string>& v, const char* flag, int& ch
   }
   t0 = number(v[1], flag, "T0");
   t1 = number(v[2], flag, "T1");
+}
+
+/// Exactly `n` values of a comma-separated flag (`form` is its TYPE_NAME for the message).
+void count(const std::vector<double>& v, std::size_t n, const char* flag, const char* form) {
+  if (v.size() != n)
+    fail(std::string(flag) + ": expected " + form + ", got " + std::to_string(v.size()) +
+         " values");
+}
+
+/// The sensor faults beyond the first ones and the vehicle changes (the library validates the
+/// values; here only their form).
+void finish_scenarios(Cli& c) {
+  FlightOptions& o = c.o;
+  if (c.given("--gyro-scale")) {
+    count(c.gyro_scale, 4, "--gyro-scale", "EP,EQ,ER,T");
+    o.gyro_scale = {{c.gyro_scale[0], c.gyro_scale[1], c.gyro_scale[2]}};
+    o.gyro_scale_time = c.gyro_scale[3];
+  }
+  if (c.given("--gyro-lag")) {
+    const auto& k = c.gyro_lag;
+    if (k.size() != 4)
+      fail("--gyro-lag: expected AXIS,N,T0,T1, got " + std::to_string(k.size()) + " values");
+    static const char* const axes[] = {"roll", "pitch", "yaw", "all"};
+    o.lag_axis = -1;
+    for (int i = 0; i < 4; ++i)
+      if (k[0] == axes[i]) o.lag_axis = i;
+    if (o.lag_axis < 0)
+      fail("--gyro-lag: AXIS must be roll, pitch, yaw or all, not '" + k[0] + "'");
+    const double n = number(k[1], "--gyro-lag", "N");
+    if (!(n >= 1.0 && n <= 64.0) || std::floor(n) < n)
+      fail("--gyro-lag: N must be a whole number from 1 to 64");
+    o.lag_samples = static_cast<int>(n);
+    o.lag_start = number(k[2], "--gyro-lag", "T0");
+    o.lag_end = number(k[3], "--gyro-lag", "T1");
+  }
+  if (c.given("--attitude-bias")) {
+    count(c.attitude_bias, 4, "--attitude-bias", "ROLL,PITCH,YAW,T");
+    o.attitude_bias = {{c.attitude_bias[0], c.attitude_bias[1], c.attitude_bias[2]}};
+    o.attitude_bias_time = c.attitude_bias[3];
+  }
+  if (c.given("--payload")) {
+    if (!(c.payload > -1.0 && std::isfinite(c.payload)))
+      fail("--payload: must be finite and > -1");
+    o.mass_scale = 1.0 + c.payload;
+  }
+  if (c.given("--com-offset")) {
+    count(c.com_offset, 2, "--com-offset", "X,Y");
+    o.com_offset = {{c.com_offset[0], c.com_offset[1]}};
+  }
+  if (c.given("--inertia-scale")) o.inertia_scale = three(c.inertia_scale, "--inertia-scale", true);
+  if (c.given("--rotor-loss")) {
+    const auto& f = c.rotor_loss;
+    count(f, 3, "--rotor-loss", "ROTOR,LOSS,T");
+    if (!(f[0] >= 0.0 && f[0] <= 3.0) || std::floor(f[0]) < f[0])
+      fail("--rotor-loss: ROTOR must be 0, 1, 2 or 3");
+    o.loss_rotor = static_cast<int>(f[0]);
+    o.loss_fraction = f[1];
+    o.loss_time = f[2];
+  }
+  if (c.given("--battery-sag")) {
+    count(c.battery_sag, 3, "--battery-sag", "LOSS,T0,T1");
+    o.sag_loss = c.battery_sag[0];
+    o.sag_start = c.battery_sag[1];
+    o.sag_end = c.battery_sag[2];
+  }
 }
 
 /// Turns the parsed flags into FlightOptions (checks what CLI11 cannot: value counts, formats).
@@ -420,12 +564,16 @@ void finish(Cli& c) {
   }
   o.gate = c.gate == "on";
   o.cascade_hold = c.cascade_hold == "on";
+  o.supervisor = c.supervisor == "on";
+  o.consistency = c.consistency == "on";
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
   if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))
     fail("--att-box: must be finite and >= 0");
   if (c.given("--rate-box") && !(o.rate_box >= 0.0 && std::isfinite(o.rate_box)))
     fail("--rate-box: must be finite and >= 0");
+  if (c.given("--vel-leak") && !(o.vel_leak >= 0.0 && std::isfinite(o.vel_leak)))
+    fail("--vel-leak: must be finite and >= 0");
   if (c.given("--gyro-burst")) {
     const auto& b = c.gyro_burst;
     if (b.size() != 3)
@@ -461,6 +609,7 @@ void finish(Cli& c) {
     o.bias_step = {{b[0], b[1], b[2]}};
     o.bias_step_time = b[3];
   }
+  finish_scenarios(c);
   if (c.given("--step")) {
     const auto colon = c.step.find(':');
     if (colon == std::string::npos) fail("--step: expected AXIS:SIZE, e.g. pitch:0.2");

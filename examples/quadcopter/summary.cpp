@@ -64,6 +64,7 @@ std::string summary_json(const FlightOptions& o, const FlightSummary& s,
   j["max_position_error_m"] = s.max_position_error_m;
   j["final_position_error_m"] = s.final_position_error_m;
   j["non_finite_commands"] = s.non_finite_commands;
+  j["supervisor_alarms"] = s.supervisor_alarms;
   j["wall_time_s"] = s.wall_time_s;
   j["realtime_factor"] = s.realtime_factor;
   j["preset"] = o.preset;
@@ -95,7 +96,21 @@ std::string summary_json(const FlightOptions& o, const FlightSummary& s,
                    {"samples", o.spike_samples}}},
                  {"stuck", {{"channel", channel(o.stuck_channel)}, {"window", {o.stuck_start, o.stuck_end}}}},
                  {"nan", {{"channel", channel(o.nan_channel)}, {"window", {o.nan_start, o.nan_end}}}},
-                 {"gyro_bias_step", {{"bias", vec3(o.bias_step)}, {"time", o.bias_step_time}}}};
+                 {"gyro_bias_step", {{"bias", vec3(o.bias_step)}, {"time", o.bias_step_time}}},
+                 {"gyro_scale", {{"error", vec3(o.gyro_scale)}, {"time", o.gyro_scale_time}}},
+                 {"gyro_lag",
+                  {{"axis", o.lag_axis},
+                   {"samples", o.lag_samples},
+                   {"window", {o.lag_start, o.lag_end}}}},
+                 {"attitude_bias",
+                  {{"angle", vec3(o.attitude_bias)}, {"time", o.attitude_bias_time}}}};
+  j["vehicle_change"] = {
+      {"mass_scale", o.mass_scale},
+      {"inertia_scale", vec3(o.inertia_scale)},
+      {"com_offset", {o.com_offset[0], o.com_offset[1]}},
+      {"motor_time_constant_scale", o.motor_tau_scale},
+      {"rotor_loss", {{"rotor", o.loss_rotor}, {"loss", o.loss_fraction}, {"time", o.loss_time}}},
+      {"battery_sag", {{"loss", o.sag_loss}, {"window", {o.sag_start, o.sag_end}}}}};
   if (o.step.axis.empty()) {
     j["mission"] = {{"type", "hilbert"},      {"order", o.order},
                     {"spacing", o.spacing},   {"altitude", o.altitude},

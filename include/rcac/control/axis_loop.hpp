@@ -355,6 +355,10 @@ class AxisLoop3 {
   bool degraded() const noexcept {
     return axes_[0].degraded() || axes_[1].degraded() || axes_[2].degraded();
   }
+  /// Any axis handed a non-finite input at its last step (it output its trim).
+  bool invalid() const noexcept {
+    return !axes_[0].state().valid || !axes_[1].state().valid || !axes_[2].state().valid;
+  }
   /// AxisLoop::hold_adaptation on every axis.
   void hold_adaptation(bool on) noexcept {
     for (auto& a : axes_) a.hold_adaptation(on);

@@ -3,3 +3,4 @@
 
 #include "rcac/control/axis_loop.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
+#include "rcac/control/supervisor.hpp"

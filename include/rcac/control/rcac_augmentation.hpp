@@ -37,6 +37,16 @@
 //     outliers keeps it frozen; the fixed-gain part of the loop still sees the raw sample).
 // The fixed-gain part and θ's use are untouched; gated() counts the implausible samples.
 //
+// Supervision from outside (the autopilot's AdaptationSupervisor, vehicle/supervisor.hpp): the
+// adaptive share can be scaled by w in [0, 1] (set_share: u_k = w phi_k theta_k, so w = 0 is the
+// fixed-gain loop and a ramp of w is a smooth return to theta0 = 0 or away from it; the loop hands
+// back w u as the share applied, so the retrospective cost stays consistent), adaptation can be
+// suspended independently of the gate and of the cascade hold (suspend), and theta and P can be
+// saved and restored: checkpoint() shifts the newer of two saved states into the older slot and
+// saves the current one; restore_checkpoint() puts the older one back through Rcac::adjust (so the
+// restored state passes the same finiteness and definiteness test as any step). With w = 1 and no
+// checkpoint taken the step is the unsupervised one bit for bit (1 * u == u).
+//
 // Drift protections (core/protection.hpp), each switched on at run time in Params::protection and
 // all off by default: sigma-modification (Leakage), e-modification (EModification, driven by z_k
 // as it entered the cost, so after the deadzone and the normalisation), box projection of theta
@@ -141,9 +151,15 @@ class RcacAugmentation {
     output_ = Scalar(0);
     z_ = Scalar(0);
     status_ = StepStatus::not_configured;
-    if (gate_frozen_ || held_) updater_.freeze(false);
+    if (gate_frozen_ || held_ || suspended_) updater_.freeze(false);
     gate_frozen_ = false;
     held_ = false;
+    suspended_ = false;
+    share_ = Scalar(1);
+    for (auto& c : saved_) {
+      c.theta = updater_.theta();
+      c.P = updater_.covariance();
+    }
     hold_left_ = 0;
     have_previous_ = false;
     previous_ = Scalar(0);
@@ -178,7 +194,7 @@ class RcacAugmentation {
     const StepResult<Scalar> r = updater_.step(z_, phi, adaptive_applied_prev);
     status_ = r.status;
     const Scalar u = RCAC_LIKELY(!protect_) ? r.u : protect(r, phi);
-    output_ = all_finite(u) ? u : Scalar(0);
+    output_ = all_finite(u) ? share_ * u : Scalar(0);
     return output_;
   }
 
@@ -203,9 +219,45 @@ class RcacAugmentation {
   /// distrusts its measurement (AutopilotParams::cascade_hold). reset() releases it.
   void hold(bool on) noexcept {
     held_ = on;
-    updater_.freeze(held_ || gate_frozen_);
+    updater_.freeze(held_ || gate_frozen_ || suspended_);
   }
   bool held() const noexcept { return held_; }
+
+  /// Suspends adaptation for the supervisor, independently of the gate and of hold(); reset()
+  /// releases it.
+  void suspend(bool on) noexcept {
+    suspended_ = on;
+    updater_.freeze(held_ || gate_frozen_ || suspended_);
+  }
+  bool suspended() const noexcept { return suspended_; }
+
+  /// Scale w of the adaptive share, clamped to [0, 1] (NaN: ignored). reset() sets 1.
+  void set_share(Scalar w) noexcept {
+    if (std::isnan(w)) return;
+    share_ = w < Scalar(0) ? Scalar(0) : (w > Scalar(1) ? Scalar(1) : w);
+  }
+  Scalar share() const noexcept { return share_; }
+
+  /// Saves theta and P (the newer saved state moves to the older slot). reset() fills both slots
+  /// with theta0, P0.
+  void checkpoint() noexcept {
+    saved_[0] = saved_[1];
+    saved_[1].theta = updater_.theta();
+    saved_[1].P = updater_.covariance();
+  }
+  /// Restores the older saved theta and P (both slots then hold it). Returns false, changing
+  /// nothing, when Rcac::adjust refuses it (not configured, or the state does not pass its test).
+  bool restore_checkpoint() noexcept {
+    const Saved old = saved_[0];
+    const bool ok = updater_.adjust([&](Vector& theta, typename Updater::Matrix& P) {
+      theta = old.theta;
+      P = old.P;
+    });
+    if (ok) saved_[1] = old;
+    return ok;
+  }
+  /// The older saved theta (the one restore_checkpoint() would restore).
+  const Vector& checkpoint_theta() const noexcept { return saved_[0].theta; }
 
   static ConfigError validate_gate(const GateParams& g) noexcept {
     if (!g.enabled) return config_ok();
@@ -242,7 +294,7 @@ class RcacAugmentation {
     if (!finite || big || jump) {
       ++gated_;
       hold_left_ = g.hold;
-      if (!gate_frozen_ && !held_) updater_.freeze(true);
+      if (!gate_frozen_ && !held_ && !suspended_) updater_.freeze(true);
       gate_frozen_ = true;
       return plausible_error_;
     }
@@ -250,7 +302,7 @@ class RcacAugmentation {
     if (hold_left_ > 0) {
       --hold_left_;
     } else if (gate_frozen_) {
-      if (!held_) updater_.freeze(false);
+      if (!held_ && !suspended_) updater_.freeze(false);
       gate_frozen_ = false;
     }
     return error;
@@ -327,6 +379,14 @@ class RcacAugmentation {
   Scalar output_ = Scalar(0);
   Scalar z_ = Scalar(0);
   StepStatus status_ = StepStatus::not_configured;
+  // Supervision (set_share, suspend, checkpoints).
+  struct Saved {
+    Vector theta = Vector::Zero();
+    typename Updater::Matrix P = Updater::Matrix::Zero();
+  };
+  Scalar share_ = Scalar(1);
+  bool suspended_ = false;
+  Saved saved_[2]{};
   // The gate's state.
   bool gate_frozen_ = false;
   bool held_ = false;  // hold() from outside

@@ -144,11 +144,24 @@ void attitude_deadzone(AdaptiveParams<Scalar>& p, Scalar s) noexcept {
 /// drifts past that limit without it, and the vehicle falls (docs/robustness.md).
 inline constexpr double kRateBox = 0.2;
 
-/// Bound |theta| of the box projection on G_q's adaptive gain, every axis. The attitude loop's
-/// proportional gain (6.5 fixed) plus a frozen theta oscillates at ~4 Hz from theta = 20 on
-/// the default signal path (docs/robustness.md); 4 keeps the total, 10.5, a factor 2.5 below.
-/// On long missions G_q's theta otherwise keeps growing, past 13 in the hour-long order-6 mission.
-inline constexpr double kAttitudeBox = 4.0;
+/// Bound |theta| of the box projection on G_q's adaptive gain, every axis: the attitude loop's
+/// proportional gain 6.5 may grow by 0.5 (8 %). Stability alone would allow far more (a frozen
+/// theta oscillates at ~4 Hz from 20 on, docs/robustness.md), but G_q's adaptation buys little
+/// position accuracy and costs rate-loop accuracy: each unit of theta makes the rate setpoint
+/// (theta + 6.5) e_q stiffer, with the attitude noise in it, and the rate loop cannot follow it.
+/// With a bound of 4 the pitch-rate error of the hour-long order-6 mission rose to twice the fixed
+/// gains' (theta on its bound from 600 s on); adapting G_q alone on that mission raises the
+/// pitch-rate error RMS from 0.118 to 0.193 rad/s and lowers J_r only from 0.118 to 0.113 m.
+inline constexpr double kAttitudeBox = 0.5;
+
+/// sigma of the sigma-modification (leakage toward theta0, Leakage in core/protection.hpp) on
+/// G_v's adaptive gains, every axis, per step of the 100 Hz velocity loop: a time constant of
+/// 1 / (100 sigma) = 333 s, slow against the adaptation, fast against the hour. Without it G_v's
+/// K_p keeps growing over long missions (2.8 at 600 s, 3.8 at 3600 s on the order-6 mission), the
+/// velocity loop's attitude demands grow stiffer with it, and the pitch-rate error rises with
+/// them; with it the hour flies at the fixed gains' rate error or below, at half their J_r
+/// (docs/robustness.md "The long mission").
+inline constexpr double kVelocityLeakage = 3e-5;
 
 namespace detail {
 template <class P, class Scalar>
@@ -171,15 +184,40 @@ void attitude_projection(AdaptiveParams<Scalar>& p, Scalar b) noexcept {
   for (auto& a : p.attitude) detail::box(a, b);
 }
 
+/// Sigma-modification with sigma on every axis of G_v (sigma = 0: none).
+template <class Scalar>
+void velocity_leakage(AdaptiveParams<Scalar>& p, Scalar sigma) noexcept {
+  for (auto& a : p.velocity) {
+    a.protection.sigma_mod = sigma > Scalar(0);
+    if (sigma > Scalar(0)) a.protection.leakage.sigma = sigma;
+  }
+}
+
 /// The protections the quadcopter program flies by default on top of default_adaptive_params()
-/// (which keep the paper's configuration for the experiment): the hard deadzone on G_q and the
-/// box projections on G_q and G_omega (the rate loop's plausibility gate is already in the
-/// defaults, and AutopilotParams::cascade_hold in the autopilot's).
+/// (which keep the paper's configuration for the experiment): the hard deadzone on G_q, the box
+/// projections on G_q and G_omega and the leakage on G_v (the rate loop's plausibility gate is
+/// already in the defaults, and AutopilotParams::cascade_hold in the autopilot's).
 template <class Scalar>
 void long_flight_protections(AdaptiveParams<Scalar>& p) noexcept {
   attitude_deadzone(p, Scalar(kAttitudeDeadzone));
   attitude_projection(p, Scalar(kAttitudeBox));
   rate_projection(p, Scalar(kRateBox));
+  velocity_leakage(p, Scalar(kVelocityLeakage));
+}
+
+/// The supervisor of the adaptation with the gyro consistency alarm, as the quadcopter program
+/// flies it (AutopilotParams::supervisor, ::consistency; docs/robustness.md "The supervisor"):
+/// checkpoints every 0.5 s, the fixed gains within 0.05 s of an alarm, the adapted gains back
+/// over 1 s after 1 s without one; a gyro axis is suspect when it repeats its reading 20 times,
+/// is not finite, or disagrees with the attitude estimate by more than 0.5 rad/s, and the rate
+/// loop then flies that axis on the rate observed from the attitude estimate.
+template <class Scalar>
+void supervise_adaptation(AutopilotParams<Scalar>& ap) noexcept {
+  ap.supervisor = control::SupervisorParams<Scalar>{};
+  ap.supervisor.enabled = true;
+  ap.consistency = RateConsistencyParams<Scalar>{};
+  ap.consistency.enabled = true;
+  ap.consistency.substitute = true;
 }
 
 /// alpha of all four loops' fixed-gain outputs.

@@ -15,11 +15,13 @@
 #include <cstdint>
 
 #include "rcac/control/axis_loop.hpp"
+#include "rcac/control/supervisor.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/vehicle/attitude_control.hpp"
 #include "rcac/vehicle/mixer.hpp"
 #include "rcac/vehicle/position_control.hpp"
+#include "rcac/vehicle/rate_consistency.hpp"
 #include "rcac/vehicle/types.hpp"
 
 namespace rcac::vehicle {
@@ -42,6 +44,17 @@ struct AutopilotParams {
   /// (docs/robustness.md). Only augmentations with hold(bool) are affected.
   bool cascade_hold = true;
   Scalar cascade_hold_s = Scalar(0.1);  ///< s, >= 0
+  /// The supervisor of the adaptation (control/supervisor.hpp; off by default): on an alarm it
+  /// restores every augmentation's theta and P saved before the fault, suspends adaptation and
+  /// fades the adaptive share out (the fixed gains fly), and brings it back when the alarm has
+  /// been clear for a while. Only augmentations that support it (RcacAugmentation) are affected.
+  control::SupervisorParams<Scalar> supervisor{};
+  /// The gyro's consistency with itself and with the attitude estimate (rate_consistency.hpp; off
+  /// unless enabled): a source of the supervisor's alarm and, with `substitute`, the rate the rate
+  /// loop flies a distrusted axis on. The alarm's other source: a loop (rate, attitude or
+  /// velocity) handed a non-finite measurement for longer than degraded_alarm_s.
+  RateConsistencyParams<Scalar> consistency{};
+  Scalar degraded_alarm_s = Scalar(1);  ///< s, >= 0
   PositionControlParams<Scalar> position{};  ///< its *_dt are overwritten from the rates
   AttitudeControlParams<Scalar> attitude{};  ///< idem
   RotorGeometry<Scalar> geometry{};
@@ -77,6 +90,12 @@ struct AutopilotLog {
   RotorCommand<Scalar> rotors = RotorCommand<Scalar>::Zero();
   bool mixer_saturated = false;
   bool landed = true;
+  /// The supervisor: its state (0 nominal, 1 alarm, 2 recovering), the adaptive share w, the
+  /// gyro consistency residual (rad/s) and suspect axes (bits 0..2).
+  std::uint8_t supervisor_state = 0;
+  Scalar adaptive_share = Scalar(1);
+  Vec3<Scalar> rate_residual = Vec3<Scalar>::Zero();
+  std::uint8_t rate_suspect = 0;
   /// Which loops ran on this tick: bit 0 position, 1 velocity, 2 attitude, 3 rate.
   std::uint8_t ran = 0;
 };
@@ -124,6 +143,12 @@ class Autopilot {
       return config_error(ErrorCode::negative, "cascade_hold_s", "must be >= 0");
     Mixer<Scalar> mixer;
     if (auto e = mixer.configure(p.geometry)) return e;
+    const Scalar tick = Scalar(1) / p.step_rate_hz;
+    control::AdaptationSupervisor<Scalar> supervisor;
+    if (auto e = supervisor.configure(p.supervisor, tick)) return e;
+    RateConsistency<Scalar> consistency;
+    if (auto e = consistency.configure(p.consistency, tick)) return e;
+    if (auto e = check_nonnegative(p.degraded_alarm_s, "degraded_alarm_s")) return e;
     if (auto e = Position::validate(q.position)) return e;
     if (auto e = Attitude::validate(q.attitude)) return e;
     // All checks passed: commit. The loops are re-configured in place so that their
@@ -131,6 +156,10 @@ class Autopilot {
     static_cast<void>(position_.configure(q.position));
     static_cast<void>(attitude_.configure(q.attitude));
     mixer_ = mixer;
+    supervisor_ = supervisor;
+    consistency_ = consistency;
+    degraded_alarm_ticks_ =
+        static_cast<std::uint32_t>(std::round(p.degraded_alarm_s * p.step_rate_hz));
     params_ = q;
     for (int i = 0; i < 4; ++i) decimation_[i] = dec[i];
     hold_ticks_ = static_cast<std::uint32_t>(std::round(q.cascade_hold_s * q.step_rate_hz));
@@ -157,6 +186,9 @@ class Autopilot {
       hold_left_[i] = 0;
       held_[i] = false;
     }
+    supervisor_.reset();
+    consistency_.reset();
+    degraded_ticks_ = 0;
   }
 
   /// One tick. Returns the rotor commands (normalised, in [0, 1]); `log` receives the details.
@@ -187,8 +219,13 @@ class Autopilot {
       rate_sp_ = attitude_.update_attitude(est.attitude, attitude_sp_.attitude, sp.yaw_rate, landed);
       ran |= 4u;
     }
+    if (params_.consistency.enabled && !landed) consistency_.update(est.rates, est.attitude);
     if (tick_ % decimation_[3] == 0) {
-      moment_ = attitude_.update_rate(rate_sp_, est.rates, landed);
+      // The gyro, or, for an axis the consistency check distrusts, the rate observed from the
+      // attitude (RateConsistencyParams::substitute).
+      moment_ = attitude_.update_rate(
+          rate_sp_, consistency_.substituted() != 0 ? consistency_.substitute(est.rates) : est.rates,
+          landed);
       mixed_ = mixer_.mix(attitude_sp_.collective, moment_);
       if (mixed_.saturated) attitude_.report_applied_moment(mixed_.moment);
       ran |= 8u;
@@ -197,6 +234,9 @@ class Autopilot {
       // Nothing to do in a healthy flight but to look at the loops' flags.
       if (params_.cascade_hold && !landed && cascade_pending())
         update_cascade_hold();
+    }
+    if constexpr (kCanSupervise) {
+      if (params_.supervisor.enabled && !landed) supervise();
     }
     ++tick_;
     if (log != nullptr) fill_log(*log, sp, ran, landed);
@@ -213,6 +253,8 @@ class Autopilot {
   typename Attitude::AttitudeLoop& attitude_loop() noexcept { return attitude_.attitude_loop(); }
   typename Attitude::RateLoop& rate_loop() noexcept { return attitude_.rate_loop(); }
   const Mixer<Scalar>& mixer() const noexcept { return mixer_; }
+  const control::AdaptationSupervisor<Scalar>& supervisor() const noexcept { return supervisor_; }
+  const RateConsistency<Scalar>& consistency() const noexcept { return consistency_; }
   const Params& params() const noexcept { return params_; }
   /// Period of step(), s.
   Scalar step_period() const noexcept { return Scalar(1) / params_.step_rate_hz; }
@@ -221,6 +263,51 @@ class Autopilot {
   static constexpr bool kCanHold = control::detail::can_hold<PositionAugmentation>::value ||
                                    control::detail::can_hold<VelocityAugmentation>::value ||
                                    control::detail::can_hold<AttitudeAugmentation>::value;
+
+  static constexpr bool kCanSupervise =
+      control::detail::can_supervise<PositionAugmentation>::value ||
+      control::detail::can_supervise<VelocityAugmentation>::value ||
+      control::detail::can_supervise<AttitudeAugmentation>::value ||
+      control::detail::can_supervise<RateAugmentation>::value;
+
+  // The supervisor's alarm from this tick's consistency check and the loops' flags, its action.
+  void supervise() noexcept {
+    const bool inconsistent = consistency_.suspect() != 0;
+    // Not the gate's rejections: it handles outliers itself, and a real rate beyond its bound
+    // (a vehicle spinning up in yaw after a rotor failure) must not hand the vehicle to the
+    // fixed gains.
+    const bool degraded = attitude_.rate_loop().invalid() || attitude_.attitude_loop().invalid() ||
+                          position_.velocity_loop().invalid();
+    degraded_ticks_ = degraded ? degraded_ticks_ + 1 : 0;
+    const bool alarm = inconsistent || degraded_ticks_ > degraded_alarm_ticks_;
+    const control::SupervisorAction a = supervisor_.update(alarm);
+    if (a.checkpoint || a.restore || a.resume || a.share_changed) apply(a);
+  }
+#if defined(__GNUC__) || defined(__clang__)
+  __attribute__((noinline))
+#endif
+  void apply(const control::SupervisorAction& a) noexcept {
+    const Scalar w = supervisor_.share();
+    const auto act = [&](auto& aug) {
+      if (a.checkpoint) aug.checkpoint();
+      if (a.restore) {
+        static_cast<void>(aug.restore_checkpoint());
+        aug.suspend(true);
+      }
+      if (a.resume) aug.suspend(false);
+      if (a.share_changed) aug.set_share(w);
+    };
+    for (int i = 0; i < 3; ++i) {
+      if constexpr (control::detail::can_supervise<PositionAugmentation>::value)
+        act(position_.position_loop().axis(i).augmentation());
+      if constexpr (control::detail::can_supervise<VelocityAugmentation>::value)
+        act(position_.velocity_loop().axis(i).augmentation());
+      if constexpr (control::detail::can_supervise<AttitudeAugmentation>::value)
+        act(attitude_.attitude_loop().axis(i).augmentation());
+      if constexpr (control::detail::can_supervise<RateAugmentation>::value)
+        act(attitude_.rate_loop().axis(i).augmentation());
+    }
+  }
 
   // A loop is degraded, or a hold is still on.
   bool cascade_pending() const noexcept {
@@ -286,6 +373,10 @@ class Autopilot {
     log.rotors = mixed_.rotors;
     log.mixer_saturated = mixed_.saturated;
     log.landed = landed;
+    log.supervisor_state = static_cast<std::uint8_t>(supervisor_.state());
+    log.adaptive_share = supervisor_.share();
+    log.rate_residual = consistency_.residual();
+    log.rate_suspect = consistency_.suspect();
     log.ran = ran;
   }
 
@@ -297,6 +388,10 @@ class Autopilot {
   std::uint32_t tick_ = 0;
   bool configured_ = false;
   bool was_landed_ = true;
+  control::AdaptationSupervisor<Scalar> supervisor_{};
+  RateConsistency<Scalar> consistency_{};
+  std::uint32_t degraded_alarm_ticks_ = 400;  // degraded_alarm_s in ticks
+  std::uint32_t degraded_ticks_ = 0;         // consecutive ticks with a loop degraded
   std::uint32_t hold_ticks_ = 0;               // cascade_hold_s in ticks
   std::uint32_t hold_left_[3] = {0, 0, 0};     // per level: ticks the hold still lasts
   bool held_[3] = {false, false, false};       // per level: the hold is on

@@ -13,12 +13,19 @@
 //   * stuck channel: during [start_time, end_time) one channel (SensorChannel) repeats the value
 //     it had at the first sample of the window;
 //   * NaN channel: during [start_time, end_time) one channel is NaN (the others are valid);
-//   * gyro bias step: from `time` on, `bias` (rad/s, body FRD) is added to the gyro.
+//   * gyro bias step: from `time` on, `bias` (rad/s, body FRD) is added to the gyro;
+//   * gyro scale-factor error: from `time` on, axis i reads (1 + error_i) times its value;
+//   * gyro lag: during [start_time, end_time) one axis (or all three) reads the value it had
+//     `samples` autopilot periods earlier (a stalled FIFO, a filter misconfigured in flight);
+//   * attitude-estimate bias: from `time` on, the attitude estimate is rotated by the body-frame
+//     rotation vector `angle` (rad): an estimator that has converged to a wrong tilt.
 // Each is off by default; every parameter is validated with its name (validate()). Fixed size,
-// no heap: one fault of each kind per flight. Order in apply(): bias step, burst, spike, stuck,
-// NaN, dropout (so a stuck channel holds the value with bias and noise, and the NaN wins).
+// no heap: one fault of each kind per flight. Order in apply(): scale factor, bias step, burst,
+// lag, spike, stuck, NaN, dropout, attitude bias (so a stuck channel holds the value with bias and
+// noise, a lagging one lags the faulty reading, and the NaN wins).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -80,6 +87,26 @@ struct GyroBiasStep {
   double time = 0.0;                         ///< s, from then on
 };
 
+struct GyroScaleError {
+  Vec3<double> error = Vec3<double>::Zero();  ///< per axis, the reading is (1 + error_i) omega_i; > -1
+  double time = 0.0;                          ///< s, from then on
+};
+
+/// Longest gyro lag a Faults object can replay, in autopilot periods.
+inline constexpr int kMaxGyroLag = 64;
+
+struct GyroLag {
+  int axis = -1;            ///< 0 roll, 1 pitch, 2 yaw, 3 all three; -1 = no lag
+  int samples = 0;          ///< periods of delay, 1..kMaxGyroLag
+  double start_time = 0.0;  ///< s, inclusive
+  double end_time = 0.0;    ///< s, exclusive
+};
+
+struct AttitudeBias {
+  Vec3<double> angle = Vec3<double>::Zero();  ///< rotation vector, body FRD, rad (zero: none)
+  double time = 0.0;                          ///< s, from then on
+};
+
 struct FaultParams {
   RotorFault rotor_fault;
   SensorDropout dropout;
@@ -88,6 +115,9 @@ struct FaultParams {
   ChannelWindow stuck;      ///< the channel repeats its value from the window's first sample
   ChannelWindow nan;        ///< the channel is NaN
   GyroBiasStep bias_step;
+  GyroScaleError gyro_scale;
+  GyroLag gyro_lag;
+  AttitudeBias attitude_bias;
   std::uint64_t seed = 0x5EEDFA17ull;  ///< generator of the burst noise
 };
 
@@ -151,6 +181,27 @@ inline ConfigError validate(const FaultParams& p) noexcept {
     return config_error(ErrorCode::non_finite, "bias_step.bias", "must be finite");
   if (!all_finite(p.bias_step.time))
     return config_error(ErrorCode::non_finite, "bias_step.time", "must be finite");
+  if (!all_finite(p.gyro_scale.error))
+    return config_error(ErrorCode::non_finite, "gyro_scale.error", "must be finite");
+  if (!(p.gyro_scale.error.minCoeff() > -1.0))
+    return config_error(ErrorCode::out_of_range, "gyro_scale.error", "must be > -1");
+  if (!all_finite(p.gyro_scale.time))
+    return config_error(ErrorCode::non_finite, "gyro_scale.time", "must be finite");
+  const GyroLag& l = p.gyro_lag;
+  if (l.axis < -1 || l.axis > 3)
+    return config_error(ErrorCode::out_of_range, "gyro_lag.axis",
+                        "must be -1 (none), 0..2 or 3 (all)");
+  if (l.axis >= 0 && (l.samples < 1 || l.samples > kMaxGyroLag))
+    return config_error(ErrorCode::out_of_range, "gyro_lag.samples", "must be in 1..64");
+  if (auto e = detail::check_window(l.start_time, l.end_time, "gyro_lag.start_time",
+                                    "gyro_lag.end_time"))
+    return e;
+  if (!all_finite(p.attitude_bias.angle))
+    return config_error(ErrorCode::non_finite, "attitude_bias.angle", "must be finite");
+  if (!(p.attitude_bias.angle.norm() < 3.14159))
+    return config_error(ErrorCode::out_of_range, "attitude_bias.angle", "must be below pi rad");
+  if (!all_finite(p.attitude_bias.time))
+    return config_error(ErrorCode::non_finite, "attitude_bias.time", "must be finite");
   return config_ok();
 }
 
@@ -172,6 +223,11 @@ class Faults {
     bias_step_ = !p_.bias_step.bias.isZero(0.0);  // a zero bias leaves -0 as it is
     spike_left_ = p_.gyro_spike.samples;
     stuck_armed_ = false;
+    scale_ = !p_.gyro_scale.error.isZero(0.0);
+    attitude_bias_ = !p_.attitude_bias.angle.isZero(0.0);
+    if (attitude_bias_) bias_rotation_ = rotation_exp(p_.attitude_bias.angle);
+    lag_count_ = 0;
+    lag_head_ = 0;
   }
 
   bool rotor_fault_active(double t) const noexcept {
@@ -203,6 +259,8 @@ class Faults {
   /// The estimate the autopilot receives at time t (called once per autopilot period, in time
   /// order: the spike and the stuck value count samples).
   void apply(Estimate<double>& e, double t) noexcept {
+    if (scale_ && t >= p_.gyro_scale.time)
+      e.rates = e.rates.cwiseProduct(Vec3<double>::Ones() + p_.gyro_scale.error);
     if (bias_step_ && t >= p_.bias_step.time) e.rates += p_.bias_step.bias;
     if (burst_active(t)) {
       // Separate statements: the evaluation order of constructor arguments is unspecified.
@@ -211,6 +269,7 @@ class Faults {
       const double c = rng_.normal();
       e.rates += p_.gyro_burst.sigma * Vec3<double>(a, b, c);
     }
+    if (p_.gyro_lag.axis >= 0) lag(e.rates, t);
     if (p_.gyro_spike.axis >= 0 && spike_left_ > 0 && t >= p_.gyro_spike.time) {
       e.rates[p_.gyro_spike.axis] = p_.gyro_spike.value;
       --spike_left_;
@@ -224,9 +283,25 @@ class Faults {
     }
     if (in_window(p_.nan, t)) set_nan(e, p_.nan.channel);
     if (dropout_active(t)) all_nan(e);
+    if (attitude_bias_ && t >= p_.attitude_bias.time)
+      e.attitude = (e.attitude * bias_rotation_).normalized();
   }
 
  private:
+  // Keeps the last kMaxGyroLag readings (every period, so the lag has its history when its window
+  // opens) and, inside the window, replaces the lagging axes by the reading `samples` periods old
+  // (the oldest one there is, early in the flight).
+  void lag(Vec3<double>& rates, double t) noexcept {
+    history_[lag_head_] = rates;
+    lag_head_ = (lag_head_ + 1) % kMaxGyroLag;
+    if (lag_count_ < kMaxGyroLag) ++lag_count_;
+    if (!(t >= p_.gyro_lag.start_time && t < p_.gyro_lag.end_time)) return;
+    const int back = p_.gyro_lag.samples < lag_count_ - 1 ? p_.gyro_lag.samples : lag_count_ - 1;
+    const Vec3<double>& old = history_[(lag_head_ - 1 - back + 2 * kMaxGyroLag) % kMaxGyroLag];
+    if (p_.gyro_lag.axis == 3) rates = old;
+    else rates[p_.gyro_lag.axis] = old[p_.gyro_lag.axis];
+  }
+
   // The channel's value(s) of `from` into `to`.
   static void copy_channel(const Estimate<double>& from, Estimate<double>& to,
                            SensorChannel c) noexcept {
@@ -258,6 +333,12 @@ class Faults {
   int spike_left_ = 1;
   bool stuck_armed_ = false;
   Estimate<double> stuck_{};
+  bool scale_ = false;
+  bool attitude_bias_ = false;
+  Quat<double> bias_rotation_ = Quat<double>::Identity();
+  int lag_count_ = 0;
+  int lag_head_ = 0;
+  Vec3<double> history_[kMaxGyroLag] = {};
 };
 
 }  // namespace rcac::vehicle

@@ -70,6 +70,19 @@ class Plant {
     if (!landed_) acceleration_ = derivative(rigid(), load_at(s_.rotors)).v;
   }
 
+  /// Sets each rotor's thrust (and reaction torque) per actuator state as a fraction of the
+  /// model's, from the next step on: a loss of effectiveness or a sagging battery
+  /// (vehicle_change.hpp). Entries are clamped to [0, 1]; a NaN entry leaves that rotor as it was.
+  /// configure() and reset() keep it; 1 (the default) is the model bit for bit.
+  void set_rotor_efficiency(const Vec4<double>& eta) noexcept {
+    for (int i = 0; i < 4; ++i) {
+      const double e = eta[i];
+      if (std::isnan(e)) continue;
+      efficiency_[i] = e < 0.0 ? 0.0 : (e > 1.0 ? 1.0 : e);
+    }
+  }
+  const Vec4<double>& rotor_efficiency() const noexcept { return efficiency_; }
+
   /// Sets the wind (world NED, m/s) felt by the drag from the next step on; see wind.hpp.
   void set_wind(const Vec3<double>& wind_world) noexcept { wind_ = wind_world; }
 
@@ -162,7 +175,7 @@ class Plant {
   /// Thrust of each rotor now, N.
   Vec4<double> rotor_thrusts() const noexcept {
     Vec4<double> t;
-    for (int i = 0; i < 4; ++i) t[i] = thrust_of(s_.rotors[i]);
+    for (int i = 0; i < 4; ++i) t[i] = efficiency_[i] * thrust_of(s_.rotors[i]);
     return t;
   }
   /// Total rotor moment now (geometry + reaction torque; no drag), body FRD, N m.
@@ -216,10 +229,10 @@ class Plant {
   Load load_at(const Vec4<double>& rotors) const noexcept {
     Load l{0.0, Vec3<double>::Zero(), 0.0};
     for (int i = 0; i < 4; ++i) {
-      const double t = thrust_of(rotors[i]);
+      const double t = efficiency_[i] * thrust_of(rotors[i]);
       const double q = p_.yaw_torque_model == YawTorqueModel::thrust
                            ? p_.yaw_moment_per_thrust * t
-                           : p_.yaw_moment_per_thrust * t_max_ * command_[i];
+                           : efficiency_[i] * p_.yaw_moment_per_thrust * t_max_ * command_[i];
       l.thrust += t;
       l.moment += Vec3<double>(-p_.rotor_y[i] * t, p_.rotor_x[i] * t, p_.rotor_spin[i] * q);
       l.speed_sum += rotors[i];
@@ -272,6 +285,7 @@ class Plant {
   PlantParams p_;
   PlantState s_;
   Vec3<double> wind_ = Vec3<double>::Zero();
+  Vec4<double> efficiency_ = Vec4<double>::Ones();
   Vec3<double> inv_inertia_ = Vec3<double>::Ones();
   Vec3<double> acceleration_ = Vec3<double>::Zero();
   RotorCommand<double> command_ = RotorCommand<double>::Zero();

@@ -86,10 +86,7 @@ class Sensors {
 
   /// exp of a rotation vector (rad) as a unit quaternion.
   static Quat<double> small_rotation(const Vec3<double>& delta) noexcept {
-    const double angle = delta.norm();
-    // sin(a/2)/a -> 1/2 as a -> 0; below 1e-8 the Taylor term a^2/48 is under 1 ulp.
-    const double k = angle > 1e-8 ? std::sin(0.5 * angle) / angle : 0.5;
-    return Quat<double>(std::cos(0.5 * angle), k * delta.x(), k * delta.y(), k * delta.z());
+    return rotation_exp(delta);
   }
 
  private:

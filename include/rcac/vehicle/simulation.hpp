@@ -15,6 +15,7 @@
 #include "rcac/vehicle/faults.hpp"
 #include "rcac/vehicle/plant.hpp"
 #include "rcac/vehicle/sensors.hpp"
+#include "rcac/vehicle/vehicle_change.hpp"
 #include "rcac/vehicle/wind.hpp"
 
 namespace rcac::vehicle {
@@ -24,7 +25,10 @@ struct SimulationParams {
   SensorParams sensors{};
   WindParams wind{};
   FaultParams faults{};
-  /// Give the autopilot the plant's true hover thrust (PX4 would estimate it in flight); with
+  /// How the vehicle flown differs from `plant` (vehicle_change.hpp). The autopilot's geometry
+  /// and hover thrust always come from `plant`, the nominal vehicle.
+  VehicleChange change{};
+  /// Give the autopilot the (nominal) plant's true hover thrust (PX4 would estimate it in flight); with
   /// false, AutopilotParams::position.hover_thrust is used as given (a model error to adapt to).
   bool use_plant_hover_thrust = true;
   /// Command latency d, in autopilot periods (docs/signal_path.md §2): the rotor command the
@@ -64,7 +68,10 @@ class Simulation {
     const double n = std::ceil(period / pp.dt - 1e-9);
     substeps_ = n < 1.0 ? 1 : static_cast<int>(n);
     pp.dt = period / double(substeps_);
-    if (auto e = plant_.configure(pp)) return e;
+    // The nominal plant is what the autopilot is set up for; the changed one is flown.
+    if (auto e = validate(pp)) return e;
+    if (auto e = validate(p.change)) return e;
+    if (auto e = plant_.configure(changed_plant(pp, p.change))) return e;
     if (auto e = sensors_.configure(p.sensors)) return e;
     if (auto e = wind_.configure(p.wind)) return e;
     if (auto e = faults_.configure(p.faults)) return e;
@@ -72,13 +79,14 @@ class Simulation {
       return config_error(ErrorCode::negative, "command_latency", "must be >= 0");
     if (p.command_latency > kMaxCommandLatency)
       return config_error(ErrorCode::out_of_range, "command_latency", "must be <= 16 periods");
-    const RotorGeometry<double> g = plant_.geometry();
+    const RotorGeometry<double> g = geometry(pp);
     ap.geometry.x = g.x.template cast<Scalar>();
     ap.geometry.y = g.y.template cast<Scalar>();
     ap.geometry.spin = g.spin.template cast<Scalar>();
     ap.geometry.max_thrust = Scalar(g.max_thrust);
     ap.geometry.yaw_per_thrust = Scalar(g.yaw_per_thrust);
-    if (p.use_plant_hover_thrust) ap.position.hover_thrust = Scalar(plant_.hover_command());
+    if (p.use_plant_hover_thrust)
+      ap.position.hover_thrust = Scalar(pp.mass * pp.gravity / (4.0 * max_rotor_thrust(pp)));
     ap.position.gravity = Scalar(pp.gravity);
     if (auto e = autopilot_.configure(ap)) return e;
     static_cast<void>(latency_.configure(p.command_latency, RotorCommand<double>::Zero()));
@@ -105,6 +113,7 @@ class Simulation {
     faults_.reset();
     autopilot_.reset();
     time_ = 0.0;
+    plant_.set_rotor_efficiency(rotor_efficiency(params_.change, time_));
   }
 
   /// One autopilot period with setpoint `sp`. The command made now reaches the plant
@@ -120,6 +129,8 @@ class Simulation {
         autopilot_.step(cast(r.estimate), cast(sp), &r.log);
     r.command = faults_.apply(latency_.push(u.template cast<double>()), time_);
     const double h = plant_.params().dt;
+    if (time_varying(params_.change))
+      plant_.set_rotor_efficiency(rotor_efficiency(params_.change, time_));
     for (int i = 0; i < substeps_; ++i) {
       plant_.set_wind(wind_.step(h));
       plant_.step(r.command);

@@ -32,6 +32,15 @@ Quat<Scalar> unit(const Quat<Scalar>& q) noexcept {
   return r;
 }
 
+/// exp of a rotation vector (rad, the rotation's axis times its angle) as a unit quaternion.
+template <class Scalar>
+Quat<Scalar> rotation_exp(const Vec3<Scalar>& delta) noexcept {
+  const Scalar angle = delta.norm();
+  // sin(a/2)/a -> 1/2 as a -> 0; below 1e-8 the Taylor term a^2/48 is under 1 ulp of double.
+  const Scalar k = angle > Scalar(1e-8) ? std::sin(Scalar(0.5) * angle) / angle : Scalar(0.5);
+  return Quat<Scalar>(std::cos(Scalar(0.5) * angle), k * delta.x(), k * delta.y(), k * delta.z());
+}
+
 /// What the autopilot sees of the vehicle (truth + sensor noise; no estimator in the loop).
 template <class Scalar>
 struct Estimate {

@@ -8,6 +8,8 @@
 #include "rcac/vehicle/sensors.hpp"
 #include "rcac/vehicle/wind.hpp"
 #include "rcac/vehicle/faults.hpp"
+#include "rcac/vehicle/vehicle_change.hpp"
+#include "rcac/vehicle/rate_consistency.hpp"
 #include "rcac/vehicle/mixer.hpp"
 #include "rcac/vehicle/position_control.hpp"
 #include "rcac/vehicle/attitude_control.hpp"
