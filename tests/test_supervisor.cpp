@@ -255,6 +255,50 @@ TEST_CASE("rate consistency: a frozen or stuck axis is found, the stale test alo
   }
 }
 
+TEST_CASE("rate consistency: an estimate that repeats (a slower estimator, a frozen one) is no "
+          "evidence against the gyro",
+          "[supervisor]") {
+  const double dt = 0.0025;
+  RateConsistency<double> c;
+  RateConsistencyParams<double> p;
+  p.enabled = true;
+  REQUIRE(c.configure(p, dt).ok());
+  Body b;
+  double t = 0.0;
+  Quat<double> held = b.q;
+  int suspects = 0;
+  for (int k = 0; k < 12000; ++k, t += dt) {  // 30 s of 1 rad/s manoeuvres, healthy gyro
+    const Vec3<double> w = b.rate(t);
+    const Vec3<double> gyro = w + b.noise(0.01);
+    const Quat<double> fresh = (b.q * Sensors::small_rotation(b.noise(0.002))).normalized();
+    // 0-10 s: the estimate refreshed every third tick (133 Hz); 10-12 s: frozen for 2 s; then every
+    // tick again.
+    if (k < 4000 ? k % 3 == 0 : (k < 4800 ? k == 4000 : true)) held = fresh;
+    suspects += c.update(gyro, held) ? 1 : 0;
+    b.q = (b.q * rotation_exp<double>(w * dt)).normalized();
+  }
+  CHECK(suspects == 0);
+  // The same frozen estimate without the repeat test would have made the gyro suspect: the
+  // vehicle turns at up to 1 rad/s while the estimate stands still. Checked on the monitor with a
+  // frozen estimate that is not bit-equal (1 ulp of jitter on w).
+  RateConsistency<double> d;
+  REQUIRE(d.configure(p, dt).ok());
+  Body e;
+  t = 0.0;
+  int found = -1;
+  Quat<double> frozen = e.q;
+  for (int k = 0; k < 4800; ++k, t += dt) {
+    const Vec3<double> w = e.rate(t);
+    const Quat<double> fresh = (e.q * Sensors::small_rotation(e.noise(0.002))).normalized();
+    if (k <= 4000) frozen = fresh;
+    Quat<double> est = frozen;
+    if (k > 4000) est.w() = std::nextafter(est.w(), (k % 2) ? 2.0 : 0.0);
+    if (d.update(w + e.noise(0.01), est) && found < 0) found = k;
+    e.q = (e.q * rotation_exp<double>(w * dt)).normalized();
+  }
+  CHECK(found > 4000);
+}
+
 namespace {
 using SupervisedSim = Simulation<AdaptiveAutopilot<double>>;
 

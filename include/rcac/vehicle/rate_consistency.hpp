@@ -32,6 +32,12 @@
 // the accelerometer and magnetometer (or a second IMU), which makes the residual smaller and slower
 // for the same fault. A non-finite gyro or attitude sample is not this monitor's business (the
 // loops distrust it themselves): it is skipped, and the filter restarts from the next finite one.
+// An estimate that repeats bit for bit is no news: an estimator that runs slower than the gyro
+// hands the same attitude to several ticks, and a stuck one hands it on. For such a tick q_hat is
+// only propagated with the gyro (no pull, no residual update; the observer below likewise), so a
+// frozen estimate never makes the gyro suspect; when the estimate has repeated for more than
+// stale_samples ticks (max_skipped when the stale test is off) the filter restarts once it moves
+// again (the gyro integration alone, over that long, is no reference).
 // Per tick: three quaternion products, one normalisation (a square root and a division), about a
 // dozen compares; no heap.
 #pragma once
@@ -105,6 +111,8 @@ class RateConsistency {
     q_obs_ = Quat<Scalar>::Identity();
     rate_obs_.setZero();
     q_hat_ = Quat<Scalar>::Identity();
+    last_q_ = Quat<Scalar>::Identity();
+    repeats_ = 0;
     residual_.setZero();
     last_.setZero();
     for (auto& n : equal_) n = 0;
@@ -127,9 +135,20 @@ class RateConsistency {
       for (int i = 0; i < 3; ++i)
         if (!all_finite(gyro[i])) s = static_cast<std::uint8_t>(s | (1u << i));
       suspect_ = s;
-      if (p_.substitute) observe(gyro, q);
+      if (p_.substitute) observe(gyro, q, true);
       started_ = false;
       return true;
+    }
+    // Bit-equal estimate coefficients: no new estimate this tick.
+    const bool repeated = started_ && std::memcmp(q.coeffs().data(), last_q_.coeffs().data(),
+                                                  4 * sizeof(Scalar)) == 0;
+    const int max_repeats = p_.stale_samples > 0 ? p_.stale_samples : p_.max_skipped;
+    if (repeated) {
+      repeats_ = repeats_ < 0x7fff ? repeats_ + 1 : repeats_;
+    } else {
+      if (repeats_ > max_repeats) started_ = false;  // restart below from this estimate
+      repeats_ = 0;
+      last_q_ = q;
     }
     const bool jump = started_ && !((gyro - last_).cwiseAbs().maxCoeff() <= max_step_);
     skipped_ = jump ? skipped_ + 1 : 0;
@@ -137,6 +156,8 @@ class RateConsistency {
       started_ = true;
       skipped_ = 0;
       q_hat_ = q;
+      last_q_ = q;
+      repeats_ = 0;
       residual_.setZero();
       last_ = gyro;
       for (auto& n : equal_) n = 0;
@@ -146,6 +167,14 @@ class RateConsistency {
     const Vec3<Scalar>& g = jump ? last_ : gyro;
     const Quat<Scalar> step(Scalar(1), half_dt_ * g.x(), half_dt_ * g.y(), half_dt_ * g.z());
     Quat<Scalar> predicted = q_hat_ * step;
+    if (repeated) {
+      // Propagate only; the suspect bits, the stale counts and the observer's rate keep their
+      // values (the observer propagates too).
+      q_hat_ = unit(predicted);
+      if (!jump) last_ = gyro;
+      if (p_.substitute) observe(gyro, q, false);
+      return suspect_ != 0;
+    }
     Quat<Scalar> e = predicted.conjugate() * q;
     if (e.w() < Scalar(0)) e.coeffs() = -e.coeffs();
     const Vec3<Scalar> delta = Scalar(2) * e.vec();
@@ -163,7 +192,7 @@ class RateConsistency {
     }
     if (!jump) last_ = gyro;
     suspect_ = s;
-    if (p_.substitute) observe(gyro, q);
+    if (p_.substitute) observe(gyro, q, true);
     return s != 0;
   }
 
@@ -193,7 +222,8 @@ class RateConsistency {
   // a phase-locked loop per axis with natural frequency observer_hz and damping 0.8. It starts
   // from the estimate and from the last reading used when an axis turns suspect, and stops when no
   // axis is.
-  void observe(const Vec3<Scalar>& gyro, const Quat<Scalar>& q) noexcept {
+  // With `fresh` false (a repeated estimate) it only propagates.
+  void observe(const Vec3<Scalar>& gyro, const Quat<Scalar>& q, bool fresh) noexcept {
     const std::uint8_t want = suspect_;
     if (want == 0) {
       observing_ = 0;
@@ -209,6 +239,10 @@ class RateConsistency {
     for (int i = 0; i < 3; ++i) w[i] = ((want >> i) & 1u) ? rate_obs_[i] : gyro[i];
     const Quat<Scalar> step(Scalar(1), half_dt_ * w.x(), half_dt_ * w.y(), half_dt_ * w.z());
     const Quat<Scalar> predicted = q_obs_ * step;
+    if (!fresh) {
+      q_obs_ = unit(predicted);
+      return;
+    }
     Quat<Scalar> e = predicted.conjugate() * q;
     if (e.w() < Scalar(0)) e.coeffs() = -e.coeffs();
     const Vec3<Scalar> delta = Scalar(2) * e.vec();
@@ -233,6 +267,8 @@ class RateConsistency {
   bool started_ = false;
   int skipped_ = 0;
   Quat<Scalar> q_hat_ = Quat<Scalar>::Identity();
+  Quat<Scalar> last_q_ = Quat<Scalar>::Identity();  // the last estimate that was news
+  int repeats_ = 0;  // consecutive ticks the estimate repeated
   Vec3<Scalar> residual_ = Vec3<Scalar>::Zero();
   Vec3<Scalar> last_ = Vec3<Scalar>::Zero();
   int equal_[3] = {0, 0, 0};
