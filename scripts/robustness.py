@@ -205,18 +205,57 @@ def faults(program, out_dir):
     md += [""] + sweep["md"]
     hold = cascade_hold_effect(program, out_dir)
     md += [""] + hold["md"]
+    monitor = performance_monitor_view(program, out_dir)
+    md += [""] + monitor["md"]
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "faults.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     table = {"configs": dict(CONFIGS), "cap_configs": dict(CAP_CONFIGS), "seeds": SEEDS,
              "faults": dict(FAULTS), "changes": dict(CHANGES), "betas": BETAS, "lost_at_beta": lost,
              "goal": verdicts, "nominal": nominal["runs"], "attitude_gain_sweep": sweep["runs"],
-             "cascade_hold": hold["runs"],
+             "cascade_hold": hold["runs"], "performance_monitor_view": monitor["runs"],
              "rows": [{"row": f, "config": c, **per[(f, c)]} for f, _, _ in rows for c in names],
              "cells": [{"row": k[0], "config": k[1], "seed": k[2], **v} for k, v in res.items()]}
     with open(os.path.join(out_dir, "faults.json"), "w") as f:
         json.dump(table, f, indent=2)
     print("\n".join(md))
+
+
+# What a performance monitor on the rate loop would see of a frozen roll gyro: the roll-rate
+# error's RMS over 0.5 s windows, as the loop measures it (e_w_roll) and as it is (wx_sp - wx), in
+# the default configuration without its supervisor, with the fault and without it (every step of
+# the log).
+MONITOR_FAULT = ["--sensor-stuck", "gyro-p,63,64.5", "--gyro-noise", "0.02", "--seed", "7"]
+
+
+def performance_monitor_view(program, out_dir):
+    os.makedirs(out_dir, exist_ok=True)
+    base = DEFAULT + ["--supervisor", "off"]
+    flights = [("without a fault", base + MONITOR_FAULT[2:]), ("roll gyro frozen 63-64.5 s", base + MONITOR_FAULT)]
+    runs = []
+    for name, args in flights:
+        log = os.path.join(out_dir, "monitor.csv")
+        fly(program, args + ["--log", log])
+        rows = [(float(r["t"]), float(r["e_w_roll"]), float(r["wx_sp"]) - float(r["wx"]))
+                for r in csv.DictReader(open(log))]
+        os.remove(log)
+        w = 200  # 0.5 s at 400 Hz
+        wins = []
+        for i in range(0, len(rows) - w + 1, w):
+            seg = rows[i:i + w]
+            wins.append({"t": seg[0][0], "measured": math.sqrt(sum(x[1] ** 2 for x in seg) / w),
+                         "true": math.sqrt(sum(x[2] ** 2 for x in seg) / w)})
+        after = sorted(x["measured"] for x in wins if x["t"] >= 5.0)
+        runs.append({"flight": name, "median": after[len(after) // 2], "max": after[-1],
+                     "windows": [x for x in wins if 62.0 <= x["t"] < 66.0]})
+    md = ["What a performance monitor on the rate loop would see (default, no supervisor, gyro sigma"
+          " 0.02, seed 7): roll-rate error RMS over 0.5 s windows after 5 s, rad/s, measured (what the"
+          " loop sees) and true:", "",
+          "| flight | measured median | measured max | windows 62-66 s: measured / true |", "|---|---|---|---|"]
+    for r in runs:
+        md.append("| %s | %.3f | %.3f | %s |" % (r["flight"], r["median"], r["max"], ", ".join(
+            "%.1f s: %.2f / %.2f" % (x["t"], x["measured"], x["true"]) for x in r["windows"])))
+    return {"md": md, "runs": runs}
 
 
 # The soak: a long hover (step flight of size 0: hover at 10 m) and the order-6 mission.
@@ -289,7 +328,7 @@ def long_mission_attribution(program, out_dir, duration):
           "| flight | J_r (m) | J_omega (rad/s) |", "|---|---|---|"]
     for r in runs:
         md.append("| %s | %s |" % (r["flight"], "%.4f | %.4f" % (r["J_r"], r["J_omega"])
-                                   if survived(r) else "**crash** | |"))
+                                   if survived(r) else "**crash** at %.0f s | –" % r["first_unplanned_touchdown_s"]))
     return {"md": md, "runs": runs}
 
 

@@ -22,8 +22,9 @@
 // to nominal doubles the clear time of the one before (up to 32 clear_s), so a fault that persists
 // (a gyro lag that makes the adapted loop oscillate whenever its share returns) is flown on the
 // fixed gains for longer and longer instead of oscillating once a second; the dwell time between
-// switches grows, which is what keeps a switched system stable (Hespanha and Morse 1999). The rule costs, per tick, one test of the alarm and one counter; a checkpoint tick
-// copies theta and P of every augmentation; a fade tick sets w on each.
+// switches grows, which is what keeps a switched system stable (Hespanha and Morse 1999).
+// The rule costs, per tick, one test of the alarm and one counter; a checkpoint tick copies theta
+// and P of every augmentation; a fade tick sets w on each.
 #pragma once
 
 #include <cmath>

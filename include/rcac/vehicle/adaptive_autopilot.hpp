@@ -149,18 +149,19 @@ inline constexpr double kRateBox = 0.2;
 /// theta oscillates at ~4 Hz from 20 on, docs/robustness.md), but G_q's adaptation buys little
 /// position accuracy and costs rate-loop accuracy: each unit of theta makes the rate setpoint
 /// (theta + 6.5) e_q stiffer, with the attitude noise in it, and the rate loop cannot follow it.
-/// With a bound of 4 the pitch-rate error of the hour-long order-6 mission rose to twice the fixed
-/// gains' (theta on its bound from 600 s on); adapting G_q alone on that mission raises the
-/// pitch-rate error RMS from 0.118 to 0.193 rad/s and lowers J_r only from 0.118 to 0.113 m.
+/// Over 1200 s of the order-6 mission (gyro sigma 0.05 rad/s) adapting G_q alone raises J_omega
+/// from the fixed gains' 0.118 to 0.283 rad/s and lowers J_r only from 0.118 to 0.108 m; the
+/// default configuration with a bound of 4 (and no G_v leakage) flew it at J_omega 0.193 rad/s
+/// (docs/robustness.md "The long mission", scripts/soak.sh).
 inline constexpr double kAttitudeBox = 0.5;
 
 /// sigma of the sigma-modification (leakage toward theta0, Leakage in core/protection.hpp) on
 /// G_v's adaptive gains, every axis, per step of the 100 Hz velocity loop: a time constant of
 /// 1 / (100 sigma) = 333 s, slow against the adaptation, fast against the hour. Without it G_v's
-/// K_p keeps growing over long missions (2.8 at 600 s, 3.8 at 3600 s on the order-6 mission), the
-/// velocity loop's attitude demands grow stiffer with it, and the pitch-rate error rises with
-/// them; with it the hour flies at the fixed gains' rate error or below, at half their J_r
-/// (docs/robustness.md "The long mission").
+/// K_p keeps growing over long missions, the velocity loop's attitude demands grow stiffer with
+/// it, and the pitch-rate error rises with them (G_v adapting alone raises J_omega of the order-6
+/// mission from 0.118 to 0.152 rad/s); with it the hour flies below the fixed gains' rate error,
+/// at half their J_r (docs/robustness.md "The long mission").
 inline constexpr double kVelocityLeakage = 3e-5;
 
 namespace detail {
