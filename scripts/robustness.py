@@ -277,7 +277,7 @@ def soak_one(program, args, log, duration):
     rows = list(csv.DictReader(open(log)))
     windows = 6
     span = duration / windows
-    out = {"summary": cell(s), "windows": []}
+    out = {"summary": {**cell(s), "supervisor_alarms": s.get("supervisor_alarms", 0)}, "windows": []}
     for w in range(windows):
         sel = [r for r in rows if w * span <= float(r["t"]) < (w + 1) * span]
         e = [float(r["wy_sp"]) - float(r["wy"]) for r in sel]
@@ -351,10 +351,10 @@ def soak(program, out_dir, duration):
             r = res[(fname, cname)]
             s = r["summary"]
             md += ["### %s, %s" % (fname, cname), "",
-                   "J_r %.4f m, max error %.3f m, unplanned touchdowns %d%s." % (
+                   "J_r %.4f m, max error %.3f m, unplanned touchdowns %d%s; supervisor alarms %d." % (
                        s["J_r"], s["max_position_error_m"], s["unplanned_touchdowns"],
                        ", the first at %.0f s" % s["first_unplanned_touchdown_s"]
-                       if s["unplanned_touchdowns"] else ""), "",
+                       if s["unplanned_touchdowns"] else "", s["supervisor_alarms"]), "",
                    "| t (s) | rate err RMS | " + " | ".join(SOAK_COLUMNS) + " |",
                    "|---|---|" + "---|" * len(SOAK_COLUMNS)]
             for w in r["windows"]:
