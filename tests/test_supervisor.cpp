@@ -187,14 +187,21 @@ struct Body {
   }
   Vec3<double> noise(double s) { return Vec3<double>(s * n(rng), s * n(rng), s * n(rng)); }
 };
+
+// The check with its defaults (enabled), stale test after `stale` samples, at 400 Hz.
+RateConsistencyParams<double> check_params(int stale = 20) {
+  RateConsistencyParams<double> p;
+  p.enabled = true;
+  p.stale_samples = stale;
+  return p;
+}
 }  // namespace
 
 TEST_CASE("rate consistency: silent on a healthy gyro, the gyro's error as the residual",
           "[supervisor]") {
   const double dt = 0.0025;
   RateConsistency<double> c;
-  RateConsistencyParams<double> p;
-  p.enabled = true;
+  const RateConsistencyParams<double> p = check_params();
   REQUIRE(c.configure(p, dt).ok());
   Body b;
   double worst = 0.0;
@@ -222,9 +229,7 @@ TEST_CASE("rate consistency: a frozen or stuck axis is found, the stale test alo
   const double dt = 0.0025;
   for (int stale : {20, 0}) {
     RateConsistency<double> c;
-    RateConsistencyParams<double> p;
-    p.enabled = true;
-    p.stale_samples = stale;
+    const RateConsistencyParams<double> p = check_params(stale);
     REQUIRE(c.configure(p, dt).ok());
     Body b;
     double t = 0.0, stuck = 0.0;
@@ -260,8 +265,7 @@ TEST_CASE("rate consistency: an estimate that repeats (a slower estimator, a fro
           "[supervisor]") {
   const double dt = 0.0025;
   RateConsistency<double> c;
-  RateConsistencyParams<double> p;
-  p.enabled = true;
+  const RateConsistencyParams<double> p = check_params();
   REQUIRE(c.configure(p, dt).ok());
   Body b;
   double t = 0.0;
