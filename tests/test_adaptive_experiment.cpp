@@ -9,7 +9,7 @@
 #include "experiment.hpp"
 
 using namespace rcac;
-using namespace rcac::experiment;
+using namespace quadcopter::experiment;
 
 namespace {
 /// The adaptive autopilot at gyro noise 0.05 rad/s for 300 s (docs/results.md), without deadzone
@@ -20,10 +20,10 @@ std::pair<FlightResult, FlightResult> none_and_n1(std::uint64_t seed) {
   s.gyro_noise = 0.05;
   s.duration = 300;
   s.seed = seed;
-  FlightResult none = fly(s, false);
+  FlightResult none = fly(s, nullptr);
   s.deadzone.kind = DeadzoneKind::hard;
   s.deadzone.hard.s = 0.15f;
-  FlightResult n1 = fly(s, false);
+  FlightResult n1 = fly(s, nullptr);
   REQUIRE(none.finite);
   REQUIRE(n1.finite);
   return {none, n1};
@@ -36,9 +36,9 @@ TEST_CASE("experiment: with detuned fixed gains the adaptive autopilot tracks be
   FlightSpec s;
   s.alpha = 0.5;
   s.seed = 2;
-  const FlightResult fixed = fly(s, false);
+  const FlightResult fixed = fly(s, nullptr);
   s.adaptive = true;
-  const FlightResult adaptive = fly(s, false);
+  const FlightResult adaptive = fly(s, nullptr);
   REQUIRE(fixed.finite);
   REQUIRE(adaptive.finite);
   INFO("J_r fixed " << fixed.J_r << " m, adaptive " << adaptive.J_r << " m");
@@ -47,7 +47,7 @@ TEST_CASE("experiment: with detuned fixed gains the adaptive autopilot tracks be
   CHECK(adaptive.J_r < 0.6 * fixed.J_r);
   // The detuned fixed-gain autopilot itself is worse than the nominal one (the test is not empty).
   FlightSpec nominal;
-  CHECK(fly(nominal, false).J_r < fixed.J_r);
+  CHECK(fly(nominal, nullptr).J_r < fixed.J_r);
 }
 
 TEST_CASE("experiment: with gyro noise the pitch-rate gains drift less with N1", "[experiment]") {
@@ -75,7 +75,7 @@ TEST_CASE("experiment: every run is finite and a seed reproduces the summary", "
   REQUIRE(err.empty());
   REQUIRE(a.size() == std::size_t(kNumConfigs));
   for (const auto& r : a) {
-    INFO(kConfigs[r.config]);
+    INFO(kConfigurations[r.config].name);
     CHECK(r.result.finite);
     CHECK(std::isfinite(r.result.J_r));
     CHECK(std::isfinite(r.result.J_omega));
@@ -134,7 +134,7 @@ TEST_CASE("experiment: each drift-protection configuration flies its protection 
   o.protection.box = 0.1;
   const auto flight = [&](int config) {
     std::string err;
-    const FlightResult r = fly(spec_for(config, 1.0, 7, o), false, &err);
+    const FlightResult r = fly(spec_for(config, 1.0, 7, o), nullptr, &err);
     REQUIRE(err.empty());
     REQUIRE(r.finite);
     return r;
@@ -144,7 +144,7 @@ TEST_CASE("experiment: each drift-protection configuration flies its protection 
   REQUIRE(none.pitch_gain_drift > 0.15);
   for (int c : {5, 6, 8}) {
     const FlightResult p = flight(c);
-    INFO(kConfigs[c] << ": drift " << p.pitch_gain_drift);
+    INFO(kConfigurations[c].name << ": drift " << p.pitch_gain_drift);
     CHECK(p.pitch_gain_drift < 0.8 * none.pitch_gain_drift);
     CHECK(p.J_r < 1.1 * none.J_r);  // the tracking is kept
   }
@@ -162,11 +162,11 @@ TEST_CASE("experiment: the signal path reaches the flight, 0 everywhere is the i
   CHECK(s.signal.gyro_cutoff_hz > 0);  // PX4's path by default
   CHECK(s.signal.latency == 2);
   std::string err;
-  const FlightResult path = fly(s, false, &err);
+  const FlightResult path = fly(s, nullptr, &err);
   REQUIRE(err.empty());
   s.signal.gyro_cutoff_hz = 0;
   s.signal.latency = 0;
-  const FlightResult ideal = fly(s, false, &err);
+  const FlightResult ideal = fly(s, nullptr, &err);
   REQUIRE(err.empty());
   REQUIRE(path.finite);
   REQUIRE(ideal.finite);
@@ -174,7 +174,7 @@ TEST_CASE("experiment: the signal path reaches the flight, 0 everywhere is the i
   CHECK_FALSE(path.J_omega == Approx(ideal.J_omega).epsilon(1e-6));
   CHECK(path.hf_moment_ratio < ideal.hf_moment_ratio);
   s.signal.latency = 17;
-  CHECK_FALSE(fly(s, false, &err).finite);
+  CHECK_FALSE(fly(s, nullptr, &err).finite);
   CHECK(err.find("command_latency") != std::string::npos);
 }
 

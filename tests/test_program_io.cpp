@@ -148,11 +148,11 @@ TEST_CASE("quadcopter experiment: reports every run on stderr and writes whole f
     INFO(name);
     CHECK(r.err.find(std::string(name)) != std::string::npos);
   }
-  const std::string n = std::to_string(rcac::experiment::kNumConfigs);
+  const std::string n = std::to_string(quadcopter::experiment::kNumConfigs);
   CHECK(r.err.find("run " + n + "/" + n) != std::string::npos);  // not a terminal: a line per run
   const auto files = listing(d / "res");
   // a log and a spectrum per run, summary.json, summary.md, runs.json; no temporaries
-  CHECK(files.size() == 2 * std::size_t(rcac::experiment::kNumConfigs) + 3);
+  CHECK(files.size() == 2 * std::size_t(quadcopter::experiment::kNumConfigs) + 3);
   for (const auto& f : files) CHECK(f.find(".tmp-") == std::string::npos);
 }
 
@@ -195,7 +195,8 @@ TEST_CASE("quadcopter: --help lists both subcommands, experiment --help describe
     REQUIRE(at != std::string::npos);
     const std::string line = e.out.substr(at, e.out.find('\n', at) - at);
     CHECK(line.size() > 30);  // a description, not a bare flag
-    if (std::string(flag) != "--out") CHECK(line.find('[') != std::string::npos);  // a default
+    if (std::string(flag) != "--out")  // a default: CLI11's "=VALUE", or said in the text
+      CHECK((line.find('=') != std::string::npos || line.find("(default") != std::string::npos));
   }
   for (const char* flag : {"--rcac-config", "--shard", "--merge"})  // described over two lines
     CHECK(e.out.find(std::string("  ") + flag + " ") != std::string::npos);

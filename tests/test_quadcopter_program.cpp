@@ -597,4 +597,165 @@ TEST_CASE("quadcopter program: experiment flags, seed lists, named log columns a
   CHECK(slurp(out + "/summary.json") == first);
 }
 
+/// A CSV file as text: its header's names and each row's fields as written.
+struct CsvText {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> rows;
+};
+
+std::vector<std::string> split_commas(const std::string& line) {
+  std::vector<std::string> v;
+  std::stringstream ss(line);
+  for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+  return v;
+}
+
+CsvText read_csv_text(const std::string& file) {
+  std::ifstream in(file);
+  CsvText t;
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  t.names = split_commas(line);
+  while (std::getline(in, line)) t.rows.push_back(split_commas(line));
+  return t;
+}
+
+/// Shell words of `args`, each quoted.
+std::string shell_words(const std::vector<std::string>& args) {
+  std::string s;
+  for (const std::string& a : args) s += " '" + a + "'";
+  return s;
+}
+
+TEST_CASE(
+    "quadcopter program: one flight runner: a run flies the same numbers and log through "
+    "experiment, fly, tune.py's command line and margin --along",
+    "[quadcopter_program]") {
+  // The numbers are compared as JSON values: both programs write doubles in their shortest
+  // round-trip form, so equal values are equal doubles, bit for bit.
+  // Every configuration of a short experiment (with a deadzone width off its default, so that the
+  // widths must reach the flight), each run's `fly` arguments from summary.json flown again.
+  const std::string out = path("one");
+  const Result e = run("experiment --out '" + out +
+                           "' --alpha 0.5 --seeds 3 --duration 12 --gyro-noise 0.05 --n1-s 0.15 "
+                           "--box 0.05 --log-every 3",
+                       "one");
+  REQUIRE(e.status == 0);
+  const nlohmann::json summary = read_json(out + "/summary.json");
+  const auto& runs = summary.at("runs");
+  REQUIRE(runs.size() == 9);
+  std::vector<std::string> configs;
+  for (const auto& r : runs) {
+    const std::string name = r.at("run").get<std::string>();
+    INFO(name);
+    configs.push_back(r.at("config").get<std::string>());
+    const std::string log = path("one_" + name + ".csv"), js = path("one_" + name + ".json");
+    const Result f = run(shell_words(r.at("fly").get<std::vector<std::string>>()) + " --log '" + log +
+                             "' --summary '" + js + "' -q --allow-incomplete",
+                         "one_fly");
+    REQUIRE(f.status == 0);
+    const nlohmann::json s = read_json(js);
+    CHECK(s.at("J_r") == r.at("J_r"));
+    CHECK(s.at("J_omega") == r.at("J_omega"));
+    CHECK(s.at("hf_moment_ratio") == r.at("hf_moment_ratio"));
+    CHECK(s.at("pitch_gain_drift") == r.at("pitch_gain_drift"));
+    CHECK(s.at("unplanned_touchdowns").get<long>() == r.at("unplanned_touchdowns").get<long>());
+    CHECK(s.at("oscillation").at("peak_to_floor") == r.at("oscillation").at("peak_to_floor"));
+    // The experiment's log is a selection of the flight's columns, every field the same text.
+    const CsvText a = read_csv_text(out + "/" + name + ".csv"), b = read_csv_text(log);
+    REQUIRE(a.rows.size() == 1600);  // 12 s at 400 Hz, every 3rd step
+    REQUIRE(b.rows.size() == a.rows.size());
+    std::size_t compared = 0;
+    for (std::size_t j = 0; j < a.names.size(); ++j) {
+      const auto at = std::find(b.names.begin(), b.names.end(), a.names[j]);
+      REQUIRE(at != b.names.end());
+      const auto k = std::size_t(at - b.names.begin());
+      for (std::size_t row = 0; row < a.rows.size(); ++row, ++compared)
+        if (a.rows[row][j] != b.rows[row][k]) {
+          FAIL_CHECK(a.names[j] << " row " << row << ": " << a.rows[row][j] << " vs " << b.rows[row][k]);
+          break;
+        }
+    }
+    CHECK(compared == a.names.size() * a.rows.size());
+    if (name == "adaptive_a0.50_s3") {
+      // margin --along reads either log to the same limits.
+      const Result ma = run("margin --alpha 0.5 --along '" + out + "/" + name + ".csv' --along-out '" +
+                                path("one_ma.csv") + "'",
+                            "one_ma");
+      const Result mb =
+          run("margin --alpha 0.5 --along '" + log + "' --along-out '" + path("one_mb.csv") + "'", "one_mb");
+      REQUIRE(ma.status == 0);
+      REQUIRE(mb.status == 0);
+      CHECK(slurp(path("one_ma.csv")).size() > 100);
+      CHECK(slurp(path("one_ma.csv")) == slurp(path("one_mb.csv")));
+    }
+  }
+  for (const char* c : {"fixed", "adaptive", "adaptive-n1", "adaptive-n2", "adaptive-n3", "adaptive-sigma",
+                        "adaptive-emod", "adaptive-projection", "adaptive-covbound"})
+    CHECK(std::count(configs.begin(), configs.end(), c) == 1);
+  // The runs differ (the configurations reach the flights): N1 and the 0.05 box move J_omega.
+  CHECK(runs.at(1).at("J_omega") != runs.at(2).at("J_omega"));
+  CHECK(runs.at(1).at("J_omega") != runs.at(7).at("J_omega"));
+
+  // scripts/tune.py's command line (flight_command()) on a hyperparameter file: the experiment's
+  // adaptive run with that file.
+  const std::string h = path("one_h.json");
+  REQUIRE(run("--write-rcac-config '" + h + "'", "one_h").status == 0);
+  const std::string out2 = path("one2");
+  REQUIRE(run("experiment --out '" + out2 + "' --rcac-config '" + h +
+                  "' --alpha 0.5 --seeds 3 --duration 12 --gyro-noise 0.05",
+              "one2")
+              .status == 0);
+  const nlohmann::json s2 = read_json(out2 + "/summary.json");
+  const auto& adaptive = s2.at("runs").at(1);
+  REQUIRE(adaptive.at("config") == "adaptive");
+  const Result t = run("--rcac-config '" + h +
+                           "' --summary - -q --allow-incomplete --seed 3 --alpha 0.5 "
+                           "--gyro-noise 0.05 --duration 12.0 --float",
+                       "one_tune");
+  REQUIRE(t.status == 0);
+  const nlohmann::json ts = nlohmann::json::parse(t.out);
+  CHECK(ts.at("J_r") == adaptive.at("J_r"));
+  CHECK(ts.at("J_omega") == adaptive.at("J_omega"));
+  CHECK(ts.at("unplanned_touchdowns").get<long>() == adaptive.at("unplanned_touchdowns").get<long>());
+}
+
+TEST_CASE("quadcopter program: a usage error of every subcommand exits 2 with one line",
+          "[quadcopter_program]") {
+  const std::string dir = path("usage_dir");
+  fs::create_directories(dir);
+  const std::pair<std::string, std::string> cases[] = {
+      {"--bogus", "quadcopter: "},
+      {"fly --seed x", "quadcopter: "},
+      {"fly --latency 17", "quadcopter: "},
+      {"fly --rate-protection leak", "quadcopter: "},
+      {"fly --rcac-config '" + path("no_such.json") + "'", "quadcopter: "},
+      {"experiment --alpha 1", "quadcopter experiment: "},  // --out is required
+      {"experiment --out '" + dir + "' --threads 0", "quadcopter experiment: "},
+      {"experiment --out '" + dir + "' --shard 3/2", "quadcopter experiment: "},
+      {"experiment --out '" + dir + "' --controller adaptive", "quadcopter experiment: "},
+      {"experiment-merge", "quadcopter experiment-merge: "},
+      {"experiment-merge '" + dir + "'", "quadcopter experiment-merge: "},  // --out is required
+      {"experiment-merge '" + path("no_such_dir") + "' --out '" + dir + "'", "quadcopter experiment-merge: "},
+      {"margin --axis up", "quadcopter margin: "},
+      {"margin --kp 0", "quadcopter margin: "},
+      {"margin --along '" + path("no_such.csv") + "'", "quadcopter margin: "},
+  };
+  for (const auto& c : cases) {
+    INFO("arguments: " << c.first);
+    const Result r = run(c.first, "usage");
+    CHECK(r.status == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err.rfind(c.second, 0) == 0);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+  // Every subcommand's --help is help (exit 0 on stdout).
+  for (const char* sub : {"", "fly", "experiment", "experiment-merge", "margin"}) {
+    INFO("subcommand '" << sub << "'");
+    const Result r = run(std::string(sub) + " --help", "usage_help");
+    CHECK(r.status == 0);
+    CHECK(r.out.find("--help") != std::string::npos);
+  }
+}
+
 #endif

@@ -1,156 +1,178 @@
-// `quadcopter experiment`: the nine configurations of docs/quadcopter.md "Experiment" on identical
-// missions, noise and seeds, for each alpha and seed, one run per thread (docs/results.md).
-// Also holds fly(), the one translation unit that instantiates the adaptive simulation.
+// `quadcopter experiment`: the configurations of docs/quadcopter.md "Experiment" on identical
+// missions, noise and seeds, for each alpha and seed, one run per thread (docs/results.md). Each
+// run is a flight of the program's one flight runner (flight.hpp).
 #include "experiment.hpp"
 
 #include <unistd.h>
 
-#include "rcac_config_impl.hpp"
-
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <memory>
-#include <fstream>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <limits>
+#include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
-#include <sys/stat.h>
 #include <thread>
 
 #include "../common/output_file.hpp"
+#include "rcac_config_impl.hpp"
 
-namespace rcac::experiment {
+namespace quadcopter::experiment {
 
 namespace {
 
-/// Switches on one drift protection of a G_omega axis with the experiment's values.
-void apply_protection(vehicle::RateRcac<Scalar>::Params& a, RateProtection which,
-                      const ProtectionSettings& v) {
-  auto& p = a.protection;
-  switch (which) {
-    case RateProtection::none: break;
-    case RateProtection::sigma_mod:
-      p.sigma_mod = true;
-      p.leakage.sigma = Scalar(v.sigma);
-      break;
-    case RateProtection::e_mod:
-      p.e_mod = true;
-      p.e_modification.sigma = Scalar(v.e_sigma);
-      break;
-    case RateProtection::projection:
-      p.projection = true;
-      p.box.lower.setConstant(Scalar(-v.box));
-      p.box.upper.setConstant(Scalar(v.box));
-      break;
-    case RateProtection::covariance_bound:
-      p.covariance_bound = true;
-      p.covariance.max = Scalar(v.cov_max) * a.updater.p0.trace();
-      p.covariance.measure = CovarianceMeasure::trace;
-      p.covariance.action = CovarianceAction::rescale;
-      break;
+const char* deadzone_name(DeadzoneKind k) {
+  switch (k) {
+    case DeadzoneKind::hard: return "n1";
+    case DeadzoneKind::cubic: return "n2";
+    case DeadzoneKind::smooth: return "n3";
+    default: return "none";
   }
+}
+
+const char* protection_name(RateProtection p) {
+  switch (p) {
+    case RateProtection::sigma_mod: return "sigma";
+    case RateProtection::e_mod: return "emod";
+    case RateProtection::projection: return "projection";
+    case RateProtection::covariance_bound: return "covbound";
+    default: return "none";
+  }
+}
+
+/// A number as a flag value that reads back to the same double.
+std::string exact(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
 }
 
 }  // namespace
 
-FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error) {
-  FlightResult res;
-  const auto fail = [&](const ConfigError& e) {
-    if (error) *error = std::string(e.parameter) + ": " + e.message;
-    res.finite = false;
-    return res;
-  };
-  vehicle::SimulationParams sp;
-  sp.sensors.gyro_noise = spec.gyro_noise;
-  sp.sensors.seed = spec.seed;
-  sp.wind.seed = spec.seed + 1000;
-  sp.command_latency = spec.signal.latency;
-  vehicle::AutopilotParams<Scalar> ap;
-  vehicle::set_alpha(ap, Scalar(spec.alpha));
-  ap.attitude.gyro_cutoff_hz = Scalar(spec.signal.gyro_cutoff_hz);
-  ap.attitude.gyro_notch_hz = Scalar(spec.signal.notch_hz);
-  ap.attitude.gyro_notch_bandwidth_hz = Scalar(spec.signal.notch_bw_hz);
-  auto sim = std::make_unique<Sim>();
-  if (auto e = sim->configure(sp, ap)) return fail(e);
-  vehicle::AdaptiveParams<Scalar> params =
-      spec.override_params ? spec.params
-      : spec.rcac          ? quadcopter::resolve(*spec.rcac, ap)
-                           : vehicle::default_adaptive_params(ap);
-  if (spec.rate_p0 > 0)
-    for (auto& a : params.rate) a.updater.set_p0(Scalar(spec.rate_p0));
-  if (!spec.adaptive) params.enable(false, false, false, false);
-  vehicle::deadzone_on_pitch(params, spec.deadzone);
-  for (auto& a : params.rate) apply_protection(a, spec.protection, spec.protection_settings);
-  if (auto e = vehicle::configure_adaptive(sim->autopilot(), params)) return fail(e);
+double mission_duration() {
+  vehicle::HilbertParams<double> hp;
+  std::array<vehicle::Vec3<double>, 16> wp{};
+  int n = 0;
+  static_cast<void>(vehicle::hilbert_waypoints(hp, wp.data(), 16, n));
+  vehicle::MissionParams<double> mp;
+  mp.land = false;
+  vehicle::Mission<double, 16> m;
+  static_cast<void>(m.configure(mp, vehicle::Vec3<double>::Zero(), wp.data(), n));
+  return m.duration();
+}
 
-  const auto mission = experiment_mission();
-  const double T = spec.duration > 0 ? spec.duration : mission.duration() + 5.0;
-  res.duration = T;
-  sim->reset();
-  const double period = sim->period();
-  const long steps = long(std::llround(T / period));
-  double sr = 0, sw = 0;
-  std::vector<double> moment, rate_error;
-  moment.reserve(std::size_t(steps));
-  rate_error.reserve(std::size_t(steps));
-  quadcopter::PitchGainDrift drift(steps);
-  const int every = std::max(1, spec.log_every);
-  for (long k = 0; k < steps; ++k) {
-    const double t = double(k) * period;
-    const auto setpoint = mission.setpoint(t);
-    const auto r = sim->step(setpoint);
-    const auto& truth = r.truth;
-    const double er = (setpoint.position - truth.position).squaredNorm();
-    const double ew = double(r.log.rate.setpoint.y()) - truth.rates.y();
-    sr += er;
-    sw += ew * ew;
-    rate_error.push_back(ew);
-    const double m = double(r.log.moment_nm.y());
-    moment.push_back(m);
-    const auto pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
-    const double th = drift.add(k, double(pitch(0)), double(pitch(1)));
-    if (!std::isfinite(er) || !std::isfinite(ew) || !std::isfinite(m) || !std::isfinite(th) ||
-        !r.command.allFinite())
-      res.finite = false;
-    if (keep_log && k % every == 0) {
-      Sample s;
-      s.t = t;
-      for (int i = 0; i < 3; ++i) {
-        const auto u = std::size_t(i);
-        s.p[u] = truth.position[i];
-        s.p_sp[u] = setpoint.position[i];
-        s.w[u] = truth.rates[i];
-        s.w_sp[u] = double(r.log.rate.setpoint[i]);
-        s.moment[u] = double(r.log.moment_nm[i]);
-        s.adaptive[u] = double(r.log.position.adaptive[i]);
-        s.adaptive[3 + u] = double(r.log.velocity.adaptive[i]);
-        s.adaptive[6 + u] = double(r.log.attitude.adaptive[i]);
-        s.adaptive[9 + u] = double(r.log.rate.adaptive[i]);
-      }
-      const auto g = vehicle::adapted_gains(sim->autopilot());
-      for (std::size_t i = 0; i < g.size(); ++i) s.theta[i] = double(g[i]);
-      res.log.push_back(s);
-    }
+quadcopter::FlightOptions flight_options(const FlightSpec& spec) {
+  quadcopter::FlightOptions o;
+  o.single_precision = true;
+  o.controller = spec.adaptive ? "adaptive" : "fixed";
+  o.seed = spec.seed;
+  o.gyro_noise = spec.gyro_noise;
+  o.alpha_r = o.alpha_v = o.alpha_q = o.alpha_w = spec.alpha;
+  // Longer than the mission: the runner hovers at the end instead of landing.
+  o.duration = spec.duration > 0 ? spec.duration : mission_duration() + 5.0;
+  o.hf_cutoff_hz = spec.hf_cutoff_hz;
+  o.log_every = std::max(1, spec.log_every);
+  o.gyro_cutoff_hz = spec.signal.gyro_cutoff_hz;
+  o.gyro_notch_hz = spec.signal.notch_hz;
+  o.gyro_notch_bw_hz = spec.signal.notch_bw_hz;
+  o.latency = spec.signal.latency;
+  if (!spec.adaptive) return o;
+  // The paper's augmentations: no attitude deadzone, no box projections but the configuration's,
+  // no leakage on G_v, no supervisor.
+  o.dz_att = 0.0;
+  o.att_box = 0.0;
+  o.rate_box = 0.0;
+  o.vel_leak = 0.0;
+  o.supervisor = false;
+  o.deadzone = deadzone_name(spec.deadzone.kind);
+  const auto& dz = spec.deadzone;
+  o.dz_s = double(dz.hard.s);
+  o.dz_s1 = double(dz.kind == DeadzoneKind::smooth ? dz.smooth.s1 : dz.cubic.s1);
+  o.dz_a = double(dz.cubic.a);
+  o.dz_s2 = double(dz.smooth.s2);
+  o.rcac = spec.rcac;
+  o.deadzone_over_file = spec.rcac != nullptr;
+  o.rate_p0 = spec.rate_p0;
+  o.rate_protection = protection_name(spec.protection);
+  o.sigma_mod = spec.protection_settings.sigma;
+  o.e_mod = spec.protection_settings.e_sigma;
+  o.box = spec.protection_settings.box;
+  o.cov_max = spec.protection_settings.cov_max;
+  return o;
+}
+
+std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string& rcac_config) {
+  const quadcopter::FlightOptions o = flight_options(spec);
+  std::vector<std::string> a = {"fly",           "--float",
+                                "--controller",  o.controller,
+                                "--seed",        std::to_string(o.seed),
+                                "--alpha",       exact(o.alpha_r),
+                                "--gyro-noise",  exact(o.gyro_noise),
+                                "--duration",    exact(o.duration),
+                                "--hf-cutoff",   exact(o.hf_cutoff_hz),
+                                "--log-every",   std::to_string(o.log_every),
+                                "--gyro-cutoff", exact(o.gyro_cutoff_hz),
+                                "--gyro-notch",  exact(o.gyro_notch_hz) + "," + exact(o.gyro_notch_bw_hz),
+                                "--latency",     std::to_string(o.latency)};
+  if (!spec.adaptive) return a;
+  if (spec.rcac) {
+    // The file gives the widths and protections; the configuration the deadzone's kind.
+    a.insert(a.end(), {"--rcac-config", rcac_config, "--deadzone", o.deadzone});
+  } else {
+    for (const char* f : {"--dz-att", "--att-box", "--rate-box", "--vel-leak"}) a.insert(a.end(), {f, "0"});
+    a.insert(a.end(), {"--supervisor", "off"});
+    a.insert(a.end(), {"--deadzone", o.deadzone, "--dz-s", exact(o.dz_s), "--dz-s1", exact(o.dz_s1), "--dz-a",
+                       exact(o.dz_a), "--dz-s2", exact(o.dz_s2)});
   }
-  const auto pitch = sim->autopilot().rate_loop().axis(1).augmentation().theta();
-  res.pitch_theta_final = {double(pitch(0)), double(pitch(1))};
-  res.pitch_gain_drift = drift.drift();
-  res.pitch_gain_growth = drift.growth();
-  res.oscillation = quadcopter::detect_oscillation(rate_error, 1.0 / period);
-  res.J_r = std::sqrt(sr / double(steps));
-  res.J_omega = std::sqrt(sw / double(steps));
-  res.hf_moment_ratio = hf_ratio(moment, 1.0 / period, spec.hf_cutoff_hz,
-                                 keep_log ? &res.spectrum_f : nullptr,
-                                 keep_log ? &res.spectrum_mag : nullptr);
-  if (!std::isfinite(res.J_r) || !std::isfinite(res.J_omega) || !std::isfinite(res.hf_moment_ratio))
-    res.finite = false;
+  if (o.rate_p0 > 0) a.insert(a.end(), {"--rate-p0", exact(o.rate_p0)});
+  a.insert(a.end(), {"--rate-protection", o.rate_protection});
+  if (o.rate_protection == "sigma") a.insert(a.end(), {"--sigma-mod", exact(o.sigma_mod)});
+  if (o.rate_protection == "emod") a.insert(a.end(), {"--e-mod", exact(o.e_mod)});
+  if (o.rate_protection == "projection") a.insert(a.end(), {"--box", exact(o.box)});
+  if (o.rate_protection == "covbound") a.insert(a.end(), {"--cov-max", exact(o.cov_max)});
+  return a;
+}
+
+// The columns of a run's log, named as in the single flight's log (`quadcopter --log`,
+// flight_impl.hpp), of which they are a selection: t (s); x y z true position and x_sp y_sp z_sp
+// the mission's set-point (m, NED); wx wy wz the true body rates and wx_sp wy_sp wz_sp the rate
+// loop's set-point (rad/s, FRD); e_w_pitch_true = wy_sp - wy (the pitch-rate error of J_omega and
+// of the oscillation measure); tau_x tau_y tau_z the applied moment (N m); adapt_<loop>_<axis>
+// each augmentation's adaptive output u_k (r: G_r, v: G_v, q: G_q, w: G_omega); th_* the adapted
+// gains (metrics.hpp).
+const std::vector<std::string>& log_columns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"t",     "x",     "y",    "z",     "x_sp",  "y_sp",  "z_sp",
+                                  "wx",    "wy",    "wz",   "wx_sp", "wy_sp", "wz_sp", "e_w_pitch_true",
+                                  "tau_x", "tau_y", "tau_z"};
+    const char* loops[4] = {"r", "v", "q", "w"};
+    const char* ax[3] = {"x", "y", "z"};
+    const char* rax[3] = {"roll", "pitch", "yaw"};
+    for (int l = 0; l < 4; ++l)
+      for (int i = 0; i < 3; ++i)
+        n.push_back(std::string("adapt_") + loops[l] + "_" + (l < 2 ? ax[i] : rax[i]));
+    for (const char* name : quadcopter::kThetaColumns) n.emplace_back(name);
+    return n;
+  }();
+  return names;
+}
+
+FlightResult fly(const FlightSpec& spec, quadcopter::RowSink* log, std::string* error) {
+  quadcopter::FlightOptions o = flight_options(spec);
+  o.spectrum = log != nullptr;
+  try {
+    if (log == nullptr) return quadcopter::fly(o, nullptr);
+    quadcopter::SelectColumns select(*log, log_columns());
+    return quadcopter::fly(o, &select);
+  } catch (const quadcopter::FlightError& e) {
+    if (error) *error = e.parameter + ": " + e.what();
+  }
+  FlightResult res;
+  res.finite = false;
   return res;
 }
 
@@ -165,18 +187,12 @@ DeadzoneParams::DeadzoneParams() {
 }
 
 FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const ExperimentOptions& o) {
+  const Configuration& c = kConfigurations[config];
   FlightSpec s;
-  s.adaptive = config != 0;
+  s.adaptive = c.adaptive;
   s.deadzone = o.deadzone.dz;
-  s.deadzone.kind = config == 2   ? DeadzoneKind::hard
-                    : config == 3 ? DeadzoneKind::cubic
-                    : config == 4 ? DeadzoneKind::smooth
-                                  : DeadzoneKind::none;
-  s.protection = config == 5   ? RateProtection::sigma_mod
-                 : config == 6 ? RateProtection::e_mod
-                 : config == 7 ? RateProtection::projection
-                 : config == 8 ? RateProtection::covariance_bound
-                               : RateProtection::none;
+  s.deadzone.kind = c.deadzone;
+  s.protection = c.protection;
   s.protection_settings = o.protection;
   s.signal = o.signal;
   s.alpha = alpha;
@@ -234,78 +250,18 @@ bool parse_seeds(const std::string& text, std::vector<std::uint64_t>& seeds, std
 
 std::string run_name(int config, double alpha, std::uint64_t seed) {
   std::ostringstream os;
-  os << kConfigs[config] << "_a" << std::fixed << std::setprecision(2) << alpha << "_s" << seed;
+  os << kConfigurations[config].name << "_a" << std::fixed << std::setprecision(2) << alpha << "_s" << seed;
   return os.str();
 }
 
 namespace {
-
-std::string num(double x) {
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream os;
-  os << std::setprecision(9) << x;
-  return os.str();
-}
-
-// Each output is written whole to a temporary file and renamed onto its path
-// (../common/output_file.hpp): an interrupted experiment never leaves a half-written file.
-void write_text(const std::string& path, const std::string& text) {
-  rcac_examples::write_file(path, text);
-}
-
-/// A JSON string literal.
-std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(static_cast<unsigned char>(c)));
-      q += buf;
-    } else {
-      q += c;
-    }
-  }
-  return q + "\"";
-}
-
-// The columns, named as in the single flight's log (`quadcopter --log`, flight_impl.hpp) where
-// it has them: t (s); x y z true position and x_sp y_sp z_sp the mission's set-point (m, NED);
-// wx wy wz the true body rates and wx_sp wy_sp wz_sp the rate loop's set-point (rad/s, FRD);
-// e_w_pitch_true = wy_sp - wy (the pitch-rate error of J_omega and of the oscillation measure);
-// tau_x tau_y tau_z the applied moment (N m); adapt_<loop>_<axis> each augmentation's adaptive
-// output u_k (r: G_r, v: G_v, q: G_q, w: G_omega); th_* the adapted gains (metrics.hpp).
-void write_log(const std::string& path, const FlightResult& r) {
-  std::ostringstream f;
-  f << "t,x,y,z,x_sp,y_sp,z_sp,wx,wy,wz,wx_sp,wy_sp,wz_sp,e_w_pitch_true,tau_x,tau_y,tau_z";
-  const char* loops[4] = {"r", "v", "q", "w"};
-  const char* ax[3] = {"x", "y", "z"};
-  const char* rax[3] = {"roll", "pitch", "yaw"};
-  for (int l = 0; l < 4; ++l)
-    for (int i = 0; i < 3; ++i) f << ",adapt_" << loops[l] << "_" << (l < 2 ? ax[i] : rax[i]);
-  for (const char* name : quadcopter::kThetaColumns) f << ',' << name;
-  f << "\n" << std::setprecision(7);
-  for (const auto& s : r.log) {
-    f << s.t;
-    for (auto v : s.p) f << ',' << v;
-    for (auto v : s.p_sp) f << ',' << v;
-    for (auto v : s.w) f << ',' << v;
-    for (auto v : s.w_sp) f << ',' << v;
-    f << ',' << s.w_sp[1] - s.w[1];
-    for (auto v : s.moment) f << ',' << v;
-    for (auto v : s.adaptive) f << ',' << v;
-    for (auto v : s.theta) f << ',' << v;
-    f << '\n';
-  }
-  write_text(path, f.str());
-}
 
 void write_spectrum(const std::string& path, const FlightResult& r) {
   std::ostringstream f;
   f << "f_hz,amplitude_nm\n" << std::setprecision(7);
   for (std::size_t i = 0; i < r.spectrum_f.size(); ++i)
     f << r.spectrum_f[i] << ',' << r.spectrum_mag[i] << '\n';
-  write_text(path, f.str());
+  rcac_examples::write_file(path, f.str());
 }
 
 // Progress of the runs on stderr: on a terminal one line rewritten in place (done/total, elapsed,
@@ -342,19 +298,6 @@ class Progress {
   bool tty_;
   Clock::time_point t0_;
 };
-
-bool make_dir(const std::string& d) {
-  std::string acc;
-  std::stringstream ss(d);
-  std::string part;
-  if (!d.empty() && d[0] == '/') acc = "/";
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) continue;
-    acc += part + "/";
-    if (mkdir(acc.c_str(), 0755) != 0 && errno != EEXIST) return false;
-  }
-  return true;
-}
 
 struct Stat {
   double mean = 0, sd = 0, min = 0, max = 0;
@@ -409,23 +352,30 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
       std::string err;
       const bool logged = !o.out.empty() && (o.log_seeds.empty() || std::find(o.log_seeds.begin(), o.log_seeds.end(),
                                                                               rr.seed) != o.log_seeds.end());
-      FlightResult fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), logged, &err);
+      const std::string base = o.out + "/" + run_name(rr.config, rr.alpha, rr.seed);
+      FlightResult fr;
+      // Each output is written to a temporary file and renamed onto its path when whole
+      // (../common/output_file.hpp): an interrupted experiment never leaves a half-written file.
+      try {
+        std::unique_ptr<quadcopter::CsvWriter> log;
+        if (logged) log = std::make_unique<quadcopter::CsvWriter>(base + ".csv");
+        fr = fly(spec_for(rr.config, rr.alpha, rr.seed, o), log.get(), &err);
+        if (log && err.empty()) {
+          log->close();
+          write_spectrum(base + ".spectrum.csv", fr);
+        }
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (first_error.empty()) first_error = std::string("--out: ") + e.what();
+      }
       if (!err.empty()) {
         std::lock_guard<std::mutex> lock(mu);
         if (first_error.empty()) first_error = err;
       }
-      if (logged) {
-        const std::string base = o.out + "/" + run_name(rr.config, rr.alpha, rr.seed);
-        try {
-          write_log(base + ".csv", fr);
-          write_spectrum(base + ".spectrum.csv", fr);
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(mu);
-          if (first_error.empty()) first_error = std::string("--out: ") + e.what();
-        }
-        fr.log.clear();
-        fr.log.shrink_to_fit();
-      }
+      fr.spectrum_f.clear();
+      fr.spectrum_f.shrink_to_fit();
+      fr.spectrum_mag.clear();
+      fr.spectrum_mag.shrink_to_fit();
       if (progress) {
         std::lock_guard<std::mutex> lock(mu);
         progress->run_done(run_name(rr.config, rr.alpha, rr.seed), fr);
@@ -475,65 +425,88 @@ std::string seed_list(const std::vector<std::uint64_t>& seeds) {
 }  // namespace
 
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o) {
-  std::ostringstream j;
+  using Json = nlohmann::ordered_json;
   const quadcopter::OscillationParams op;
-  j << "{\n  \"settings\": {\"alphas\": [";
-  for (std::size_t i = 0; i < o.alphas.size(); ++i) j << (i ? ", " : "") << num(o.alphas[i]);
-  j << "], \"seeds\": [" << seed_list(o.seeds) << "], \"duration_s\": "
-    << num(runs.empty() ? o.duration : runs[0].result.duration) << ", \"gyro_noise\": " << num(o.gyro_noise)
-    << ", \"hf_cutoff_hz\": " << num(o.hf_cutoff_hz) << ", \"rate_p0\": " << num(o.rate_p0)
-    << ", \"deadzone\": {\"n1_s\": " << num(double(o.deadzone.dz.hard.s))
-    << ", \"n2_s1\": " << num(double(o.deadzone.dz.cubic.s1)) << ", \"n2_a\": " << num(double(o.deadzone.dz.cubic.a))
-    << ", \"n3_s1\": " << num(double(o.deadzone.dz.smooth.s1)) << ", \"n3_s2\": " << num(double(o.deadzone.dz.smooth.s2))
-    << "}, \"protection\": {\"sigma\": " << num(o.protection.sigma) << ", \"e_sigma\": " << num(o.protection.e_sigma)
-    << ", \"box\": " << num(o.protection.box) << ", \"cov_max_of_trace_p0\": " << num(o.protection.cov_max)
-    << "}, \"signal\": {\"gyro_cutoff_hz\": " << num(o.signal.gyro_cutoff_hz) << ", \"notch_hz\": " << num(o.signal.notch_hz)
-    << ", \"notch_bw_hz\": " << num(o.signal.notch_bw_hz) << ", \"latency\": " << o.signal.latency
-    << "}, \"oscillation\": {\"signal\": \"pitch-rate error (rate set-point - true pitch rate)\", \"window_s\": "
-    << num(op.window_s) << ", \"overlap\": " << num(op.overlap) << ", \"min_hz\": " << num(op.min_hz)
-    << ", \"floor_hz\": " << num(op.floor_hz) << ", \"threshold\": " << num(op.threshold)
-    << ", \"sustain_s\": " << num(op.sustain_s) << ", \"freq_tolerance_hz\": " << num(op.freq_tolerance_hz) << "}";
-  if (!o.rcac_config.empty()) j << ", \"rcac_config\": " << quoted(o.rcac_config);
-  j << "},\n  \"runs\": [\n";
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const auto& r = runs[i];
+  Json settings;
+  settings["alphas"] = o.alphas;
+  settings["seeds"] = o.seeds;
+  settings["duration_s"] = runs.empty() ? o.duration : runs[0].result.duration_s;
+  settings["gyro_noise"] = o.gyro_noise;
+  settings["hf_cutoff_hz"] = o.hf_cutoff_hz;
+  settings["rate_p0"] = o.rate_p0;
+  const auto& dz = o.deadzone.dz;
+  settings["deadzone"] = {{"n1_s", double(dz.hard.s)},
+                          {"n2_s1", double(dz.cubic.s1)},
+                          {"n2_a", double(dz.cubic.a)},
+                          {"n3_s1", double(dz.smooth.s1)},
+                          {"n3_s2", double(dz.smooth.s2)}};
+  settings["protection"] = {{"sigma", o.protection.sigma},
+                            {"e_sigma", o.protection.e_sigma},
+                            {"box", o.protection.box},
+                            {"cov_max_of_trace_p0", o.protection.cov_max}};
+  settings["signal"] = {{"gyro_cutoff_hz", o.signal.gyro_cutoff_hz},
+                        {"notch_hz", o.signal.notch_hz},
+                        {"notch_bw_hz", o.signal.notch_bw_hz},
+                        {"latency", o.signal.latency}};
+  settings["oscillation"] = {{"signal", "pitch-rate error (rate set-point - true pitch rate)"},
+                             {"window_s", op.window_s},
+                             {"overlap", op.overlap},
+                             {"min_hz", op.min_hz},
+                             {"floor_hz", op.floor_hz},
+                             {"threshold", op.threshold},
+                             {"sustain_s", op.sustain_s},
+                             {"freq_tolerance_hz", op.freq_tolerance_hz}};
+  if (!o.rcac_config.empty()) settings["rcac_config"] = o.rcac_config;
+  Json list = Json::array();
+  for (const auto& r : runs) {
     const auto& f = r.result;
     const auto& osc = f.oscillation;
-    j << "    {\"run\": \"" << run_name(r.config, r.alpha, r.seed) << "\", \"config\": \"" << kConfigs[r.config]
-      << "\", \"alpha\": " << num(r.alpha) << ", \"seed\": " << r.seed << ", \"J_r\": " << num(f.J_r)
-      << ", \"J_omega\": " << num(f.J_omega) << ", \"hf_moment_ratio\": " << num(f.hf_moment_ratio)
-      << ", \"pitch_gain_drift\": " << num(f.pitch_gain_drift)
-      << ", \"pitch_gain_growth\": " << num(f.pitch_gain_growth) << ", \"pitch_theta_final\": ["
-      << num(f.pitch_theta_final[0]) << ", " << num(f.pitch_theta_final[1]) << "], \"oscillation\": {\"detected\": "
-      << (osc.detected ? "true" : "false") << ", \"frequency_hz\": " << num(osc.frequency_hz)
-      << ", \"onset_s\": " << num(osc.onset_s) << ", \"peak_to_floor\": " << num(osc.peak_to_floor)
-      << "}, \"finite\": " << (f.finite ? "true" : "false") << "}" << (i + 1 < runs.size() ? "," : "") << "\n";
+    list.push_back({{"run", run_name(r.config, r.alpha, r.seed)},
+                    {"config", kConfigurations[r.config].name},
+                    {"alpha", r.alpha},
+                    {"seed", r.seed},
+                    {"J_r", f.J_r},
+                    {"J_omega", f.J_omega},
+                    {"hf_moment_ratio", f.hf_moment_ratio},
+                    {"pitch_gain_drift", f.pitch_gain_drift},
+                    {"pitch_gain_growth", f.pitch_gain_growth},
+                    {"pitch_theta_final", {f.pitch_theta_final[0], f.pitch_theta_final[1]}},
+                    {"oscillation",
+                     {{"detected", osc.detected},
+                      {"frequency_hz", osc.frequency_hz},
+                      {"onset_s", osc.onset_s},
+                      {"peak_to_floor", osc.peak_to_floor}}},
+                    {"unplanned_touchdowns", f.unplanned_touchdowns},
+                    {"finite", f.finite},
+                    {"fly", fly_arguments(spec_for(r.config, r.alpha, r.seed, o), o.rcac_config)}});
   }
-  j << "  ],\n  \"aggregates\": [\n";
-  bool first = true;
-  const auto put = [&](const char* name, const std::vector<double>& v) {
+  const auto stats = [](const std::vector<double>& v) {
     const Stat s = stat(v);
-    j << ", \"" << name << "\": {\"mean\": " << num(s.mean) << ", \"sd\": " << num(s.sd)
-      << ", \"min\": " << num(s.min) << ", \"max\": " << num(s.max) << "}";
+    return Json{{"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}};
   };
+  Json aggregates = Json::array();
   for (double a : o.alphas)
     for (int c = 0; c < kNumConfigs; ++c) {
       const auto g = group(runs, c, a);
-      j << (first ? "" : ",\n") << "    {\"config\": \"" << kConfigs[c] << "\", \"alpha\": " << num(a)
-        << ", \"n\": " << g.size();
-      put("J_r", column(g, [](const FlightResult& r) { return r.J_r; }));
-      put("J_omega", column(g, [](const FlightResult& r) { return r.J_omega; }));
-      put("hf_moment_ratio", column(g, [](const FlightResult& r) { return r.hf_moment_ratio; }));
-      put("pitch_gain_drift", column(g, [](const FlightResult& r) { return r.pitch_gain_drift; }));
-      put("pitch_gain_growth", column(g, [](const FlightResult& r) { return r.pitch_gain_growth; }));
-      j << ", \"oscillating\": " << oscillating(g, false).size();
-      put("oscillation_frequency_hz", oscillating(g, false));
-      put("oscillation_onset_s", oscillating(g, true));
-      j << "}";
-      first = false;
+      Json j;
+      j["config"] = kConfigurations[c].name;
+      j["alpha"] = a;
+      j["n"] = g.size();
+      j["J_r"] = stats(column(g, [](const FlightResult& r) { return r.J_r; }));
+      j["J_omega"] = stats(column(g, [](const FlightResult& r) { return r.J_omega; }));
+      j["hf_moment_ratio"] = stats(column(g, [](const FlightResult& r) { return r.hf_moment_ratio; }));
+      j["pitch_gain_drift"] = stats(column(g, [](const FlightResult& r) { return r.pitch_gain_drift; }));
+      j["pitch_gain_growth"] = stats(column(g, [](const FlightResult& r) { return r.pitch_gain_growth; }));
+      j["oscillating"] = oscillating(g, false).size();
+      j["oscillation_frequency_hz"] = stats(oscillating(g, false));
+      j["oscillation_onset_s"] = stats(oscillating(g, true));
+      aggregates.push_back(j);
     }
-  j << "\n  ]\n}\n";
-  return j.str();
+  Json doc;
+  doc["settings"] = settings;
+  doc["runs"] = list;
+  doc["aggregates"] = aggregates;
+  return doc.dump(2) + "\n";
 }
 
 std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptions& o) {
@@ -544,7 +517,7 @@ std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptio
   for (double a : o.alphas)
     for (int c = 0; c < kNumConfigs; ++c) {
       const auto g = group(runs, c, a);
-      m << "| " << kConfigs[c] << " | " << std::fixed << std::setprecision(2) << a;
+      m << "| " << kConfigurations[c].name << " | " << std::fixed << std::setprecision(2) << a;
       for (const auto& v : {column(g, [](const FlightResult& r) { return r.J_r; }),
                             column(g, [](const FlightResult& r) { return r.J_omega; }),
                             column(g, [](const FlightResult& r) { return r.hf_moment_ratio; }),
@@ -572,199 +545,7 @@ std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptio
   return m.str();
 }
 
-namespace {
-
-bool parse_double(const char* s, double& out) {
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(s, &end);
-  return end != s && *end == '\0' && errno == 0 && std::isfinite(out);
-}
-
-std::string num_text(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
-}
-
-/// The largest --latency, autopilot periods.
-constexpr int kMaxLatency = vehicle::kMaxCommandLatency;
-
-/// Every option with its meaning, unit and default (the defaults are ExperimentOptions').
-void usage(std::ostream& os) {
-  const ExperimentOptions d;
-  std::string alphas;
-  for (double a : d.alphas) alphas += (alphas.empty() ? "" : ",") + num_text(a);
-  const auto& dz = d.deadzone.dz;
-  std::string seeds;
-  for (auto v : d.seeds) seeds += (seeds.empty() ? "" : ",") + std::to_string(v);
-  os << "Flies nine configurations on the same order-2 Hilbert mission, noise and seeds, for each\n"
-        "alpha and seed: fixed, adaptive, adaptive-n1/-n2/-n3 (the paper's deadzones on G_omega's\n"
-        "pitch axis) and adaptive without deadzone plus one drift protection on G_omega\n"
-        "(-sigma, -emod, -projection, -covbound), and prints the table of J_r, J_omega,\n"
-        "hf_moment_ratio, pitch_gain_drift, pitch_gain_growth and the oscillation measure\n"
-        "(docs/quadcopter.md \"Experiment\", docs/results.md).\n"
-        "\n"
-        "usage: quadcopter experiment --out DIR [options]\n"
-        "\n"
-        "Options (default in brackets):\n"
-        "  --out DIR          results folder, created if missing (must not be a file): one CSV log\n"
-        "                     and one spectrum per run, summary.json, summary.md. Required.\n"
-        "  --alpha A,B,...    alphas, scale of every loop's fixed-gain output, >= 0 [" << alphas << "]\n"
-        "  --seeds LIST       seeds of the sensor noise and gust, e.g. 1,2,3 or 4-9 or 1-3,7 [" << seeds << "]\n"
-        "  --duration T       seconds per flight, > 0 and at most " << quadcopter::kMaxDurationS
-     << " [mission + 5 s]\n"
-        "  --gyro-noise S     gyro white-noise sigma, rad/s, >= 0 [" << d.gyro_noise << "]\n"
-        "  --hf-cutoff HZ     cutoff of hf_moment_ratio, Hz, >= 0 [" << d.hf_cutoff_hz << "]\n"
-        "  --threads N        flights in parallel, 1 to 256 [" << d.threads << "]\n"
-        "  --log-seeds LIST   only these seeds' runs write their CSV logs [every seed]\n"
-        "  --log-every N      keep every N-th 400 Hz step in the CSV logs, 1 to 1000000 [" << d.log_every << "]\n"
-        "  --rate-p0 P        P0 of G_omega's augmentation, >= 0 (0: the library default) [" << d.rate_p0 << "]\n"
-        "  --n1-s S           N1 (hard deadzone) half-width s, rad/s [" << dz.hard.s << "]\n"
-        "  --n2-s1 S          N2 (cubic deadzone) half-width s1, rad/s [" << dz.cubic.s1 << "]\n"
-        "  --n2-a A           N2 curvature a, 1/(rad/s)^2 [" << dz.cubic.a << "]\n"
-        "  --n3-s1 S          N3 (smooth deadzone) half-width s1, rad/s [" << dz.smooth.s1 << "]\n"
-        "  --n3-s2 S          N3 end of the transition s2 (> s1), rad/s [" << dz.smooth.s2 << "]\n"
-        "  --sigma-mod S      sigma-modification of -sigma, per update, in (0, 1] [" << d.protection.sigma << "]\n"
-        "  --e-mod S          e-modification of -emod, per unit |z|, > 0 [" << d.protection.e_sigma << "]\n"
-        "  --box B            projection of -projection: |K_p|, |K_i| <= B, > 0 [" << d.protection.box << "]\n"
-        "  --cov-max F        covariance bound of -covbound: tr P <= F tr P0, > 0 [" << d.protection.cov_max << "]\n"
-        "  --gyro-cutoff HZ   gyro low-pass cutoff of G_omega, Hz, 0 = off [" << num_text(d.signal.gyro_cutoff_hz)
-     << "]\n"
-        "  --gyro-notch HZ,BW gyro notch centre and bandwidth, Hz, HZ 0 = off [" << num_text(d.signal.notch_hz)
-     << "," << num_text(d.signal.notch_bw_hz) << (d.signal.notch_hz > 0 ? "" : " (off)") << "]\n"
-        "  --latency N        command latency, whole autopilot periods, 0 to " << kMaxLatency << " ["
-     << d.signal.latency << "]\n"
-        "                     (the signal path: docs/signal_path.md)\n"
-        "  --rcac-config FILE every RCAC hyperparameter from FILE (docs/tuning.md); each\n"
-        "                     configuration still sets the pitch-rate deadzone kind, whose widths\n"
-        "                     then come from the file (not with --n1-s ... --n3-s2) [none]\n"
-        "  --shard I/N        fly only the I-th of N disjoint parts of the run list and write\n"
-        "                     runs.json (no summary); 1 <= I <= N [1/1: every run]\n"
-        "  --merge DIR        (repeated, one per shard) fly nothing: combine the shards' runs.json\n"
-        "                     into the summary, as `quadcopter experiment-merge DIR... --out DIR` [none]\n"
-        "  -h, --help         this help\n"
-        "\n"
-        "Progress goes to stderr (a live line on a terminal, one line per run otherwise). Exit status:\n"
-        "0 done, 1 a run could not be configured or an output not written, 2 a usage error,\n"
-        "3 a run produced a non-finite value.\n";
-}
-
-[[noreturn]] void usage_error(const std::string& msg) {
-  std::cerr << "quadcopter experiment: " << msg << " (quadcopter experiment --help)\n";
-  std::exit(2);
-}
-
-}  // namespace
-
-int experiment_main(int argc, char** argv) {
-  ExperimentOptions o;
-  o.progress = true;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> const char* {
-      if (i + 1 >= argc) usage_error(a + ": needs a value");
-      return argv[++i];
-    };
-    // A number in [lo, hi]; `integer`: a whole number.
-    const auto dbl = [&](double lo, double hi = std::numeric_limits<double>::max(),
-                         bool integer = false) {
-      const char* v = value();
-      double x = 0;
-      if (!parse_double(v, x)) usage_error(a + ": '" + v + "' is not a finite number");
-      if (x < lo || x > hi || (integer && std::floor(x) < x))
-        usage_error(a + ": must be " + (integer ? "a whole number " : "") + "in [" +
-                    num_text(lo) + ", " + num_text(hi) + "], got " + v);
-      return x;
-    };
-    // A value in (0, hi].
-    const auto positive = [&](double hi) {
-      const double x = dbl(0);
-      if (!(x > 0 && x <= hi)) {
-        usage_error(a + ": must be > 0" + (hi < HUGE_VAL ? " and <= 1" : ""));
-      }
-      return x;
-    };
-    if (a == "--out") {
-      o.out = value();
-    } else if (a == "--alpha") {
-      o.alphas.clear();
-      std::stringstream ss(value());
-      std::string part;
-      while (std::getline(ss, part, ',')) {
-        double x = 0;
-        if (!parse_double(part.c_str(), x) || x < 0) usage_error("--alpha: bad alpha '" + part + "' (>= 0)");
-        o.alphas.push_back(x);
-      }
-      if (o.alphas.empty()) usage_error("--alpha: no value");
-    } else if (a == "--seeds" || a == "--log-seeds") {
-      const char* v = value();
-      std::string why;
-      if (!parse_seeds(v, a == "--seeds" ? o.seeds : o.log_seeds, why)) usage_error(a + ": " + why);
-    } else if (a == "--sigma-mod") {
-      o.protection.sigma = positive(1.0);
-    } else if (a == "--e-mod") {
-      o.protection.e_sigma = positive(HUGE_VAL);
-    } else if (a == "--box") {
-      o.protection.box = positive(HUGE_VAL);
-    } else if (a == "--cov-max") {
-      o.protection.cov_max = positive(HUGE_VAL);
-    } else if (a == "--gyro-cutoff") {
-      o.signal.gyro_cutoff_hz = dbl(0);
-    } else if (a == "--gyro-notch") {
-      const std::string v = value();
-      const auto comma = v.find(',');
-      double f = 0, bw = 0;
-      if (comma == std::string::npos || !parse_double(v.substr(0, comma).c_str(), f) ||
-          !parse_double(v.substr(comma + 1).c_str(), bw) || f < 0 || bw < 0 || (f > 0 && !(bw > 0))) {
-        usage_error("--gyro-notch: expected HZ,BW (both >= 0, BW > 0 when HZ > 0; 0,0 = off), got '" + v + "'");
-      }
-      o.signal.notch_hz = f;
-      o.signal.notch_bw_hz = bw;
-    } else if (a == "--latency") {
-      const double n = dbl(0);
-      if (std::floor(n) < n || n > kMaxLatency)
-        usage_error("--latency: must be a whole number of periods, 0 to " + std::to_string(kMaxLatency));
-      o.signal.latency = int(n);
-    } else if (a == "--duration") {
-      o.duration = dbl(0, quadcopter::kMaxDurationS);
-      if (!(o.duration > 0)) usage_error("--duration: must be > 0");
-    } else if (a == "--gyro-noise") {
-      o.gyro_noise = dbl(0);
-    } else if (a == "--hf-cutoff") {
-      o.hf_cutoff_hz = dbl(0);
-    } else if (a == "--threads") {
-      o.threads = int(dbl(1, 256, true));
-    } else if (a == "--log-every") {
-      o.log_every = int(dbl(1, 1e6, true));
-    } else if (a == "--rate-p0") {
-      o.rate_p0 = dbl(0);
-    } else if (a == "--n1-s") {
-      o.deadzone.dz.hard.s = Scalar(dbl(0));
-    } else if (a == "--n2-s1") {
-      o.deadzone.dz.cubic.s1 = Scalar(dbl(0));
-    } else if (a == "--n2-a") {
-      o.deadzone.dz.cubic.a = Scalar(dbl(0));
-    } else if (a == "--n3-s1") {
-      o.deadzone.dz.smooth.s1 = Scalar(dbl(0));
-    } else if (a == "--n3-s2") {
-      o.deadzone.dz.smooth.s2 = Scalar(dbl(0));
-    } else if (a == "--shard") {
-      const char* v = value();
-      if (!parse_shard(v, o.shard, o.shards))
-        usage_error(std::string("--shard: bad value '") + v + "' (I/N with 1 <= I <= N)");
-    } else if (a == "--merge") {
-      o.merge.push_back(value());
-    } else if (a == "--rcac-config") {
-      o.rcac_config = value();
-    } else if (a == "-h" || a == "--help") {
-      usage(std::cout);
-      return 0;
-    } else {
-      usage_error("unknown option " + a);
-    }
-  }
-  if (o.out.empty()) usage_error("--out DIR is required");
+std::string finish_options(ExperimentOptions& o, bool widths_given) {
   {
     // The gyro path is validated once here, before anything is flown or written.
     vehicle::AttitudeControlParams<Scalar> ap;
@@ -773,19 +554,15 @@ int experiment_main(int argc, char** argv) {
     ap.gyro_notch_bandwidth_hz = Scalar(o.signal.notch_bw_hz);
     if (auto e = vehicle::AttitudeControl<Scalar>::validate(ap)) {
       const std::string p = e.parameter;
-      usage_error((p == "gyro_cutoff_hz" ? "--gyro-cutoff: " : "--gyro-notch: ") + std::string(e.message));
+      return (p == "gyro_cutoff_hz" ? "--gyro-cutoff: " : "--gyro-notch: ") + std::string(e.message);
     }
   }
   if (!o.rcac_config.empty()) {
-    for (int i = 0; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "--n1-s" || a == "--n2-s1" || a == "--n2-a" || a == "--n3-s1" || a == "--n3-s2")
-        usage_error(a + ": not with --rcac-config (the file gives the widths)");
-    }
+    if (widths_given) return "--n1-s ... --n3-s2: not with --rcac-config (the file gives the widths)";
     try {
       o.rcac = quadcopter::read_rcac_config(o.rcac_config);
     } catch (const quadcopter::RcacConfigError& e) {
-      usage_error("--rcac-config: " + o.rcac_config + ": " + e.what());
+      return "--rcac-config: " + o.rcac_config + ": " + e.what();
     }
     // The widths of the three deadzones from the file's pitch rate axis, as a double -> float
     // conversion identical to resolve()'s.
@@ -797,15 +574,23 @@ int experiment_main(int argc, char** argv) {
     Deadzone<Scalar>::Params p = o.deadzone.dz;
     p.kind = k;
     Deadzone<Scalar> d;
-    if (auto e = d.configure(p)) usage_error(std::string("deadzone ") + to_string(k) + ": " + e.parameter + " " + e.message);
+    if (auto e = d.configure(p))
+      return std::string("deadzone ") + to_string(k) + ": " + e.parameter + " " + e.message;
   }
-  struct stat st {};
-  if (::stat(o.out.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
-    usage_error("--out: " + o.out + " exists and is not a folder");
-  if (!make_dir(o.out)) {
-    std::cerr << "quadcopter experiment: --out: cannot create " << o.out << ": " << std::strerror(errno) << "\n";
+  if (!o.merge.empty() && o.shards > 1) return "--merge and --shard exclude each other";
+  if (std::filesystem::exists(o.out) && !std::filesystem::is_directory(o.out))
+    return "--out: " + o.out + " exists and is not a folder";
+  return "";
+}
+
+int run_and_write(const ExperimentOptions& o, const std::vector<std::string>& key) {
+  const auto fail = [](const std::string& msg) {
+    std::cerr << "quadcopter experiment: " << msg << "\n";
     return 1;
-  }
+  };
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) return fail("--out: cannot create " + o.out + ": " + ec.message());
   // The summaries' files are created now (as temporary files), so that an unwritable folder
   // fails before the flights, not after them.
   std::unique_ptr<rcac_examples::OutputFile> json_file, md_file;
@@ -813,14 +598,11 @@ int experiment_main(int argc, char** argv) {
     json_file = std::make_unique<rcac_examples::OutputFile>(o.out + "/summary.json");
     md_file = std::make_unique<rcac_examples::OutputFile>(o.out + "/summary.md");
   } catch (const std::exception& e) {
-    std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
-    return 1;
+    return fail(std::string("--out: ") + e.what());
   }
-  const auto key = shard_key(argc, argv);
   const std::size_t total = run_list(o).size();
   std::vector<RunRecord> runs;
   if (!o.merge.empty()) {
-    if (o.shards > 1) usage_error("--merge and --shard exclude each other");
     try {
       runs = load_shards(o.merge, key, run_list(o), o.out);
     } catch (const std::exception& e) {
@@ -833,28 +615,20 @@ int experiment_main(int argc, char** argv) {
     std::cerr << " on " << o.threads << " threads\n";
     std::string err;
     runs = run_experiment(o, &err);
-    if (!err.empty()) {
-      std::cerr << "quadcopter experiment: " << err << "\n";
-      return 1;
-    }
+    if (!err.empty()) return fail(err);
   }
   try {
-    rcac_examples::OutputFile runs_file(o.out + "/runs.json");
-    const std::string text = runs_json(runs, total, o, key);
-    if (std::fwrite(text.data(), 1, text.size(), runs_file.get()) != text.size())
-      throw std::runtime_error("write error on " + runs_file.path());
-    runs_file.commit();
+    rcac_examples::write_file(o.out + "/runs.json", runs_json(runs, total, o, key));
   } catch (const std::exception& e) {
-    std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
-    return 1;
+    return fail(std::string("--out: ") + e.what());
   }
+  bool finite = true;
+  for (const auto& r : runs) finite = finite && r.result.finite;
   if (o.shards > 1) {
     // A shard writes no summary: its temporary summary files are removed (not committed).
-    bool finite_shard = true;
-    for (const auto& r : runs) finite_shard = finite_shard && r.result.finite;
     std::cerr << "experiment: shard " << o.shard << "/" << o.shards << ": " << runs.size()
               << " runs in " << o.out << "/runs.json (quadcopter experiment-merge combines the shards)\n";
-    return finite_shard ? 0 : 3;
+    return finite ? 0 : 3;
   }
   const std::string md = summary_md(runs, o), json = summary_json(runs, o);
   try {
@@ -865,14 +639,11 @@ int experiment_main(int argc, char** argv) {
       f->commit();
     }
   } catch (const std::exception& e) {
-    std::cerr << "quadcopter experiment: --out: " << e.what() << "\n";
-    return 1;
+    return fail(std::string("--out: ") + e.what());
   }
   std::cout << md;
-  bool finite = true;
-  for (const auto& r : runs) finite = finite && r.result.finite;
   if (!finite) std::cerr << "experiment: a run produced a non-finite value (see summary.json)\n";
   return finite ? 0 : 3;
 }
 
-}  // namespace rcac::experiment
+}  // namespace quadcopter::experiment

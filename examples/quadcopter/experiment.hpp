@@ -1,12 +1,16 @@
-// The paper's experiment on the reference plant (docs/results.md): one flight of the order-2
-// Hilbert mission with the fixed-gain or the adaptive autopilot, its metrics, and the run table.
+// The paper's experiment on the reference plant (docs/results.md): its configurations (a table,
+// kConfigurations), the flight each run is, and the run table.
 //
-// One flight: X500 preset, default sensor noise except the gyro's (a parameter), take-off from
-// the origin, the 16 Hilbert waypoints (5 m grid, 10 m up, 2 m/s cruise), then hover at the last
-// waypoint until `duration` (no landing, so RCAC is not restarted mid-run). The autopilot runs in
-// float at 400 Hz (rate and attitude loops 400 Hz, position and velocity 100 Hz). The fixed-gain
-// flight is the adaptive autopilot with every augmentation disabled, which is the fixed-gain
-// autopilot bit for bit (tests/test_rcac_augmentation.cpp).
+// One run is one flight of the program's one flight runner (flight.hpp, quadcopter::fly()): the
+// FlightOptions of flight_options(spec), which `quadcopter fly` flies with the same numbers from
+// the flags fly_arguments(spec) gives. X500 preset, default sensor noise except the gyro's (a
+// parameter), take-off from the origin, the 16 Hilbert waypoints (5 m grid, 10 m up, 2 m/s
+// cruise), then hover at the last waypoint until `duration` (no landing, so RCAC is not restarted
+// mid-run). The autopilot runs in float at 400 Hz (rate and attitude loops 400 Hz, position and
+// velocity 100 Hz). The adaptive configurations fly the paper's augmentations
+// (default_adaptive_params, no attitude deadzone and no box projections unless a configuration
+// names one, no leakage on G_v, no supervisor); the fixed-gain one the fixed-gain autopilot (which the adaptive autopilot with
+// every augmentation disabled is bit for bit, tests/test_rcac_augmentation.cpp).
 //
 // Metrics (docs/algorithm.md §10), over every autopilot period of the flight:
 //   J_r      = sqrt(mean |p_sp - p|^2)                (true position, m)
@@ -22,17 +26,20 @@
 #include <string>
 #include <vector>
 
+#include "flight.hpp"
 #include "metrics.hpp"
 #include "oscillation.hpp"
-#include "rcac_config.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
 #include "rcac/vehicle/vehicle.hpp"
+#include "rcac_config.hpp"
 
-namespace rcac::experiment {
+namespace quadcopter::experiment {
 
+namespace vehicle = rcac::vehicle;
+using rcac::ConfigError;
+using rcac::Deadzone;
+using rcac::DeadzoneKind;
 using Scalar = float;
-using AP = vehicle::AdaptiveAutopilot<Scalar>;
-using Sim = vehicle::Simulation<AP>;
 
 /// Drift protections of G_omega (every axis) other than the deadzones (core/protection.hpp).
 enum class RateProtection { none, sigma_mod, e_mod, projection, covariance_bound };
@@ -54,6 +61,7 @@ struct SignalPath {
   int latency = 2;               ///< command latency, autopilot periods
 };
 
+/// One run of the experiment, in the experiment's terms (flight_options() makes it a flight).
 struct FlightSpec {
   bool adaptive = false;
   RateProtection protection = RateProtection::none;  ///< on G_omega, every axis
@@ -70,61 +78,60 @@ struct FlightSpec {
   /// The hyperparameter file (`--rcac-config`), if given: the augmentation parameters instead of
   /// default_adaptive_params (rate_p0 and the pitch deadzone kind still apply on top).
   std::shared_ptr<const quadcopter::RcacHyperparameters> rcac;
-  /// Optional overrides of the augmentation parameters (applied to default_adaptive_params).
-  bool override_params = false;
-  vehicle::AdaptiveParams<Scalar> params{};
 };
 
-/// One logged sample (decimated by log_every).
-struct Sample {
-  double t = 0;
-  std::array<double, 3> p{}, p_sp{}, w{}, w_sp{}, moment{};
-  std::array<double, 12> adaptive{};  ///< u_adaptive of G_r, G_v, G_q, G_omega (x y z each)
-  std::array<double, 18> theta{};     ///< vehicle::adapted_gains order
-};
-
-struct FlightResult {
-  double J_r = 0, J_omega = 0, hf_moment_ratio = 0;
-  quadcopter::Oscillation oscillation{};  ///< of the pitch-rate error (oscillation.hpp)
-  double pitch_gain_drift = 0, pitch_gain_growth = 0;
-  std::array<double, 2> pitch_theta_final{};
-  double duration = 0;
-  bool finite = true;
-  std::vector<Sample> log;
-  std::vector<double> spectrum_f, spectrum_mag;  ///< one-sided |DFT| of the pitching moment, binned
-};
+/// A run's result: the flight runner's summary (J_r, J_omega, hf_moment_ratio, the oscillation,
+/// pitch_gain_drift/growth, pitch_theta_final, duration_s, finite, the touchdowns, the spectrum).
+using FlightResult = quadcopter::FlightSummary;
 
 // The metrics (FFT, HF ratio, pitch-gain drift) are the program's, shared with the single flight.
 using quadcopter::fft;
 using quadcopter::hf_ratio;
 using quadcopter::next_pow2;
 
-/// The Hilbert mission of the experiment (no landing: the vehicle hovers at the end).
-inline vehicle::Mission<double, 16> experiment_mission() {
-  vehicle::HilbertParams<double> hp;
-  std::array<vehicle::Vec3<double>, 16> wp{};
-  int n = 0;
-  static_cast<void>(vehicle::hilbert_waypoints(hp, wp.data(), 16, n));
-  vehicle::MissionParams<double> mp;
-  mp.land = false;
-  vehicle::Mission<double, 16> m;
-  static_cast<void>(m.configure(mp, vehicle::Vec3<double>::Zero(), wp.data(), n));
-  return m;
-}
+/// The length of the experiment's mission (order-2 Hilbert, no landing), s.
+double mission_duration();
 
-/// Flies one run. Returns an empty, non-finite-flagged result if a configuration is rejected
-/// (message in `error`).
-FlightResult fly(const FlightSpec& spec, bool keep_log, std::string* error = nullptr);
+/// The flight of one run, as the flight runner takes it.
+quadcopter::FlightOptions flight_options(const FlightSpec& spec);
+/// The `quadcopter fly` arguments ("fly" and its flags, without --log / --summary) that fly the
+/// same flight with the same numbers; `rcac_config`: the file of spec.rcac, if any. summary.json
+/// lists them for every run.
+std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string& rcac_config = "");
+
+/// The columns of a run's CSV log (a selection of the single flight's log, flight.hpp).
+const std::vector<std::string>& log_columns();
+
+/// Flies one run; `log` (may be null) receives its rows (log_columns()). Returns a non-finite
+/// result if a configuration is rejected (message in `error`).
+FlightResult fly(const FlightSpec& spec, quadcopter::RowSink* log, std::string* error = nullptr);
 
 // ---- the experiment table (quadcopter experiment) ----
 
-/// The configurations, index 0..8: fixed, the paper's four adaptive ones (no deadzone, N1, N2,
-/// N3 on G_omega pitch), and the adaptive autopilot without deadzone plus one drift protection on
-/// G_omega (every axis).
-inline constexpr int kNumConfigs = 9;
-inline constexpr const char* kConfigs[kNumConfigs] = {
-    "fixed",          "adaptive",        "adaptive-n1",         "adaptive-n2", "adaptive-n3",
-    "adaptive-sigma", "adaptive-emod",   "adaptive-projection", "adaptive-covbound"};
+/// One configuration of the experiment: the autopilot, the deadzone on G_omega's pitch axis and
+/// one drift protection on G_omega (every axis). A row added here is flown by every alpha and
+/// seed and gets its rows in summary.json and summary.md.
+struct Configuration {
+  const char* name;
+  bool adaptive;
+  DeadzoneKind deadzone;
+  RateProtection protection;
+};
+
+/// The configurations: fixed, the paper's four adaptive ones (no deadzone, N1, N2, N3 on
+/// G_omega pitch), and the adaptive autopilot without deadzone plus one drift protection.
+inline constexpr Configuration kConfigurations[] = {
+    {"fixed", false, DeadzoneKind::none, RateProtection::none},
+    {"adaptive", true, DeadzoneKind::none, RateProtection::none},
+    {"adaptive-n1", true, DeadzoneKind::hard, RateProtection::none},
+    {"adaptive-n2", true, DeadzoneKind::cubic, RateProtection::none},
+    {"adaptive-n3", true, DeadzoneKind::smooth, RateProtection::none},
+    {"adaptive-sigma", true, DeadzoneKind::none, RateProtection::sigma_mod},
+    {"adaptive-emod", true, DeadzoneKind::none, RateProtection::e_mod},
+    {"adaptive-projection", true, DeadzoneKind::none, RateProtection::projection},
+    {"adaptive-covbound", true, DeadzoneKind::none, RateProtection::covariance_bound},
+};
+inline constexpr int kNumConfigs = int(sizeof kConfigurations / sizeof kConfigurations[0]);
 
 /// Parameters of the three deadzones (each run uses the one its configuration names).
 /// Defaults: s = s1 = 0.02 rad/s (the paper's figures), N2 a = 1000 (d = 0.018 rad/s), N3 s2 =
@@ -174,14 +181,18 @@ std::vector<RunRecord> run_list(const ExperimentOptions& o);
 std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* error = nullptr);
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
 std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
-/// The subcommand; argv holds the arguments after "experiment".
-int experiment_main(int argc, char** argv);
+/// Checks the options the parser cannot (the gyro path, the deadzones, --rcac-config, --merge
+/// with --shard) and reads --rcac-config; returns "" or the usage error ("--flag: why").
+std::string finish_options(ExperimentOptions& o, bool widths_given);
+/// Flies (or, with o.merge, merges) and writes OUT; `key` is shard_key()'s. Returns the exit
+/// status (0, 1 an output or a run's configuration failed, 2 a bad shard, 3 non-finite).
+int run_and_write(const ExperimentOptions& o, const std::vector<std::string>& key);
 
 // experiment_shard.cpp: --shard I/N, --merge, `quadcopter experiment-merge`.
 bool parse_shard(const std::string& s, int& index, int& count);
 /// The arguments that define the run list and its flights (all but --out, --threads, --shard,
 /// --merge and their values): shards merged together must have the same.
-std::vector<std::string> shard_key(int argc, char** argv);
+std::vector<std::string> shard_key(const std::vector<std::string>& args);
 /// OUT/runs.json: the key, the shard, the list size and every run's results exactly.
 std::string runs_json(const std::vector<RunRecord>& runs, std::size_t total, const ExperimentOptions& o,
                       const std::vector<std::string>& key);
@@ -189,7 +200,7 @@ std::string runs_json(const std::vector<RunRecord>& runs, std::size_t total, con
 /// same key, one split); copies each run's log files into `out`. Throws std::runtime_error.
 std::vector<RunRecord> load_shards(const std::vector<std::string>& dirs, const std::vector<std::string>& key,
                                    std::vector<RunRecord> list, const std::string& out);
-/// `quadcopter experiment-merge DIR... --out DIR`.
-int experiment_merge_main(int argc, char** argv);
+/// The arguments the shards in `dir` were flown with (its runs.json); throws std::runtime_error.
+std::vector<std::string> shard_arguments(const std::string& dir);
 
-}  // namespace rcac::experiment
+}  // namespace quadcopter::experiment

@@ -20,7 +20,7 @@
 
 #include "experiment.hpp"
 
-namespace rcac::experiment {
+namespace quadcopter::experiment {
 
 namespace {
 using Json = nlohmann::ordered_json;
@@ -51,14 +51,16 @@ bool parse_shard(const std::string& s, int& index, int& count) {
   }
 }
 
-std::vector<std::string> shard_key(int argc, char** argv) {
+std::vector<std::string> shard_key(const std::vector<std::string>& args) {
   std::vector<std::string> key;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
     if (is_private_flag(a)) {
       ++i;  // and its value
       continue;
     }
+    const auto eq = a.find('=');
+    if (eq != std::string::npos && is_private_flag(a.substr(0, eq))) continue;  // --out=DIR
     key.push_back(a);
   }
   return key;
@@ -89,7 +91,8 @@ std::string runs_json(const std::vector<RunRecord>& runs, std::size_t total, con
     j["pitch_gain_drift"] = f.pitch_gain_drift;
     j["pitch_gain_growth"] = f.pitch_gain_growth;
     j["pitch_theta_final"] = Json::array({f.pitch_theta_final[0], f.pitch_theta_final[1]});
-    j["duration"] = f.duration;
+    j["duration"] = f.duration_s;
+    j["unplanned_touchdowns"] = f.unplanned_touchdowns;
     j["finite"] = f.finite;
     list.push_back(j);
   }
@@ -150,7 +153,8 @@ std::vector<RunRecord> load_shards(const std::vector<std::string>& dirs, const s
       f.pitch_gain_drift = number_or_nan(j["pitch_gain_drift"]);
       f.pitch_gain_growth = number_or_nan(j["pitch_gain_growth"]);
       f.pitch_theta_final = {number_or_nan(j["pitch_theta_final"][0]), number_or_nan(j["pitch_theta_final"][1])};
-      f.duration = number_or_nan(j["duration"]);
+      f.duration_s = number_or_nan(j["duration"]);
+      f.unplanned_touchdowns = j.value("unplanned_touchdowns", 0L);
       f.finite = j["finite"].get<bool>();
       // The run's log and spectrum, as an unsharded run leaves them in its folder.
       if (!out.empty())
@@ -171,47 +175,8 @@ std::vector<RunRecord> load_shards(const std::vector<std::string>& dirs, const s
   return list;
 }
 
-int experiment_merge_main(int argc, char** argv) {
-  std::vector<std::string> dirs;
-  std::string out;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "-h" || a == "--help") {
-      std::cout << "usage: quadcopter experiment-merge SHARD_DIR... --out DIR\n"
-                   "  combines the folders of `quadcopter experiment --shard I/N` (all N of them) into the\n"
-                   "  summary.json, summary.md and runs.json one unsharded run writes\n";
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "experiment-merge: unknown option " << a << "\n";
-      return 2;
-    } else {
-      dirs.push_back(a);
-    }
-  }
-  if (dirs.empty() || out.empty()) {
-    std::cerr << "usage: quadcopter experiment-merge SHARD_DIR... --out DIR\n";
-    return 2;
-  }
-  Json first;
-  try {
-    first = read_runs(dirs[0]);
-  } catch (const std::exception& e) {
-    std::cerr << "experiment-merge: " << e.what() << "\n";
-    return 2;
-  }
-  // The shards' own arguments, read by the experiment's parser, plus the folders to merge.
-  std::vector<std::string> args = first["arguments"].get<std::vector<std::string>>();
-  args.push_back("--out");
-  args.push_back(out);
-  for (const auto& d : dirs) {
-    args.push_back("--merge");
-    args.push_back(d);
-  }
-  std::vector<char*> ptrs;
-  for (auto& a : args) ptrs.push_back(a.data());
-  return experiment_main(int(ptrs.size()), ptrs.data());
+std::vector<std::string> shard_arguments(const std::string& dir) {
+  return read_runs(dir)["arguments"].get<std::vector<std::string>>();
 }
 
-}  // namespace rcac::experiment
+}  // namespace quadcopter::experiment

@@ -5,13 +5,16 @@
 #include <charconv>
 #include <iterator>
 #include <system_error>
+#include <type_traits>
 
 #include "../common/output_file.hpp"
 #include "flight_impl.hpp"
-#include "rcac_config_impl.hpp"
 #include "rcac/vehicle/adaptive_autopilot.hpp"
+#include "rcac_config_impl.hpp"
 
 namespace quadcopter {
+
+static_assert(kMaxLatency == rcac::vehicle::kMaxCommandLatency, "flight.hpp: kMaxLatency");
 
 using FixedDouble = rcac::vehicle::Autopilot<double>;
 using FixedFloat = rcac::vehicle::Autopilot<float>;
@@ -25,40 +28,84 @@ using AdaptiveDouble = rcac::vehicle::AdaptiveAutopilot<double>;
 using AdaptiveFloat = rcac::vehicle::AdaptiveAutopilot<float>;
 
 namespace {
-// The adaptive autopilot's augmentations: the hyperparameter file if given, else docs/algorithm.md
-// §9 defaults (with the rate loop's plausibility gate unless --gate off) with the pitch
-// deadzone as asked, the attitude deadzone (--dz-att, default kAttitudeDeadzone) and the box
-// projections on G_q and G_omega (--att-box, --rate-box; kAttitudeBox, kRateBox) and the leakage on
-// G_v (--vel-leak; kVelocityLeakage).
-template <class AP>
-void setup_adaptive(AP& ap, const FlightOptions& o) {
-  using S = typename AP::scalar_type;
-  if (o.rcac) {
-    detail::check(rcac::vehicle::configure_adaptive(ap, resolve(*o.rcac, ap.params())));
-    return;
-  }
-  auto p = rcac::vehicle::default_adaptive_params(ap.params());
-  typename rcac::Deadzone<S>::Params dz;
+
+template <class S>
+typename rcac::Deadzone<S>::Params pitch_deadzone(const FlightOptions& o,
+                                                  typename rcac::Deadzone<S>::Params dz) {
   if (o.deadzone == "none") dz.kind = rcac::DeadzoneKind::none;
   else if (o.deadzone == "n1") dz.kind = rcac::DeadzoneKind::hard;
   else if (o.deadzone == "n2") dz.kind = rcac::DeadzoneKind::cubic;
   else if (o.deadzone == "n3") dz.kind = rcac::DeadzoneKind::smooth;
   else throw FlightError("deadzone", "unknown deadzone '" + o.deadzone + "' (none, n1, n2, n3)");
-  dz.hard.s = S(o.dz_s);
-  dz.cubic.s1 = S(o.dz_s1);
-  dz.cubic.a = S(o.dz_a);
-  dz.smooth.s1 = S(o.dz_s1);
-  dz.smooth.s2 = S(o.dz_s2);
-  rcac::vehicle::deadzone_on_pitch(p, dz);
-  if (!o.gate)
-    for (auto& a : p.rate) a.gate.enabled = false;
-  rcac::vehicle::attitude_deadzone(
-      p, S(o.dz_att >= 0.0 ? o.dz_att : rcac::vehicle::kAttitudeDeadzone));
-  rcac::vehicle::attitude_projection(
-      p, S(o.att_box >= 0.0 ? o.att_box : rcac::vehicle::kAttitudeBox));
-  rcac::vehicle::rate_projection(p, S(o.rate_box >= 0.0 ? o.rate_box : rcac::vehicle::kRateBox));
-  rcac::vehicle::velocity_leakage(
-      p, S(o.vel_leak >= 0.0 ? o.vel_leak : rcac::vehicle::kVelocityLeakage));
+  return dz;
+}
+
+/// Switches on one more drift protection of a G_omega axis (FlightOptions::rate_protection).
+template <class A>
+void rate_protection(A& a, const FlightOptions& o) {
+  using S = std::decay_t<decltype(a.updater.p0(0, 0))>;
+  auto& p = a.protection;
+  if (o.rate_protection == "none") return;
+  if (o.rate_protection == "sigma") {
+    p.sigma_mod = true;
+    p.leakage.sigma = S(o.sigma_mod);
+  } else if (o.rate_protection == "emod") {
+    p.e_mod = true;
+    p.e_modification.sigma = S(o.e_mod);
+  } else if (o.rate_protection == "projection") {
+    p.projection = true;
+    p.box.lower.setConstant(S(-o.box));
+    p.box.upper.setConstant(S(o.box));
+  } else if (o.rate_protection == "covbound") {
+    p.covariance_bound = true;
+    p.covariance.max = S(o.cov_max) * a.updater.p0.trace();
+    p.covariance.measure = rcac::CovarianceMeasure::trace;
+    p.covariance.action = rcac::CovarianceAction::rescale;
+  } else {
+    throw FlightError("rate_protection", "unknown protection '" + o.rate_protection +
+                                             "' (none, sigma, emod, projection, covbound)");
+  }
+}
+
+// The adaptive autopilot's augmentations: the hyperparameter file if given (with the pitch-rate
+// deadzone kind of --deadzone when deadzone_over_file), else docs/algorithm.md §9 defaults (with
+// the rate loop's plausibility gate unless --gate off) with the pitch deadzone as asked, the
+// attitude deadzone (--dz-att, default kAttitudeDeadzone), the box projections on G_q and
+// G_omega (--att-box, --rate-box; kAttitudeBox, kRateBox) and the leakage on G_v (--vel-leak;
+// kVelocityLeakage), 0 leaving the defaults' none; then G_omega's P0 (--rate-p0) and one more
+// drift protection (--rate-protection).
+template <class AP>
+void setup_adaptive(AP& ap, const FlightOptions& o) {
+  using S = typename AP::scalar_type;
+  rcac::vehicle::AdaptiveParams<S> p;
+  if (o.rcac) {
+    p = resolve(*o.rcac, ap.params());
+    if (o.rate_p0 > 0.0)
+      for (auto& a : p.rate) a.updater.set_p0(S(o.rate_p0));
+    if (o.deadzone_over_file) rcac::vehicle::deadzone_on_pitch(p, pitch_deadzone<S>(o, p.rate[1].deadzone));
+  } else {
+    p = rcac::vehicle::default_adaptive_params(ap.params());
+    if (o.rate_p0 > 0.0)
+      for (auto& a : p.rate) a.updater.set_p0(S(o.rate_p0));
+    typename rcac::Deadzone<S>::Params dz;
+    dz.hard.s = S(o.dz_s);
+    dz.cubic.s1 = S(o.dz_s1);
+    dz.cubic.a = S(o.dz_a);
+    dz.smooth.s1 = S(o.dz_s1);
+    dz.smooth.s2 = S(o.dz_s2);
+    rcac::vehicle::deadzone_on_pitch(p, pitch_deadzone<S>(o, dz));
+    if (!o.gate)
+      for (auto& a : p.rate) a.gate.enabled = false;
+    const double dz_att = o.dz_att >= 0.0 ? o.dz_att : rcac::vehicle::kAttitudeDeadzone;
+    const double att_box = o.att_box >= 0.0 ? o.att_box : rcac::vehicle::kAttitudeBox;
+    const double rate_box = o.rate_box >= 0.0 ? o.rate_box : rcac::vehicle::kRateBox;
+    const double vel_leak = o.vel_leak >= 0.0 ? o.vel_leak : rcac::vehicle::kVelocityLeakage;
+    if (dz_att > 0.0) rcac::vehicle::attitude_deadzone(p, S(dz_att));
+    if (att_box > 0.0) rcac::vehicle::attitude_projection(p, S(att_box));
+    if (rate_box > 0.0) rcac::vehicle::rate_projection(p, S(rate_box));
+    if (vel_leak > 0.0) rcac::vehicle::velocity_leakage(p, S(vel_leak));
+  }
+  for (auto& a : p.rate) rate_protection(a, o);
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
 }
 }  // namespace
@@ -72,6 +119,8 @@ FlightSummary fly(const FlightOptions& options, RowSink* sink) {
   if (options.controller == "fixed") {
     if (options.deadzone != "none")
       throw FlightError("deadzone", "a deadzone needs --controller adaptive");
+    if (options.rate_protection != "none")
+      throw FlightError("rate_protection", "a drift protection needs --controller adaptive");
     return options.single_precision ? fly<FixedFloat>(options, sink)
                                     : fly<FixedDouble>(options, sink);
   }

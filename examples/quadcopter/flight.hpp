@@ -80,6 +80,18 @@ struct FlightOptions {
   /// Sigma-modification on G_v's adaptive gains (adaptive only), per velocity-loop step; < 0: the
   /// library's kVelocityLeakage; 0: none.
   double vel_leak = -1.0;
+  /// With `rcac` (a hyperparameter file): the pitch-rate deadzone's kind is `deadzone`, its
+  /// widths the file's (the experiment's configurations); false: the file's deadzone as it is.
+  bool deadzone_over_file = false;
+  /// One more drift protection on G_omega, every axis, on top of the above (adaptive only):
+  /// none | sigma | emod | projection | covbound, with its setting (the experiment's
+  /// configurations; docs/results.md gives the values).
+  std::string rate_protection = "none";
+  double sigma_mod = 2.5e-5;       ///< sigma: leakage per 400 Hz update
+  double e_mod = 6e-4;             ///< emod: per unit |z|
+  double box = 0.3;                ///< projection: |K_p|, |K_i| <= box
+  double cov_max = 0.1;            ///< covbound: tr P <= cov_max tr P0 (rescale)
+  double rate_p0 = 0.0;            ///< P0 = rate_p0 I of G_omega's augmentations; <= 0: as configured
   bool single_precision = false;   ///< run the autopilot in float (the plant is always double)
   double duration = -1.0;          ///< s; < 0: the whole mission (step flights: 5 s)
   std::uint64_t seed = 1;          ///< sensor noise; the gust uses a seed derived from it
@@ -155,6 +167,7 @@ struct FlightOptions {
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
   int log_every = 1;       ///< write every n-th step to the log (the summary uses every step)
   OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
+  bool spectrum = false;              ///< keep the pitching moment's binned spectrum in FlightSummary
 };
 
 /// Result of one flight. J_r and J_omega as in docs/algorithm.md §10, over every controller step
@@ -188,7 +201,17 @@ struct FlightSummary {
   double pitch_gain_growth = 0.0;  ///< its value at the end minus at half time (fixed: 0)
   /// Sustained narrow peak in the pitch-rate error omega_sp,pitch - omega_pitch (oscillation.hpp).
   Oscillation oscillation{};
+  /// G_omega pitch's adapted gains (theta_p, theta_i) at the end (fixed: 0).
+  std::array<double, 2> pitch_theta_final{{0.0, 0.0}};
+  /// Every step's errors, moment, adapted gains and rotor command were finite, and so are J_r,
+  /// J_omega and hf_moment_ratio.
+  bool finite = true;
+  /// One-sided |DFT| of tau_y, binned (FlightOptions::spectrum; metrics.hpp hf_ratio()).
+  std::vector<double> spectrum_f, spectrum_mag;
 };
+
+/// The largest command latency, autopilot periods (rcac::vehicle::kMaxCommandLatency).
+inline constexpr int kMaxLatency = 16;
 
 /// A touchdown is the mission's own landing when the setpoint is below this height, m.
 inline constexpr double kPlannedTouchdownM = 0.5;
@@ -232,6 +255,35 @@ class CsvWriter final : public RowSink {
   std::unique_ptr<rcac_examples::OutputFile> file_;
   std::FILE* f_ = nullptr;
   std::string buffer_;
+};
+
+/// Passes the named columns of the table on to another sink, in the order given (a log of fewer
+/// columns, the experiment's: the same numbers as the whole log's). begin() throws
+/// std::runtime_error when a name is not one of the table's columns.
+class SelectColumns final : public RowSink {
+ public:
+  SelectColumns(RowSink& out, std::vector<std::string> names) : out_(out), names_(std::move(names)) {}
+  void begin(const std::vector<std::string>& columns) override {
+    index_.clear();
+    for (const std::string& n : names_) {
+      std::size_t i = 0;
+      while (i < columns.size() && columns[i] != n) ++i;
+      if (i == columns.size()) throw std::runtime_error("the log has no column " + n);
+      index_.push_back(i);
+    }
+    out_.begin(names_);
+  }
+  void row(const std::vector<double>& values) override {
+    picked_.clear();
+    for (std::size_t i : index_) picked_.push_back(values[i]);
+    out_.row(picked_);
+  }
+
+ private:
+  RowSink& out_;
+  std::vector<std::string> names_;
+  std::vector<std::size_t> index_;
+  std::vector<double> picked_;
 };
 
 /// Flies one flight with the autopilot type AutopilotT (defined in flight_impl.hpp, instantiated

@@ -108,6 +108,8 @@ void visit_row(const rcac::vehicle::SimulationRecord<Scalar>& r, const Theta& th
   v3("roll_sp", "pitch_sp", "yaw_sp", euler(q_sp));
   v3("wx", "wy", "wz", r.truth.rates);
   v3("wx_sp", "wy_sp", "wz_sp", L.rate.setpoint);  // G_q's output
+  // The pitch-rate error of J_omega and of the oscillation measure (the true rate, not the gyro).
+  f("e_w_pitch_true", double(L.rate.setpoint[1]) - r.truth.rates[1]);
   const auto loop = [&](const char* const (&names)[5][3], const auto& l) {
     v3(names[0][0], names[0][1], names[0][2], l.error);
     v3(names[1][0], names[1][1], names[1][2], l.fixed);
@@ -348,11 +350,14 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   std::vector<double> rate_error;  // omega_sp,pitch - omega_pitch, per step: the oscillation measure
   rate_error.reserve(std::size_t(steps));
   PitchGainDrift drift(steps);
+  detail::Theta theta{};
   bool airborne = !sim->plant().landed(), took_off = airborne;
   std::uint8_t supervisor_state = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
-    const double t = sim->time();
+    // The setpoint's time is k periods, not the simulation's running sum of periods (which
+    // drifts from it in the last bits over a long flight).
+    const double t = double(k) * period;
     const TrajectorySetpoint<double> setpoint =
         stepping ? detail::step_setpoint(o.step, hover, gravity, t) : mission->setpoint(t);
     const SimulationRecord<Scalar> r = sim->step(setpoint);
@@ -377,9 +382,13 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     took_off = took_off || airborne;
     if (r.log.supervisor_state == 1 && supervisor_state != 1) ++s.supervisor_alarms;
     supervisor_state = r.log.supervisor_state;
-    moment.push_back(double(r.log.moment_nm[1]));
-    const detail::Theta theta = detail::adapted_gains(sim->autopilot());
-    drift.add(k, theta[kThetaRatePitch], theta[kThetaRatePitch + 1]);
+    const double m = double(r.log.moment_nm[1]);
+    moment.push_back(m);
+    theta = detail::adapted_gains(sim->autopilot());
+    const double th = drift.add(k, theta[kThetaRatePitch], theta[kThetaRatePitch + 1]);
+    if (!std::isfinite(e_r) || !std::isfinite(e_w) || !std::isfinite(m) || !std::isfinite(th) ||
+        !r.command.allFinite())
+      s.finite = false;
     if (sink != nullptr && k % o.log_every == 0) {
       values.clear();
       detail::visit_row(r, theta, detail::covariance_health(sim->autopilot()), max_thrust,
@@ -392,7 +401,11 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.duration_s = double(steps) * period;
   s.J_r = steps > 0 ? std::sqrt(sum_r / double(steps)) : 0.0;
   s.J_omega = steps > 0 ? std::sqrt(sum_w / double(steps)) : 0.0;
-  s.hf_moment_ratio = hf_ratio(moment, 1.0 / period, o.hf_cutoff_hz);
+  s.hf_moment_ratio = hf_ratio(moment, 1.0 / period, o.hf_cutoff_hz, o.spectrum ? &s.spectrum_f : nullptr,
+                               o.spectrum ? &s.spectrum_mag : nullptr);
+  s.pitch_theta_final = {{theta[kThetaRatePitch], theta[kThetaRatePitch + 1]}};
+  if (!std::isfinite(s.J_r) || !std::isfinite(s.J_omega) || !std::isfinite(s.hf_moment_ratio))
+    s.finite = false;
   s.pitch_gain_drift = drift.drift();
   s.pitch_gain_growth = drift.growth();
   s.oscillation = detect_oscillation(rate_error, 1.0 / period, o.oscillation);

@@ -3,6 +3,8 @@
 // gains K_p = alpha K_p,fixed + theta_p, and the K_p at which the loop loses stability.
 //
 // Errors: one line `quadcopter margin: --flag: what is wrong` on stderr, exit status 2.
+#include "margin.hpp"
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/output_file.hpp"
 #include "flight_impl.hpp"
 #include "rcac/vehicle/rate_margin.hpp"
 
@@ -27,58 +30,48 @@ namespace {
 
 }  // namespace
 
-int margin_main(int argc, char** argv) {
-  using namespace rcac::vehicle;
-  std::string preset = "x500", axis = "pitch", json_path;
-  double rate_hz = 400.0, cutoff = 30.0, alpha = 1.0, theta_i = 0.0;
-  int latency = 2;
-  std::vector<double> notch, kps;
-  CLI::App app{
-      "Stability margins of the linearised body-rate loop (inertia, rotor lag, gyro low-pass and "
-      "notch, command latency, the discrete PID at its rate) against the total proportional gain "
-      "K_p = alpha K_p,fixed + theta_p, and the K_p where the loop starts to oscillate."};
-  app.name("quadcopter margin");
-  app.add_option("--preset", preset, "plant: x500, sih, jmavsim")
-      ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
-      ->capture_default_str();
-  app.add_option("--axis", axis, "roll, pitch or yaw")
+void add_margin_options(CLI::App& app, MarginArgs& a) {
+  add_preset_option(app, a.preset);
+  app.add_option("--axis", a.axis, "roll, pitch or yaw")
       ->check(CLI::IsMember({"roll", "pitch", "yaw"}))
       ->capture_default_str();
-  app.add_option("--rate", rate_hz, "rate-loop rate, Hz")->capture_default_str();
-  app.add_option("--gyro-cutoff", cutoff, "gyro low-pass cutoff (IMU_GYRO_CUTOFF), Hz; 0: off")
+  add_rate_option(app, a.rate_hz, "rate-loop rate, Hz");
+  add_signal_path_options(app, a.cutoff, a.notch, a.latency);
+  app.add_option("--alpha", a.alpha, "scale of the fixed gains (K_i, K_d; K_p is swept), >= 0")
+      ->check(check::non_negative())
       ->capture_default_str();
-  app.add_option("--gyro-notch", notch, "gyro notch HZ,BW (IMU_GYRO_NF0_FRQ, _BW), Hz; 0: off")
+  app.add_option("--theta-i", a.theta_i, "adaptive integral gain theta_i added to alpha K_i")
+      ->check(check::number(-1e308, false))
+      ->capture_default_str();
+  app.add_option("--kp", a.kps,
+                 "total K_p values to report, each > 0 (default: a sweep up to 1.5x the limit)")
       ->delimiter(',')
-      ->type_name("HZ,BW");
-  app.add_option("--latency", latency, "command latency, periods")->capture_default_str();
-  app.add_option("--alpha", alpha, "scale of the fixed gains (K_i, K_d; K_p is swept)")
-      ->capture_default_str();
-  app.add_option("--theta-i", theta_i, "adaptive integral gain theta_i added to alpha K_i")
-      ->capture_default_str();
-  app.add_option("--kp", kps, "total K_p values to report (default: a sweep up to 1.5x the limit)")
-      ->delimiter(',')
+      ->check(check::positive())
       ->type_name("K,...");
-  app.add_option("--json", json_path, "write the model, the limit and the table to FILE")
+  app.add_option("--json", a.json_path, "write the model, the limit and the table to FILE")
       ->type_name("FILE");
-  std::string along_path, along_out;
-  double along_every = 1.0;
-  app.add_option("--along", along_path,
-                 "a run's CSV log (columns t, th_rate_<axis>_p, th_rate_<axis>_i, as the experiment "
-                 "writes): the limit along the flight, as theta_i moves it")
+  app.add_option("--along", a.along_path,
+                 "a flight's CSV log (columns t, th_rate_<axis>_p, th_rate_<axis>_i, as `fly --log` "
+                 "and the experiment write): the limit along the flight, as theta_i moves it")
+      ->check(check::existing_file())
       ->type_name("RUN.csv");
-  app.add_option("--along-out", along_out,
+  app.add_option("--along-out", a.along_out,
                  "with --along: write t, K_p total, K_i total, K_p limit, its frequency to FILE")
       ->type_name("FILE");
-  app.add_option("--every", along_every, "with --along: one row every S seconds of the log")
+  app.add_option("--every", a.along_every, "with --along: one row every S seconds of the log, > 0")
+      ->check(check::positive())
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::fputs(app.help().c_str(), stdout);
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    margin_fail(e.what());
-  }
+}
+
+int run_margin(const MarginArgs& args) {
+  using namespace rcac::vehicle;
+  const std::string &preset = args.preset, &axis = args.axis, &json_path = args.json_path;
+  const std::string &along_path = args.along_path, &along_out = args.along_out;
+  const double rate_hz = args.rate_hz, cutoff = args.cutoff, alpha = args.alpha, theta_i = args.theta_i,
+               along_every = args.along_every;
+  const int latency = args.latency;
+  const std::vector<double>& notch = args.notch;
+  std::vector<double> kps = args.kps;
   if (!(std::isfinite(rate_hz) && rate_hz > 0.0)) margin_fail("--rate: must be finite and > 0");
   if (!(std::isfinite(cutoff) && cutoff >= 0.0 && cutoff < rate_hz / 2))
     margin_fail("--gyro-cutoff: must be >= 0 and below half the rate");
@@ -155,6 +148,7 @@ int margin_main(int argc, char** argv) {
   }
   if (!along_path.empty()) {
     if (along_out.empty()) margin_fail("--along: needs --along-out FILE");
+    std::ostringstream out;
     if (!(std::isfinite(along_every) && along_every > 0.0)) margin_fail("--every: must be > 0");
     std::ifstream in(along_path);
     if (!in) margin_fail("--along: cannot read " + along_path);
@@ -173,7 +167,6 @@ int margin_main(int argc, char** argv) {
     };
     const std::size_t ct = column("t"), cp = column("th_rate_" + axis + "_p"),
                       ci = column("th_rate_" + axis + "_i");
-    std::ofstream out(along_out);
     out << "t,kp_total,ki_total,kp_limit,frequency_hz\n";
     double next = 0.0;
     long row = 1;
@@ -199,8 +192,11 @@ int margin_main(int argc, char** argv) {
           << (lk.found ? lk.kp : std::numeric_limits<double>::quiet_NaN()) << ','
           << lk.frequency_hz << '\n';
     }
-    out.close();
-    if (!out) margin_fail("--along-out: cannot write " + along_out);
+    try {
+      rcac_examples::write_file(along_out, out.str());
+    } catch (const std::exception& e) {
+      margin_fail(std::string("--along-out: ") + e.what());
+    }
   }
   if (!json_path.empty()) {
     nlohmann::json j;
@@ -226,10 +222,11 @@ int margin_main(int argc, char** argv) {
                   {"kp_min", limit.kp_min},
                   {"frequency_min_hz", limit.frequency_min_hz}};
     j["table"] = rows;
-    std::ofstream f(json_path);
-    f << j.dump(2) << "\n";
-    f.close();
-    if (!f) margin_fail("--json: cannot write " + json_path);
+    try {
+      rcac_examples::write_file(json_path, j.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      margin_fail(std::string("--json: ") + e.what());
+    }
   }
   return 0;
 }

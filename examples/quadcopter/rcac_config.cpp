@@ -14,6 +14,7 @@
 #include <sstream>
 #include <vector>
 
+#include "../common/output_file.hpp"
 #include "rcac_config_impl.hpp"
 
 namespace quadcopter {
@@ -595,23 +596,11 @@ std::string px4_params_text(const RcacHyperparameters& h) {
 
 void write_text_file(const std::string& file, const std::string& content) {
   if (file == "-") {
-    if (std::fwrite(content.data(), 1, content.size(), stdout) != content.size())
+    if (std::fwrite(content.data(), 1, content.size(), stdout) != content.size() || std::fflush(stdout) != 0)
       throw std::runtime_error("write error on stdout");
     return;
   }
-  // Written next to the target and renamed over it, so a failed write leaves the old file.
-  const std::string tmp = file + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw std::runtime_error("cannot write " + file);
-  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("write error on " + file);
-  }
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + file);
-  }
+  rcac_examples::write_file(file, content);  // all or nothing (../common/output_file.hpp)
 }
 
 }  // namespace quadcopter
