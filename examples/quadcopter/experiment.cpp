@@ -545,7 +545,7 @@ std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptio
   return m.str();
 }
 
-std::string finish_options(ExperimentOptions& o, bool widths_given) {
+std::string finish_options(ExperimentOptions& o, const std::string& width_flag) {
   {
     // The gyro path is validated once here, before anything is flown or written.
     vehicle::AttitudeControlParams<Scalar> ap;
@@ -558,7 +558,7 @@ std::string finish_options(ExperimentOptions& o, bool widths_given) {
     }
   }
   if (!o.rcac_config.empty()) {
-    if (widths_given) return "--n1-s ... --n3-s2: not with --rcac-config (the file gives the widths)";
+    if (!width_flag.empty()) return width_flag + ": not with --rcac-config (the file gives the widths)";
     try {
       o.rcac = quadcopter::read_rcac_config(o.rcac_config);
     } catch (const quadcopter::RcacConfigError& e) {

@@ -182,8 +182,9 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
 std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
 std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptions& o);
 /// Checks the options the parser cannot (the gyro path, the deadzones, --rcac-config, --merge
-/// with --shard) and reads --rcac-config; returns "" or the usage error ("--flag: why").
-std::string finish_options(ExperimentOptions& o, bool widths_given);
+/// with --shard) and reads --rcac-config; `width_flag`: a deadzone width flag given ("": none).
+/// Returns "" or the usage error ("--flag: why").
+std::string finish_options(ExperimentOptions& o, const std::string& width_flag);
 /// Flies (or, with o.merge, merges) and writes OUT; `key` is shard_key()'s. Returns the exit
 /// status (0, 1 an output or a run's configuration failed, 2 a bad shard, 3 non-finite).
 int run_and_write(const ExperimentOptions& o, const std::vector<std::string>& key);

@@ -120,9 +120,10 @@ struct ExperimentFlags {
     dz.smooth.s1 = Scalar(n3_s1);
     dz.smooth.s2 = Scalar(n3_s2);
     notch_values(notch, o.signal.notch_hz, o.signal.notch_bw_hz);
-    bool widths_given = false;
-    for (const CLI::Option* w : widths) widths_given = widths_given || w->count() > 0;
-    const std::string error = finish_options(o, widths_given);
+    std::string width_flag;
+    for (const CLI::Option* w : widths)
+      if (w->count() > 0 && width_flag.empty()) width_flag = w->get_name();
+    const std::string error = finish_options(o, width_flag);
     if (!error.empty()) throw UsageError(error);
   }
 };

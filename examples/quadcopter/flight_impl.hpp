@@ -355,9 +355,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   std::uint8_t supervisor_state = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
-    // The setpoint's time is k periods, not the simulation's running sum of periods (which
-    // drifts from it in the last bits over a long flight).
-    const double t = double(k) * period;
+    const double t = sim->time();  // the simulation's clock at the start of the step
     const TrajectorySetpoint<double> setpoint =
         stepping ? detail::step_setpoint(o.step, hover, gravity, t) : mission->setpoint(t);
     const SimulationRecord<Scalar> r = sim->step(setpoint);
