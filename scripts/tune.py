@@ -5,7 +5,10 @@ Each trial writes one hyperparameter file (the program's --rcac-config JSON, doc
 flies the `quadcopter` program with it over every (alpha, seed) of the search set, reading each
 flight's --summary. By default a flight is docs/results.md's experiment flight on the default
 signal path: the mission, then a hover up to 400 s, gyro noise 0.05 rad/s, the conditions in which
-the pitch-rate gains of the paper's set drift until the rate loop oscillates. Objective
+the pitch-rate gains of the paper's set drift until the rate loop oscillates. `quadcopter fly` and
+`quadcopter experiment` fly through one flight runner, so a trial's flight is, number for number,
+the run of `quadcopter experiment --rcac-config FILE` at the same seed and alpha whose
+configuration names the file's pitch-rate deadzone (`adaptive` for none, `adaptive-n1` ... `-n3`). Objective
 (minimised): the mean over those flights of
 
     J_r + w * J_omega  (+ penalties: oscillation, hover drift growth, a failed flight or crash)

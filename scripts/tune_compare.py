@@ -126,7 +126,9 @@ def main():
         with open(os.path.join(a.out, "experiment_%s.md" % label), "w") as dst:
             dst.write(text)
             if label == "paper":
-                same_runs = runs == defaults
+                # Each run's "fly" arguments name the file or the default widths: not results.
+                same_runs = ([{k: v for k, v in r.items() if k != "fly"} for r in runs] ==
+                             [{k: v for k, v in r.items() if k != "fly"} for r in defaults])
                 dst.write("\nThe same experiment without --rcac-config (the program's defaults: the "
                           "same values with the rate loop's plausibility gate on): %s.\n" % (
                               "every run's results (summary.json) identical to the last bit"

@@ -1,7 +1,8 @@
 // The paper's claims as tests on the reference plant (docs/results.md): the adaptive autopilot
 // beats detuned fixed gains in J_r; with gyro noise the pitch-rate gains without a deadzone move
 // farther than with N1; no run is non-finite and a seed reproduces its summary. Flights use
-// examples/quadcopter/experiment.cpp (fly(), run_experiment()).
+// examples/quadcopter/experiment.cpp (fly(), run_experiment()), which fly the program's one
+// flight runner (flight_impl.hpp).
 #include <catch2/catch.hpp>
 
 #include <cmath>
