@@ -9,7 +9,7 @@
 //     fly<YourAutopilot>() in flight.cpp (the `setup` hook configures its augmentations after the
 //     autopilot is configured) and dispatch to it in fly(const FlightOptions&, RowSink*);
 //   * another subcommand (e.g. an experiment flying several configurations): build FlightOptions
-//     (add_flight_options() in main.cpp registers the common flags) and call fly(); a RowSink that
+//     (add_flight_options() in flight_options.cpp registers the common flags) and call fly(); a RowSink that
 //     keeps the rows in memory gives the whole per-step table without a file.
 #pragma once
 

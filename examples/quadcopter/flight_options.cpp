@@ -166,7 +166,7 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
   c.opt["--supervisor"] =
       app.add_option("--supervisor", c.supervisor,
                      "supervise the adaptation (adaptive): on an alarm (a gyro inconsistent with "
-                     "itself or with the attitude, a loop without a finite measurement for 0.2 s) "
+                     "itself or with the attitude, a loop without a finite measurement for 1 s) "
                      "restore the gains learned before it and fly the fixed gains until it "
                      "clears: on, off")
           ->check(CLI::IsMember({"on", "off"}))
