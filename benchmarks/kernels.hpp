@@ -318,10 +318,12 @@ struct MapCase {
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::mimo_step_body<Scalar, LZ, LU, LT>(s, in, out);                      \
   }
-/// X(name, Scalar, l_z, l_u, lθ, variant): the MIMO updater at the sizes of docs/benchmarks.md.
+/// X(name, Scalar, l_z, l_u, lθ, variant): the MIMO updater (the core's block kernel) at the sizes of
+/// docs/benchmarks.md, l_z ≠ l_u both ways included.
 #define RCAC_BENCH_MIMO_FLOAT_LIST(X)                                                      \
   X(kernel_mimo_f224, float, 2, 2, 4, "lz2-lu2") X(kernel_mimo_f336, float, 3, 3, 6, "lz3-lu3") \
-  X(kernel_mimo_f339, float, 3, 3, 9, "lz3-lu3")
+  X(kernel_mimo_f339, float, 3, 3, 9, "lz3-lu3") X(kernel_mimo_f213, float, 2, 1, 3, "lz2-lu1")   \
+  X(kernel_mimo_f124, float, 1, 2, 4, "lz1-lu2")
 #define RCAC_BENCH_MIMO_DOUBLE_LIST(X)                                                       \
   X(kernel_mimo_d224, double, 2, 2, 4, "lz2-lu2") X(kernel_mimo_d336, double, 3, 3, 6, "lz3-lu3") \
   X(kernel_mimo_d339, double, 3, 3, 9, "lz3-lu3")

@@ -13,7 +13,7 @@ target_compile_options(rcac_test_main PUBLIC -include ${CMAKE_CURRENT_SOURCE_DIR
 # through the vehicle layer. scripts/check.sh sanitize builds the target `library_tests` (one target,
 # so that make builds its executables in parallel) and runs the CTest label `library`.
 set(RCAC_LIBRARY_TESTS
-    test_updater test_updater_behaviour test_kernels test_robustness test_deadzone
+    test_updater test_updater_behaviour test_updater_contract test_kernels test_robustness test_deadzone
     test_normalization test_protection test_regressor test_numeric test_signal_path
     test_mimo_updater test_axis_loop test_rcac_augmentation test_augmentation_protection
     test_faults test_closed_loop test_cascade_hold test_supervisor)

@@ -1,13 +1,16 @@
-// Fuzz target: the updater's configure() and arbitrary step sequences (with reset, freeze and
-// protections' adjust()). Properties, after every call:
+// Fuzz target: the updater core's configure() and arbitrary step sequences (with reset, freeze and
+// protections' adjust()), for every kernel: the two-row kernels (Rcac) and the block kernel (MimoRcac,
+// l_z ≠ l_u included). Properties, after every call:
 //   - configure() either succeeds or leaves the updater as it was (a fresh one stays unconfigured);
 //   - a step that did not report `updated` left θ and P bit for bit as they were;
 //   - a step that did left θ finite and P finite, exactly symmetric and positive definite (checked
 //     independently: Cholesky of the exact matrix in long double).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <type_traits>
 
 #include "fuzz_common.hpp"
+#include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/updater.hpp"
 
 namespace {
@@ -29,10 +32,41 @@ bool finite_symmetric_pd(const Matrix& P) {
   return true;
 }
 
+// The pieces of a configuration and a step that differ between one control (scalar weights, scalar
+// z and u) and l_u controls (matrix weights, vectors).
+template <class T>
+constexpr bool is_scalar = std::is_floating_point<T>::value;
+
+// A weight: a number, or a diagonal of numbers (one time in four with a raw off-diagonal pair, often
+// not definite).
+template <class W, class Scalar>
+void weight(Bytes& in, W& w, bool zero) {
+  if constexpr (is_scalar<W>) {
+    w = zero ? Scalar(0) : in.number<Scalar>();
+  } else {
+    w.setZero();
+    if (zero) return;
+    for (int i = 0; i < w.rows(); ++i) w(i, i) = in.number<Scalar>();
+    if (w.rows() > 1 && in.byte() % 4 == 0) w(0, 1) = w(1, 0) = in.number<Scalar>();
+  }
+}
+
+template <class V, class Scalar>
+void numbers(Bytes& in, V& v) {
+  if constexpr (is_scalar<V>) {
+    v = in.number<Scalar>();
+  } else {
+    for (int j = 0; j < v.cols(); ++j)
+      for (int i = 0; i < v.rows(); ++i) v(i, j) = in.number<Scalar>();
+  }
+}
+
 template <class U>
 void run(Bytes& in) {
   using Scalar = typename U::scalar_type;
-  constexpr int L = U::n_theta, NF = U::n_filter;
+  constexpr int L = U::n_theta;
+  using Z = std::decay_t<typename U::ZArg>;
+  using UIn = std::decay_t<typename U::UArg>;
   typename U::Config c;
   // P0: a diagonal or, one time in four, a Gram matrix A·Aᵀ (+ a raw entry, often not PD).
   const std::uint8_t form = in.byte();
@@ -47,10 +81,10 @@ void run(Bytes& in) {
     for (int i = 0; i < L; ++i) c.p0(i, i) = in.number<Scalar>();
   }
   for (int i = 0; i < L; ++i) c.theta0(i) = in.number<Scalar>();
-  c.rz = in.number<Scalar>();
-  c.ru = (in.byte() & 1) ? Scalar(0) : in.number<Scalar>();
+  weight<decltype(c.rz), Scalar>(in, c.rz, false);
+  weight<decltype(c.ru), Scalar>(in, c.ru, in.byte() & 1);
   c.lambda = (in.byte() & 1) ? Scalar(1) : in.number<Scalar>();
-  for (int i = 0; i < NF; ++i) c.filter(i) = in.number<Scalar>();
+  numbers<decltype(c.filter), Scalar>(in, c.filter);
   c.warmup = in.byte() % 4;
 
   U u;
@@ -69,7 +103,8 @@ void run(Bytes& in) {
     RCAC_FUZZ_CHECK(bool(u.configure(bad)));
     RCAC_FUZZ_CHECK(same_bits(theta, u.theta()) && same_bits(P, u.covariance()));
   }
-  Scalar u_prev = Scalar(0);
+  UIn u_prev{};
+  if constexpr (!is_scalar<UIn>) u_prev.setZero();
   for (int k = 0; k < 64 && !in.empty(); ++k) {
     const std::uint8_t op = in.byte();
     const auto theta = u.theta();
@@ -97,17 +132,24 @@ void run(Bytes& in) {
       }
       continue;
     }
-    Eigen::Matrix<Scalar, L, 1> phi;
-    for (int i = 0; i < L; ++i) phi(i) = in.number<Scalar>();
-    const Scalar z = in.number<Scalar>();
+    typename U::Regressor phi;
+    numbers<typename U::Regressor, Scalar>(in, phi);
+    Z z;
+    numbers<Z, Scalar>(in, z);
+    const auto res = u.residual();
     const auto r = u.step(z, phi, u_prev);
     if (r.status == rcac::StepStatus::updated) {
       RCAC_FUZZ_CHECK(u.theta().allFinite());
       RCAC_FUZZ_CHECK(finite_symmetric_pd(u.covariance()));
     } else {
-      RCAC_FUZZ_CHECK(same_bits(theta, u.theta()) && same_bits(P, u.covariance()));
+      const auto res2 = u.residual();
+      RCAC_FUZZ_CHECK(same_bits(theta, u.theta()) && same_bits(P, u.covariance()) && same_bits(res, res2));
     }
-    u_prev = (op & 1) ? r.u : in.number<Scalar>();
+    if (op & 1) {
+      u_prev = r.u;
+    } else {
+      numbers<UIn, Scalar>(in, u_prev);
+    }
   }
 }
 
@@ -115,7 +157,9 @@ void run(Bytes& in) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Bytes in(data, size);
-  switch (in.byte() % 8) {
+  // Selectors 0-7 are the single-control updaters (the committed corpus and regressions start with
+  // them), 8-15 the block kernel.
+  switch (in.byte() % 16) {
     case 0: run<rcac::Rcac<float, 2, 2>>(in); break;  // the flown form (sse kernel on x86-64)
     case 1: run<rcac::Rcac<float, 2, 2, rcac::Kernel::scalar>>(in); break;  // the Cortex-M kernel
     case 2: run<rcac::Rcac<float, 1, 1>>(in); break;
@@ -123,7 +167,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 4: run<rcac::Rcac<float, 4, 3, rcac::Kernel::scalar>>(in); break;
     case 5: run<rcac::Rcac<double, 2, 2>>(in); break;
     case 6: run<rcac::Rcac<double, 3, 2>>(in); break;
-    default: run<rcac::Rcac<float, 6, 2>>(in); break;
+    case 7: run<rcac::Rcac<float, 6, 2>>(in); break;
+    case 8: run<rcac::MimoRcac<float, 1, 1, 2>>(in); break;
+    case 9: run<rcac::MimoRcac<float, 2, 2, 4>>(in); break;  // the embedded benchmark's size
+    case 10: run<rcac::MimoRcac<float, 2, 1, 3>>(in); break;
+    case 11: run<rcac::MimoRcac<float, 1, 2, 4>>(in); break;
+    case 12: run<rcac::MimoRcac<float, 2, 2, 6>>(in); break;
+    case 13: run<rcac::MimoRcac<double, 2, 2, 4>>(in); break;
+    case 14: run<rcac::MimoRcac<double, 2, 1, 3, 1>>(in); break;
+    default: run<rcac::MimoRcac<float, 3, 3, 6, 1>>(in); break;
   }
   return 0;
 }

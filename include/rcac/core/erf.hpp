@@ -1,7 +1,8 @@
 // erf for the per-step paths: the erf normalisation (docs/algorithm.md §6.2) flown on the rate and velocity
 // loops. In single precision and for |x| < 1, which is where a loop's normalised error spends most of
 // its time, rcac evaluates its own polynomial: no division and no libm call, where newlib's erff
-// spends ≈ 70 Cortex-M7 cycles (LLVM's model, docs/benchmarks.md) around a division. Beyond |x| = 1 and in double precision, std::erf.
+// spends its time around a division (docs/benchmarks.md). Beyond |x| = 1 and in double precision,
+// std::erf.
 //
 //     |x| < 1    erf(x) = x + x · R(x²),   R = P − 1,  P of degree 6 ≈ erf(√t)/√t on t ∈ [0, 1]
 //

@@ -322,10 +322,9 @@ class Normalization : public detail::ElementwiseMap<Normalization<Scalar>, Scala
   /// g(z) of the selected kind (z itself for none; a non-finite z is returned unchanged).
   // The identity inline (no call on a loop without normalisation); the maps out of line, erf (the
   // flown map) tested first. On 32-bit Arm erf is inlined into the caller instead: that saves a call
-  // and apply()'s prologue (−84 instructions per autopilot tick on the Cortex-M7 with libm's erff,
-  // where s16–s31 survive calls), while on x86-64, where every vector register is caller-saved, it
-  // makes the axis loop spill around the call (+85 instructions per host tick with libm's erff, +61
-  // with rcac's polynomial erf, whose std::erf beyond |x| = 1 is still a call).
+  // and apply()'s prologue (s16–s31 survive calls there), while on x86-64, where every vector register
+  // is caller-saved, it makes the axis loop spill around the call (std::erf beyond |x| = 1 is still a
+  // call). docs/benchmarks.md ("Numbers behind the code's choices") has the measurements.
 #if defined(__arm__)
   Scalar operator()(Scalar z) const noexcept {
     if (kind_ == NormalizationKind::none) return z;

@@ -1,7 +1,7 @@
 // Drift protections other than the deadzones (docs/algorithm.md §6.4): σ-modification (leakage toward θ₀),
 // e-modification, projection of θ onto a box or an ellipsoid, and bounds on the covariance P.
-// (Freezing is Rcac::freeze().) None is in the flight-tested code; each is an option that composes with
-// the deadzones and with the others.
+// (Freezing is the updater's freeze().) None is in the flight-tested code; each is an option that composes
+// with the deadzones and with the others.
 //
 // Every protection is a functor acting on the adapted state after an update,
 //
@@ -9,9 +9,11 @@
 //     void operator()(Vec& theta, Mat& P, const Vec& theta0, const Mat& p0, Scalar z) const;
 //
 // with a Params struct, configure() validation (a rejected Params changes nothing) and a valid default.
-// They are applied through Rcac::adjust(), which works on copies and commits only a finite θ and a P with a
-// positive diagonal, so a protection can never corrupt the updater. Protected<Updater, Protections...>
-// does that after every step that updated.
+// They are applied through the updater's adjust() (RcacCore::adjust(), every size), which works on copies
+// and commits only a finite θ and a symmetric P that passes the step's positive-definiteness test, so a
+// protection can never corrupt the updater. Protected<Updater, Protections...> does that after every
+// step that updated. z is the step's performance variable; for an updater of l_z > 1 performance
+// variables (MimoRcac) it is ‖z‖₂, the magnitude e-modification scales with.
 //
 // Cost: each protection is O(lθ) (the covariance floor and reset O(lθ²)), with divisions only on the
 // rare branch where a bound is active.
@@ -368,7 +370,8 @@ class CovarianceBound {
 /// indefinite state is dropped (and counted) without blocking the others.
 ///
 /// The returned u is recomputed as φ_k θ_k with the protected θ_k, so the control applied always uses
-/// gains that satisfy the protections (e.g. inside the box), not the unprotected update.
+/// gains that satisfy the protections (e.g. inside the box), not the unprotected update. Updater: any
+/// updater of the core (Rcac, MimoRcac); with l_z > 1 the protections see z as ‖z‖₂.
 ///
 ///     Protected<Rcac<float, 2>, BoxProjection<float, 2>, CovarianceBound<float>> rcac;
 ///     rcac.configure(cfg);  rcac.protection<0>().configure(box);  rcac.protection<1>().configure(bound);
@@ -386,6 +389,12 @@ class Protected {
   using Config = typename Updater::Config;
   /// float or double.
   using scalar_type = typename Vector::Scalar;
+  /// What step() returns, the updater's.
+  using Result = typename Updater::Result;
+  /// How step() takes z_k, the updater's.
+  using ZArg = typename Updater::ZArg;
+  /// How step() takes u_{k−1}, the updater's.
+  using UArg = typename Updater::UArg;
 
   /// Updater and protections default-constructed (not configured; every protection in its valid default).
   Protected() = default;
@@ -399,14 +408,24 @@ class Protected {
   /// Updater::step(), then, if the step updated, every protection in order through adjust(), and u
   /// recomputed as φ_k θ_k with the protected θ_k. The status is the updater's.
   template <class Derived>
-  StepResult<scalar_type> step(scalar_type z, const Eigen::MatrixBase<Derived>& phi,
-                               scalar_type u_prev) noexcept {
-    StepResult<scalar_type> result = updater_.step(z, phi, u_prev);
+  Result step(ZArg z, const Eigen::MatrixBase<Derived>& phi, UArg u_prev) noexcept {
+    Result result = updater_.step(z, phi, u_prev);
     if (result.status == StepStatus::updated) {
-      std::apply([&](const auto&... p) { (apply(p, z), ...); }, protections_);
-      const Eigen::Matrix<scalar_type, 1, Updater::n_theta> row =
-          phi.transpose().template cast<scalar_type>().transpose();
-      result.u = row.dot(updater_.theta().transpose());
+      scalar_type zm;
+      if constexpr (std::is_floating_point<std::decay_t<ZArg>>::value) {
+        zm = z;
+      } else {
+        zm = z.norm();
+      }
+      std::apply([&](const auto&... p) { (apply(p, zm), ...); }, protections_);
+      if constexpr (std::is_floating_point<decltype(result.u)>::value) {
+        const Eigen::Matrix<scalar_type, 1, Updater::n_theta> row =
+            phi.transpose().template cast<scalar_type>().transpose();
+        result.u = row.dot(updater_.theta().transpose());
+      } else {
+        const typename Updater::Regressor rows = phi.template cast<scalar_type>();
+        result.u = rows * updater_.theta();
+      }
     }
     return result;
   }
@@ -426,7 +445,7 @@ class Protected {
   /// Updater::configured().
   bool configured() const noexcept { return updater_.configured(); }
   /// Updater::residual(): ẑ_k(θ_{k−1}) of the last updating step.
-  scalar_type residual() const noexcept { return updater_.residual(); }
+  typename Updater::Residual residual() const noexcept { return updater_.residual(); }
 
   /// Protection applications that adjust() refused since construction (each one left θ, P as they were).
   long rejected() const noexcept { return rejected_; }
