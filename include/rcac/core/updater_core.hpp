@@ -297,15 +297,18 @@ ConfigError RcacCore<Scalar, LZ, LU, LT, NF, K>::configure(const Config& c) noex
     using ZMatrix = Eigen::Matrix<Scalar, LZ, LZ>;
     using UMatrix = Eigen::Matrix<Scalar, LU, LU>;
     ZMatrix wz;
-    if (!detail::symmetric<Scalar, LZ>(c.rz) || detail::gram_factor<Scalar, LZ>(c.rz, false, wz) < 0)
+    if (!detail::symmetric<Scalar, LZ>(c.rz))
       return config_error(ErrorCode::not_positive_definite, "rz",
-                          "R_z must be positive definite (and symmetric, to rounding)");
+                          "R_z must be symmetric (to rounding)");
+    if (detail::gram_factor<Scalar, LZ>(c.rz, false, wz) < 0)
+      return config_error(ErrorCode::not_positive_definite, "rz", "R_z must be positive definite");
     UMatrix wu;
-    const int rank =
-        detail::symmetric<Scalar, LU>(c.ru) ? detail::gram_factor<Scalar, LU>(c.ru, true, wu) : -1;
-    if (rank < 0)
+    if (!detail::symmetric<Scalar, LU>(c.ru))
       return config_error(ErrorCode::not_positive_definite, "ru",
-                          "R_u must be positive semi-definite (and symmetric, to rounding)");
+                          "R_u must be symmetric (to rounding)");
+    if (detail::gram_factor<Scalar, LU>(c.ru, true, wu) < 0)
+      return config_error(ErrorCode::not_positive_definite, "ru",
+                          "R_u must be positive semi-definite");
   }
   // P0 must be symmetric (to rounding) and positive definite by the test a step applies to P.
   if (!detail::symmetric<Scalar, LT>(c.p0))
