@@ -91,6 +91,24 @@ TEST_CASE("quadcopter fly: a refused flight leaves an existing --log/--summary a
   CHECK(f.err.find("--log") != std::string::npos);
 }
 
+TEST_CASE("quadcopter fly: a FIFO (or a device) as --summary is written, not replaced",
+          "[program_io]") {
+  // The outputs are written to a temporary file renamed onto the destination; renaming onto a
+  // FIFO or a device such as /dev/null would replace it with a plain file. Tried on a FIFO, which
+  // needs no privileges and shows the same thing.
+  const fs::path d = fresh("fifo");
+  const fs::path pipe = d / "pipe", got = d / "got.json";
+  REQUIRE(std::system(("mkfifo '" + pipe.string() + "'").c_str()) == 0);
+  const std::string cmd = "cat '" + pipe.string() + "' > '" + got.string() + "' & '" +
+                          std::string(QUADCOPTER_PROGRAM) + "' --duration 1 -q --summary '" +
+                          pipe.string() + "'; s=$?; wait; exit $s";
+  const int raw = std::system(cmd.c_str());
+  CHECK((WIFEXITED(raw) && WEXITSTATUS(raw) == 0));
+  CHECK(fs::is_fifo(pipe));
+  CHECK(slurp(got).find("\"J_r\"") != std::string::npos);
+  CHECK(listing(d) == std::vector<std::string>{"got.json", "pipe"});  // no temporaries
+}
+
 TEST_CASE("quadcopter fly: an interrupted flight leaves the existing log whole", "[program_io]") {
   const fs::path d = fresh("interrupted");
   std::ofstream(d / "keep.csv") << "precious\n";

@@ -10,6 +10,9 @@
 //
 // SIGINT, SIGTERM and SIGHUP remove every temporary file still open, then end the program with
 // that signal as before; so does std::exit(). The destination must not be a folder; "-" is not handled here.
+// A destination that exists and is not a regular file (/dev/null, /dev/stdout, a FIFO, a terminal)
+// is written directly: renaming onto it would replace the device or pipe with a plain file (as
+// root, /dev/null itself), and there is no file content there to protect.
 #pragma once
 
 #include <fcntl.h>
@@ -96,11 +99,24 @@ inline bool is_directory(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
+/// True when `path` exists (following links) and is neither a regular file nor a folder: a
+/// device, a FIFO or a socket.
+inline bool is_special_file(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
+
 class OutputFile {
  public:
   explicit OutputFile(std::string path) : path_(std::move(path)) {
     if (path_.empty()) throw std::runtime_error("empty file name");
     if (is_directory(path_)) throw std::runtime_error(path_ + " is a folder, not a file");
+    if (is_special_file(path_)) {
+      file_ = std::fopen(path_.c_str(), "wb");
+      if (file_ == nullptr)
+        throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
+      return;
+    }
     temp_ = path_ + ".tmp-XXXXXX";
     const int fd = ::mkstemp(&temp_[0]);
     if (fd < 0)
@@ -135,6 +151,7 @@ class OutputFile {
       discard();
       throw std::runtime_error("write error on " + path_);
     }
+    if (temp_.empty()) return;  // a special file, written directly
     if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
       const std::string why = std::strerror(errno);
       discard();
