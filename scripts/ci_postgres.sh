@@ -35,8 +35,11 @@ url="postgresql://postgres@/tune?host=$tmp&port=$port"
 echo "ci_postgres.sh: cluster on $tmp port $port"
 
 trials=6
+# Each worker starts 3 trials at most, so both must contribute whichever starts first (these
+# flights take milliseconds: without the quota the first worker up could fly all six before the
+# other has imported Optuna).
 common=(run --program "$PROGRAM" --storage "$url" --trials "$trials" --seeds 1 --alphas 1,0.5
-        --duration 8 --startup 3 --no-figures)
+        --duration 8 --startup 3 --no-figures --max-own-trials 3)
 "$PY" scripts/tune.py "${common[@]}" --out "$tmp/w0" --worker-index 0 > "$tmp/w0.log" 2>&1 &
 w0=$!
 "$PY" scripts/tune.py "${common[@]}" --out "$tmp/w1" --worker-index 1 > "$tmp/w1.log" 2>&1 &

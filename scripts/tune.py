@@ -350,12 +350,18 @@ def work(args, worker):
     # One trial at a time, started only while finished + running trials fall short of --trials:
     # a trial RUNNING elsewhere counts, since it finishes or, if its worker died, goes stale and is
     # re-enqueued (WAITING) with its parameters, and that retry takes its place in the count.
+    # With --max-own-trials N this worker starts N trials at most and then leaves the rest to the
+    # others (a per-worker budget, e.g. one task of a job array with a time limit).
+    own = 0
     while True:
+        if args.max_own_trials > 0 and own >= args.max_own_trials:
+            return study
         optuna.storages.fail_stale_trials(study)
         running = study.get_trials(deepcopy=False, states=(R,))
         if (study.get_trials(deepcopy=False, states=(W,))
                 or len(finished(optuna, study)) + len(running) < args.trials):
             study.optimize(objective, callbacks=callbacks, n_trials=1)
+            own += 1
             continue
         if not running:
             return study
@@ -505,6 +511,8 @@ def parser():
                     "postgresql://user@host/db shares one study between machines)")
     ap.add_argument("--trials", type=int, default=60, help="finished trials the study should have")
     ap.add_argument("--workers", type=int, default=1, help="local worker processes")
+    ap.add_argument("--max-own-trials", type=int, default=0,
+                    help="this worker starts at most N trials, then leaves (0: no limit)")
     ap.add_argument("--worker-index", type=int, default=0,
                     help="this worker's index (sampler seed offset; one per task of a job array)")
     ap.add_argument("--sampler", default="tpe", choices=["tpe", "cmaes", "random"])
@@ -558,6 +566,8 @@ def main():
     else:
         if args.trials < 1 or args.workers < 1:
             sys.exit("tune.py: --trials and --workers must be >= 1")
+        if args.max_own_trials < 0:
+            sys.exit("tune.py: --max-own-trials must be >= 0")
         run(args)
 
 
