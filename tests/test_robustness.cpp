@@ -11,6 +11,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "fuzz/pd_oracle.hpp"
 #include "rcac/core/deadzone.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/protection.hpp"
@@ -23,24 +24,8 @@ bool same_bits(const A& a, const A& b) {
   return std::memcmp(&a, &b, sizeof(a)) == 0;
 }
 
-// Independent of the updater's own test: the exact matrix (every float/double is exact in long
-// double) factorised by Eigen's LLT in long double, plus finiteness and exact symmetry.
-template <class Matrix>
-bool finite_symmetric_pd(const Matrix& P) {
-  for (int i = 0; i < P.rows(); ++i)
-    for (int j = 0; j < P.cols(); ++j) {
-      if (!std::isfinite(P(i, j))) return false;
-      if (!same_bits(P(i, j), P(j, i))) return false;
-    }
-  using ML = Eigen::Matrix<long double, Matrix::RowsAtCompileTime, Matrix::ColsAtCompileTime>;
-  const ML Pl = P.template cast<long double>();
-  Eigen::LLT<ML> llt(Pl);
-  if (llt.info() != Eigen::Success) return false;
-  const ML L = llt.matrixL();
-  for (int i = 0; i < P.rows(); ++i)
-    if (!(L(i, i) > 0.0L)) return false;
-  return true;
-}
+// Independent of the updater's own test (fuzz/pd_oracle.hpp).
+using rcac_oracle::finite_symmetric_pd;
 
 template <class Scalar, int L>
 typename rcac::Rcac<Scalar, L, 2>::Config flown_config() {

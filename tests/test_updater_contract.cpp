@@ -16,6 +16,7 @@
 
 #include "batch_reference_mimo.hpp"
 #include "bit_identical.hpp"
+#include "fuzz/pd_oracle.hpp"
 #include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/protection.hpp"
 #include "rcac/core/updater.hpp"
@@ -126,23 +127,8 @@ bool same_bits(const A& a, const A& b) {
   return std::memcmp(&a, &b, sizeof(a)) == 0;
 }
 
-// Independent of the updater's own test: the stored entries (exact in long double) factorised by
-// Eigen's LLT in long double, plus finiteness and exact symmetry.
-template <class Matrix>
-bool finite_symmetric_pd(const Matrix& P) {
-  for (int i = 0; i < P.rows(); ++i)
-    for (int j = 0; j < P.cols(); ++j) {
-      if (!std::isfinite(P(i, j))) return false;
-      if (!same_bits(P(i, j), P(j, i))) return false;
-    }
-  using ML = Eigen::Matrix<long double, Matrix::RowsAtCompileTime, Matrix::ColsAtCompileTime>;
-  Eigen::LLT<ML> llt(P.template cast<long double>());
-  if (llt.info() != Eigen::Success) return false;
-  const ML L = llt.matrixL();
-  for (int i = 0; i < P.rows(); ++i)
-    if (!(L(i, i) > 0.0L)) return false;
-  return true;
-}
+// Independent of the updater's own test (fuzz/pd_oracle.hpp).
+using rcac_oracle::finite_symmetric_pd;
 
 // Steps an updater and checks the contract after every step: updated ⇒ θ finite, P finite, symmetric,
 // positive definite; any other status ⇒ θ, P and the residual bit-identical to before.

@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "fuzz_common.hpp"
+#include "pd_oracle.hpp"
 #include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/updater.hpp"
 
@@ -18,19 +19,7 @@ namespace {
 using rcac_fuzz::Bytes;
 using rcac_fuzz::same_bits;
 
-template <class Matrix>
-bool finite_symmetric_pd(const Matrix& P) {
-  for (int i = 0; i < P.rows(); ++i)
-    for (int j = 0; j < P.cols(); ++j)
-      if (!std::isfinite(P(i, j)) || !same_bits(P(i, j), P(j, i))) return false;
-  using ML = Eigen::Matrix<long double, Matrix::RowsAtCompileTime, Matrix::ColsAtCompileTime>;
-  Eigen::LLT<ML> llt(P.template cast<long double>());
-  if (llt.info() != Eigen::Success) return false;
-  const ML L = llt.matrixL();
-  for (int i = 0; i < P.rows(); ++i)
-    if (!(L(i, i) > 0.0L)) return false;
-  return true;
-}
+using rcac_oracle::finite_symmetric_pd;
 
 // The pieces of a configuration and a step that differ between one control (scalar weights, scalar
 // z and u) and l_u controls (matrix weights, vectors).
