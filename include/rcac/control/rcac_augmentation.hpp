@@ -37,7 +37,7 @@
 //     outliers keeps it frozen; the fixed-gain part of the loop still sees the raw sample).
 // The fixed-gain part and θ's use are untouched; gated() counts the implausible samples.
 //
-// Supervision from outside (the autopilot's AdaptationSupervisor, vehicle/supervisor.hpp): the
+// Supervision from outside (the autopilot's AdaptationSupervisor, control/supervisor.hpp): the
 // adaptive share can be scaled by w in [0, 1] (set_share: u_k = w phi_k theta_k, so w = 0 is the
 // fixed-gain loop and a ramp of w is a smooth return to theta0 = 0 or away from it; the loop hands
 // back w u as the share applied, so the retrospective cost stays consistent), adaptation can be
@@ -151,10 +151,11 @@ class RcacAugmentation {
     output_ = Scalar(0);
     z_ = Scalar(0);
     status_ = StepStatus::not_configured;
-    if (gate_frozen_ || held_ || suspended_) updater_.freeze(false);
+    const bool was_frozen = frozen_by_any();
     gate_frozen_ = false;
     held_ = false;
     suspended_ = false;
+    if (was_frozen) sync_freeze();
     share_ = Scalar(1);
     for (auto& c : saved_) {
       c.theta = updater_.theta();
@@ -219,7 +220,7 @@ class RcacAugmentation {
   /// distrusts its measurement (AutopilotParams::cascade_hold). reset() releases it.
   void hold(bool on) noexcept {
     held_ = on;
-    updater_.freeze(held_ || gate_frozen_ || suspended_);
+    sync_freeze();
   }
   bool held() const noexcept { return held_; }
 
@@ -227,7 +228,7 @@ class RcacAugmentation {
   /// releases it.
   void suspend(bool on) noexcept {
     suspended_ = on;
-    updater_.freeze(held_ || gate_frozen_ || suspended_);
+    sync_freeze();
   }
   bool suspended() const noexcept { return suspended_; }
 
@@ -294,16 +295,17 @@ class RcacAugmentation {
     if (!finite || big || jump) {
       ++gated_;
       hold_left_ = g.hold;
-      if (!gate_frozen_ && !held_ && !suspended_) updater_.freeze(true);
+      const bool was_frozen = frozen_by_any();
       gate_frozen_ = true;
+      if (!was_frozen) sync_freeze();
       return plausible_error_;
     }
     plausible_error_ = error;
     if (hold_left_ > 0) {
       --hold_left_;
     } else if (gate_frozen_) {
-      if (!held_ && !suspended_) updater_.freeze(false);
       gate_frozen_ = false;
+      if (!frozen_by_any()) sync_freeze();
     }
     return error;
   }
@@ -379,6 +381,10 @@ class RcacAugmentation {
   Scalar output_ = Scalar(0);
   Scalar z_ = Scalar(0);
   StepStatus status_ = StepStatus::not_configured;
+  // Adaptation is frozen while any of the three reasons holds: the gate, hold() (the cascade hold)
+  // and suspend() (the supervisor); the updater's freeze follows them from this one place.
+  bool frozen_by_any() const noexcept { return gate_frozen_ || held_ || suspended_; }
+  void sync_freeze() noexcept { updater_.freeze(frozen_by_any()); }
   // Supervision (set_share, suspend, checkpoints).
   struct Saved {
     Vector theta = Vector::Zero();
