@@ -2,7 +2,7 @@
 // translation unit (the largest instantiation of the suite; compiled in parallel with the others).
 #include <cmath>
 
-#include "rcac/vehicle/plant_params.hpp"
+#include "rcac/sim/plant_params.hpp"
 #include "vehicle_kernels.hpp"
 
 extern "C" RCAC_BENCH_NOINLINE void kernel_autopilot_f(void* s, const void* in, void* out) {

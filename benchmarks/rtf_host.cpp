@@ -1,5 +1,5 @@
 // Closed-loop real-time factor: the simulation (plant + sensors + wind + faults + autopilot,
-// include/rcac/vehicle/simulation.hpp, default SimulationParams: sensor noise, default wind) flying the
+// include/rcac/sim/simulation.hpp, default SimulationParams: sensor noise, default wind) flying the
 // order-2 Hilbert mission (4 x 4 grid, 5 m, 10 m up) from the ground for 60 s of simulated time
 // (24,000 autopilot ticks at 400 Hz, 3 plant RK4 steps each), on one thread. Fixed: Autopilot<float>;
 // adaptive: AdaptiveAutopilot<float> with default_adaptive_params (RCAC on all 12 axes).
@@ -13,9 +13,9 @@
 #include <cstdlib>
 #include <vector>
 
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/mission.hpp"
-#include "rcac/vehicle/simulation.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/mission.hpp"
+#include "rcac/sim/simulation.hpp"
 
 namespace {
 

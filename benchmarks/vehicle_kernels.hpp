@@ -6,8 +6,8 @@
 #pragma once
 
 #include "kernels.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/plant.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/plant.hpp"
 
 namespace rcac_bench {
 

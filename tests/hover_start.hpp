@@ -1,7 +1,7 @@
 // Puts a simulation in hover 10 m up (NED z = -10) and returns the setpoint that holds it there.
 #pragma once
 
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/sim/sim.hpp"
 
 namespace rcac_test {
 

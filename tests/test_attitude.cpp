@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "rcac/vehicle/attitude_control.hpp"
+#include "rcac/autopilot/attitude_control.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

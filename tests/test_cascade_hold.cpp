@@ -10,8 +10,8 @@
 #include "bit_identical.hpp"
 #include "hover_start.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

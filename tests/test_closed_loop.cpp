@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

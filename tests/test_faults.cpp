@@ -1,4 +1,4 @@
-// Sensor faults (vehicle/faults.hpp: gyro burst, gyro spike, stuck and NaN channels, gyro bias
+// Sensor faults (sim/faults.hpp: gyro burst, gyro spike, stuck and NaN channels, gyro bias
 // step), the plant's touchdown velocity, and the augmentation's plausibility gate
 // (control/rcac_augmentation.hpp GateParams; docs/robustness.md).
 #include <catch2/catch.hpp>
@@ -12,8 +12,8 @@
 
 #include "hover_start.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

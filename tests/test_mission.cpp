@@ -9,7 +9,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "rcac/vehicle/mission.hpp"
+#include "rcac/sim/mission.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "rcac/vehicle/mixer.hpp"
-#include "rcac/vehicle/plant_params.hpp"
+#include "rcac/autopilot/mixer.hpp"
+#include "rcac/sim/plant_params.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

@@ -7,8 +7,8 @@
 #include <limits>
 #include <string>
 
-#include "rcac/vehicle/plant.hpp"
-#include "rcac/vehicle/plant_params.hpp"
+#include "rcac/sim/plant.hpp"
+#include "rcac/sim/plant_params.hpp"
 
 using namespace rcac::vehicle;
 using rcac::ErrorCode;

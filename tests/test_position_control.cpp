@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "rcac/vehicle/position_control.hpp"
+#include "rcac/autopilot/position_control.hpp"
 
 using namespace rcac::vehicle;
 

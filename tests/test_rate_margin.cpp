@@ -1,4 +1,4 @@
-// The linearised rate loop (vehicle/rate_margin.hpp) against closed forms, and against the
+// The linearised rate loop (analysis/rate_margin.hpp) against closed forms, and against the
 // simulated vehicle: a fixed-gain flight with K_p just above the predicted limit oscillates near
 // the predicted frequency, one just below does not.
 #include <catch2/catch.hpp>
@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
-#include "rcac/vehicle/rate_margin.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/analysis/rate_margin.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac::vehicle;
 

@@ -1,5 +1,5 @@
 // The RCAC augmentation of one loop axis (control/rcac_augmentation.hpp) and the adaptive
-// autopilot's configuration (vehicle/adaptive_autopilot.hpp): the step equals a hand-driven core
+// autopilot's configuration (autopilot/adaptive_autopilot.hpp): the step equals a hand-driven core
 // pipeline, the applied adaptive share reaches the cost, and a disabled augmentation is the
 // fixed-gain loop bit for bit (axis loop and closed loop).
 #include <catch2/catch.hpp>
@@ -9,8 +9,8 @@
 #include <string>
 
 #include "rcac/control/rcac_augmentation.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac;
 using namespace rcac::control;

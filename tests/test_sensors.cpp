@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac::vehicle;
 using rcac::ErrorCode;

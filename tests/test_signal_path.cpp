@@ -13,7 +13,7 @@
 
 #include "rcac/core/biquad.hpp"
 #include "rcac/core/delay_line.hpp"
-#include "rcac/vehicle/attitude_control.hpp"
+#include "rcac/autopilot/attitude_control.hpp"
 
 using namespace rcac;
 

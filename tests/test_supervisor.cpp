@@ -1,6 +1,6 @@
 // The adaptation's supervisor (control/supervisor.hpp), the augmentation's supervision hooks
 // (share, suspend, checkpoints; control/rcac_augmentation.hpp), the gyro consistency monitor
-// (vehicle/rate_consistency.hpp) and, in closed loop, the property the supervisor exists for: a
+// (autopilot/rate_consistency.hpp) and, in closed loop, the property the supervisor exists for: a
 // gyro fault the gate cannot see is detected and the adapted gains never keep what they learned
 // from it (docs/robustness.md "The supervisor").
 #include <catch2/catch.hpp>
@@ -13,9 +13,9 @@
 #include "hover_start.hpp"
 #include "rcac/control/rcac_augmentation.hpp"
 #include "rcac/control/supervisor.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/rate_consistency.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/autopilot/rate_consistency.hpp"
+#include "rcac/sim/sim.hpp"
 
 using namespace rcac;
 using namespace rcac::vehicle;

@@ -29,8 +29,8 @@
 #include "flight.hpp"
 #include "metrics.hpp"
 #include "oscillation.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/sim.hpp"
 #include "rcac_config.hpp"
 
 namespace quadcopter::experiment {

@@ -9,7 +9,7 @@
 
 #include "../common/output_file.hpp"
 #include "flight_impl.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
 #include "rcac_config_impl.hpp"
 
 namespace quadcopter {

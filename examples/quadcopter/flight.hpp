@@ -117,7 +117,7 @@ struct FlightOptions {
   double fault_beta = 1.0;
   double fault_time = 0.0;
   double dropout_start = 0.0, dropout_end = 0.0;  ///< s, [start, end)
-  // Sensor faults (rcac::vehicle::FaultParams, include/rcac/vehicle/faults.hpp), all off here.
+  // Sensor faults (rcac::vehicle::FaultParams, include/rcac/sim/faults.hpp), all off here.
   double burst_sigma = 0.0, burst_start = 0.0, burst_end = 0.0;  ///< rad/s; s, [start, end)
   int spike_axis = -1;          ///< 0 roll, 1 pitch, 2 yaw; -1 none
   double spike_value = 0.0;     ///< rad/s
@@ -137,7 +137,7 @@ struct FlightOptions {
   std::array<double, 3> attitude_bias{{0.0, 0.0, 0.0}};  ///< rad, body rotation vector
   double attitude_bias_time = 0.0;
 
-  // Vehicle changes (rcac::vehicle::VehicleChange, include/rcac/vehicle/vehicle_change.hpp): the
+  // Vehicle changes (rcac::vehicle::VehicleChange, include/rcac/sim/vehicle_change.hpp): the
   // autopilot is set up for the preset, the plant flies the changed vehicle.
   double mass_scale = 1.0;
   std::array<double, 3> inertia_scale{{1.0, 1.0, 1.0}};

@@ -12,8 +12,8 @@
 
 #include "flight.hpp"
 #include "metrics.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
-#include "rcac/vehicle/vehicle.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/sim/sim.hpp"
 
 namespace quadcopter {
 

@@ -1,5 +1,5 @@
 // `quadcopter margin`: the stability margins of the linearised body-rate loop
-// (include/rcac/vehicle/rate_margin.hpp, docs/signal_path.md §3) for a set of total proportional
+// (include/rcac/analysis/rate_margin.hpp, docs/signal_path.md §3) for a set of total proportional
 // gains K_p = alpha K_p,fixed + theta_p, and the K_p at which the loop loses stability.
 //
 // Errors: one line `quadcopter margin: --flag: what is wrong` on stderr, exit status 2.
@@ -17,7 +17,7 @@
 
 #include "../common/output_file.hpp"
 #include "flight_impl.hpp"
-#include "rcac/vehicle/rate_margin.hpp"
+#include "rcac/analysis/rate_margin.hpp"
 
 namespace quadcopter {
 

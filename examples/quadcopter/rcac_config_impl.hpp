@@ -5,7 +5,7 @@
 #include <array>
 
 #include "rcac_config.hpp"
-#include "rcac/vehicle/adaptive_autopilot.hpp"
+#include "rcac/autopilot/adaptive_autopilot.hpp"
 
 namespace quadcopter {
 

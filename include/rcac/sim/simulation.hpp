@@ -11,12 +11,12 @@
 
 #include "rcac/core/delay_line.hpp"
 #include "rcac/core/error.hpp"
-#include "rcac/vehicle/autopilot.hpp"
-#include "rcac/vehicle/faults.hpp"
-#include "rcac/vehicle/plant.hpp"
-#include "rcac/vehicle/sensors.hpp"
-#include "rcac/vehicle/vehicle_change.hpp"
-#include "rcac/vehicle/wind.hpp"
+#include "rcac/autopilot/autopilot.hpp"
+#include "rcac/sim/faults.hpp"
+#include "rcac/sim/plant.hpp"
+#include "rcac/sim/sensors.hpp"
+#include "rcac/sim/vehicle_change.hpp"
+#include "rcac/sim/wind.hpp"
 
 namespace rcac::vehicle {
 

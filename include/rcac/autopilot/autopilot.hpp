@@ -18,11 +18,11 @@
 #include "rcac/control/supervisor.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
-#include "rcac/vehicle/attitude_control.hpp"
-#include "rcac/vehicle/mixer.hpp"
-#include "rcac/vehicle/position_control.hpp"
-#include "rcac/vehicle/rate_consistency.hpp"
-#include "rcac/vehicle/types.hpp"
+#include "rcac/autopilot/attitude_control.hpp"
+#include "rcac/autopilot/mixer.hpp"
+#include "rcac/autopilot/position_control.hpp"
+#include "rcac/autopilot/rate_consistency.hpp"
+#include "rcac/autopilot/types.hpp"
 
 namespace rcac::vehicle {
 

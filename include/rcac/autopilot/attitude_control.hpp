@@ -14,7 +14,7 @@
 #include "rcac/core/biquad.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
-#include "rcac/vehicle/types.hpp"
+#include "rcac/autopilot/types.hpp"
 
 namespace rcac::vehicle {
 

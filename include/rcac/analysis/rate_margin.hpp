@@ -36,9 +36,9 @@
 #include <vector>
 
 #include "rcac/core/biquad.hpp"
-#include "rcac/vehicle/attitude_control.hpp"
-#include "rcac/vehicle/mixer.hpp"
-#include "rcac/vehicle/plant.hpp"
+#include "rcac/autopilot/attitude_control.hpp"
+#include "rcac/autopilot/mixer.hpp"
+#include "rcac/sim/plant.hpp"
 
 namespace rcac::vehicle {
 

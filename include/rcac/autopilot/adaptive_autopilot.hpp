@@ -20,7 +20,7 @@
 
 #include "rcac/control/rcac_augmentation.hpp"
 #include "rcac/core/error.hpp"
-#include "rcac/vehicle/autopilot.hpp"
+#include "rcac/autopilot/autopilot.hpp"
 
 namespace rcac::vehicle {
 

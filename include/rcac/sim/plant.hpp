@@ -15,8 +15,8 @@
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
-#include "rcac/vehicle/plant_params.hpp"
-#include "rcac/vehicle/types.hpp"
+#include "rcac/sim/plant_params.hpp"
+#include "rcac/autopilot/types.hpp"
 
 namespace rcac::vehicle {
 

@@ -17,7 +17,7 @@
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
-#include "rcac/vehicle/types.hpp"
+#include "rcac/autopilot/types.hpp"
 
 namespace rcac::vehicle {
 

@@ -16,7 +16,7 @@
 #include "rcac/control/axis_loop.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
-#include "rcac/vehicle/types.hpp"
+#include "rcac/autopilot/types.hpp"
 
 namespace rcac::vehicle {
 

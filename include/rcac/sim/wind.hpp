@@ -12,8 +12,8 @@
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
-#include "rcac/vehicle/random.hpp"
-#include "rcac/vehicle/types.hpp"
+#include "rcac/sim/random.hpp"
+#include "rcac/autopilot/types.hpp"
 
 namespace rcac::vehicle {
 
