@@ -196,6 +196,47 @@ TEMPLATE_TEST_CASE("axis loop: report_applied undoes integration only into satur
   CHECK(loop.state().integrator == Approx(0.2));
 }
 
+TEMPLATE_TEST_CASE("axis loop: previous_saturation blocks the next step's integration toward it",
+                   "[axis_loop]", float, double) {
+  using S = TestType;
+  AxisLoop<S> loop;
+  auto p = pid<S>(S(1), S(1), S(0), S(0.1));
+  p.output_max = S(1.5);
+  p.antiwindup = AntiWindup::previous_saturation;
+  REQUIRE(loop.configure(p).ok());
+  loop.step(S(1), S(0));  // output 1, I: 0 -> 0.1 (nothing saturated before)
+  CHECK(loop.state().integrator == Approx(0.1));
+  loop.report_applied(S(0.5));  // the mixer cut it: unlike conditional, this step keeps its I
+  CHECK(loop.state().integrator == Approx(0.1));
+  loop.step(S(1), S(0));  // saturated high last step: e > 0 is not integrated
+  CHECK(loop.state().integrator == Approx(0.1));
+  loop.step(S(-1), S(0));  // e < 0 unwinds at once
+  CHECK(loop.state().integrator == Approx(0.0).margin(1e-7));
+  // The loop's own limit counts too: output 3 + I > 1.5 is clipped, the next step holds I.
+  loop.step(S(3), S(0));
+  const S held = loop.state().integrator;
+  CHECK(loop.state().saturated);
+  loop.step(S(3), S(0));
+  CHECK(loop.state().integrator == Approx(double(held)));
+}
+
+TEMPLATE_TEST_CASE("axis loop: the integrator reduction of PX4's rate controller", "[axis_loop]",
+                   float, double) {
+  using S = TestType;
+  AxisLoop<S> loop;
+  auto p = pid<S>(S(0), S(2), S(0), S(0.01));
+  p.integrator_reduction_error = S(4);
+  REQUIRE(loop.configure(p).ok());
+  // I += max(0, 1 - (e/4)^2) K_i e dt: e = 2 integrates 0.75 of 0.04, e = 5 nothing.
+  loop.step(S(2), S(0));
+  CHECK(loop.state().integrator == Approx(0.75 * 2 * 2 * 0.01).epsilon(1e-6));
+  loop.step(S(5), S(0));
+  CHECK(loop.state().integrator == Approx(0.75 * 2 * 2 * 0.01).epsilon(1e-6));
+  loop.step(S(-1), S(0));
+  CHECK(loop.state().integrator ==
+        Approx(0.75 * 2 * 2 * 0.01 - (1 - 1.0 / 16) * 2 * 1 * 0.01).epsilon(1e-6));
+}
+
 TEMPLATE_TEST_CASE("axis loop: a non-finite input outputs the trim and keeps the state",
                    "[axis_loop]", float, double) {
   using S = TestType;
@@ -265,6 +306,12 @@ TEMPLATE_TEST_CASE("axis loop: configure names the rejected parameter", "[axis_l
       {with([](auto& p) { p.output_min = S(0.5); }), "output_min", ErrorCode::not_positive},
       {with([](auto& p) { p.dt = S(0); }), "dt", ErrorCode::not_positive},
       {with([&](auto& p) { p.dt = nan; }), "dt", ErrorCode::non_finite},
+      {with([](auto& p) { p.integrator_reduction_error = S(0); }), "integrator_reduction_error",
+       ErrorCode::not_positive},
+      {with([&](auto& p) { p.integrator_reduction_error = nan; }), "integrator_reduction_error",
+       ErrorCode::not_positive},
+      {with([](auto& p) { p.antiwindup = static_cast<AntiWindup>(5); }), "antiwindup",
+       ErrorCode::out_of_range},
   };
   for (const auto& c : cases) {
     const ConfigError e = loop.configure(c.p);

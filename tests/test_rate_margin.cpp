@@ -99,7 +99,7 @@ struct Hover {
   double rms_early = 0, rms_late = 0, peak_hz = 0;
 };
 
-Hover hover_with_pitch_gain(double kp) {
+Hover hover_with_pitch_gain(double kp, bool px4 = false) {
   SimulationParams sp;
   sp.sensors.gyro_noise = 0.0;
   sp.sensors.attitude_noise = 0.0;
@@ -107,6 +107,7 @@ Hover hover_with_pitch_gain(double kp) {
   sp.sensors.velocity_noise = 0.0;
   sp.sensors.acceleration_noise = 0.0;
   AutopilotParams<double> ap;
+  if (px4) follow_px4_rate_control(ap.attitude);
   ap.attitude.rate_p[1] = kp;
   auto sim = std::make_unique<Simulation<Autopilot<double>>>();
   REQUIRE(sim->configure(sp, ap).ok());
@@ -161,6 +162,38 @@ TEST_CASE("rate margin: the simulated vehicle oscillates just above the predicte
   INFO("limit K_p " << l.kp << " at " << l.frequency_hz << " Hz; above: " << above.rms_early
                     << " -> " << above.rms_late << " peak " << above.peak_hz
                     << " Hz; below: " << below.rms_early << " -> " << below.rms_late);
+  CHECK(above.rms_late > 10.0 * above.rms_early);
+  CHECK(above.peak_hz == Approx(l.frequency_hz).epsilon(0.1));
+  CHECK(below.rms_late < 0.5 * below.rms_early);
+}
+
+TEST_CASE("rate margin: on PX4's D path too the prediction holds in the simulation", "[rate_margin]") {
+  // D from the notched and low-passed gyro through PX4's AlphaFilter, 40 Hz gyro low-pass, PX4's
+  // integration and anti-windup (linear behaviour: nothing saturates near the limit at first).
+  const PlantParams plant = x500();
+  AttitudeControlParams<double> ap;
+  follow_px4_rate_control(ap);
+  RateLoopModel m = rate_loop_model(plant, ap, 1, 400.0, 2);
+  CHECK(m.derivative_of_filtered);
+  CHECK(m.alpha_derivative_filter);
+  RateKpLimit l = rate_kp_limit(m);
+  REQUIRE(l.found);
+  m = rate_loop_model(plant, ap, 1, 400.0, 2, 1.0, 0.0, l.frequency_hz);
+  l = rate_kp_limit(m);
+  REQUIRE(l.found);
+  // The paper-era path's limit differs: the test compares the right model.
+  AttitudeControlParams<double> paper;
+  paper.gyro_cutoff_hz = 40.0;
+  RateLoopModel mp = rate_loop_model(plant, paper, 1, 400.0, 2, 1.0, 0.0, l.frequency_hz);
+  const RateKpLimit lp = rate_kp_limit(mp);
+  REQUIRE(lp.found);
+  CHECK(std::abs(lp.kp - l.kp) > 0.01 * l.kp);
+  const Hover above = hover_with_pitch_gain(1.08 * l.kp, true);
+  const Hover below = hover_with_pitch_gain(0.92 * l.kp, true);
+  INFO("PX4 path: limit K_p " << l.kp << " at " << l.frequency_hz << " Hz (paper-era path at 40 Hz: "
+                              << lp.kp << "); above: " << above.rms_early << " -> " << above.rms_late
+                              << " peak " << above.peak_hz << " Hz; below: " << below.rms_early
+                              << " -> " << below.rms_late);
   CHECK(above.rms_late > 10.0 * above.rms_early);
   CHECK(above.peak_hz == Approx(l.frequency_hz).epsilon(0.1));
   CHECK(below.rms_late < 0.5 * below.rms_early);

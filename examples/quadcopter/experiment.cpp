@@ -80,6 +80,7 @@ quadcopter::FlightOptions flight_options(const FlightSpec& spec) {
   o.gyro_notch_hz = spec.signal.notch_hz;
   o.gyro_notch_bw_hz = spec.signal.notch_bw_hz;
   o.latency = spec.signal.latency;
+  o.rate_control = spec.signal.rate_control;
   if (!spec.adaptive) return o;
   // The paper's augmentations: no attitude deadzone, no box projections but the configuration's,
   // no leakage on G_v, no supervisor.
@@ -117,7 +118,8 @@ std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string
                                 "--log-every",   std::to_string(o.log_every),
                                 "--gyro-cutoff", exact(o.gyro_cutoff_hz),
                                 "--gyro-notch",  exact(o.gyro_notch_hz) + "," + exact(o.gyro_notch_bw_hz),
-                                "--latency",     std::to_string(o.latency)};
+                                "--latency",     std::to_string(o.latency),
+                                "--rate-control", o.rate_control};
   if (!spec.adaptive) return a;
   if (spec.rcac) {
     // The file gives the widths and protections; the configuration the deadzone's kind.
@@ -447,7 +449,8 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
   settings["signal"] = {{"gyro_cutoff_hz", o.signal.gyro_cutoff_hz},
                         {"notch_hz", o.signal.notch_hz},
                         {"notch_bw_hz", o.signal.notch_bw_hz},
-                        {"latency", o.signal.latency}};
+                        {"latency", o.signal.latency},
+                        {"rate_control", o.signal.rate_control}};
   settings["oscillation"] = {{"signal", "pitch-rate error (rate set-point - true pitch rate)"},
                              {"window_s", op.window_s},
                              {"overlap", op.overlap},

@@ -3,6 +3,7 @@
 // flight_options.cpp's functions, so that they have one name, help text and validator.
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@ struct ExperimentFlags {
   double n1_s = 0.02, n2_s1 = 0.02, n2_a = 1000, n3_s1 = 0.02, n3_s2 = 0.05;
   std::vector<double> notch;
   std::vector<CLI::Option*> widths;
+  std::map<std::string, CLI::Option*> signal_flags;  // the signal-path flags, by name
 
   explicit ExperimentFlags(CLI::App& app) {
     o.progress = true;
@@ -80,7 +82,13 @@ struct ExperimentFlags {
     width("--n2-a", n2_a, "N2 curvature a, 1/(rad/s)^2");
     width("--n3-s1", n3_s1, "N3 (smooth deadzone) half-width s1, rad/s");
     width("--n3-s2", n3_s2, "N3 end of the transition s2 (> s1), rad/s");
-    add_signal_path_options(app, o.signal.gyro_cutoff_hz, notch, o.signal.latency);
+    add_signal_path_options(app, o.signal.gyro_cutoff_hz, notch, o.signal.latency, &signal_flags);
+    signal_flags["--rate-control"] =
+        app.add_option("--rate-control", o.signal.rate_control,
+                       "rate controller and gyro path, as quadcopter fly --rate-control: paper or px4 "
+                       "(--gyro-cutoff default 40 Hz)")
+            ->check(CLI::IsMember({"paper", "px4"}))
+            ->capture_default_str();
     add_rcac_config_option(
         app, o.rcac_config,
         "; each configuration still sets the pitch-rate deadzone kind, whose widths then come "
@@ -120,6 +128,8 @@ struct ExperimentFlags {
     dz.smooth.s1 = Scalar(n3_s1);
     dz.smooth.s2 = Scalar(n3_s2);
     notch_values(notch, o.signal.notch_hz, o.signal.notch_bw_hz);
+    if (o.signal.rate_control == "px4" && signal_flags.at("--gyro-cutoff")->count() == 0)
+      o.signal.gyro_cutoff_hz = 40.0;  // PX4's IMU_GYRO_CUTOFF from v1.12 on
     std::string width_flag;
     for (const CLI::Option* w : widths)
       if (w->count() > 0 && width_flag.empty()) width_flag = w->get_name();

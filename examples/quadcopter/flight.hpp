@@ -162,6 +162,11 @@ struct FlightOptions {
   double gyro_notch_hz = 0.0;      ///< PX4 IMU_GYRO_NF0_FRQ: notch centre (0: no notch)
   double gyro_notch_bw_hz = 20.0;  ///< PX4 IMU_GYRO_NF0_BW: notch width
   int latency = 2;                 ///< command latency, autopilot periods
+  /// The rate controller and gyro path: "paper" (rcac's loop of the paper's era: D from the
+  /// notched gyro, clamp and conditional anti-windup inside the loop) or "px4" (PX4 v1.15's,
+  /// rcac::vehicle::follow_px4_rate_control; G_omega then runs at the step rate, as PX4's rate
+  /// loop runs on every gyro sample, and the gyro cut-off defaults to PX4's 40 Hz).
+  std::string rate_control = "paper";
   /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)

@@ -251,6 +251,10 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   ap.velocity_rate_hz = std::min(ap.velocity_rate_hz, ap.step_rate_hz);
   ap.attitude_rate_hz = std::min(ap.attitude_rate_hz, ap.step_rate_hz);
   ap.rate_rate_hz = std::min(ap.rate_rate_hz, ap.step_rate_hz);
+  if (o.rate_control == "px4") {
+    rcac::vehicle::follow_px4_rate_control(ap.attitude);
+    ap.rate_rate_hz = ap.step_rate_hz;
+  }
   ap.position.alpha_position = Scalar(o.alpha_r);
   ap.position.alpha_velocity = Scalar(o.alpha_v);
   ap.attitude.alpha_attitude = Scalar(o.alpha_q);

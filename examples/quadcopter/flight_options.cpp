@@ -211,6 +211,14 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
       app, o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at min(100, rate) Hz)");
   // The gyro path G_omega sees and the command latency (docs/signal_path.md).
   add_signal_path_options(app, o.gyro_cutoff_hz, c.gyro_notch, o.latency, &c.opt);
+  c.opt["--rate-control"] =
+      app.add_option("--rate-control", o.rate_control,
+                     "rate controller and gyro path: paper (the paper's era: D from the notched gyro, "
+                     "clamp and anti-windup in the loop) or px4 (PX4 v1.15: D from the filtered gyro, "
+                     "i_factor, anti-windup from the mixer's saturation, no clamp; G_omega at --rate, "
+                     "--gyro-cutoff default 40 Hz)")
+          ->check(CLI::IsMember({"paper", "px4"}))
+          ->capture_default_str();
   add("--rate-p", c.rate_p,
       "G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P): one value "
       "(roll and pitch) or ROLL,PITCH,YAW (default 0.15,0.15,0.2)")
@@ -565,6 +573,7 @@ void finish_flight_options(FlightFlags& c) {
   if (c.given("--wind")) o.wind = three(c.wind, "--wind", false);
   if (c.given("--gust")) o.gust = three(c.gust, "--gust", true);
   notch_values(c.gyro_notch, o.gyro_notch_hz, o.gyro_notch_bw_hz);
+  if (o.rate_control == "px4" && !c.given("--gyro-cutoff")) o.gyro_cutoff_hz = 40.0;  // PX4 v1.12 on
   if (c.given("--rate-p")) {
     if (c.rate_p.size() == 1) c.rate_p = {c.rate_p[0], c.rate_p[0], o.rate_p[2]};
     o.rate_p = three(c.rate_p, "--rate-p", false);

@@ -36,7 +36,12 @@ void add_margin_options(CLI::App& app, MarginArgs& a) {
       ->check(CLI::IsMember({"roll", "pitch", "yaw"}))
       ->capture_default_str();
   add_rate_option(app, a.rate_hz, "rate-loop rate, Hz");
-  add_signal_path_options(app, a.cutoff, a.notch, a.latency);
+  add_signal_path_options(app, a.cutoff, a.notch, a.latency, &a.flags);
+  app.add_option("--rate-control", a.rate_control,
+                 "the rate loop's D path, as fly --rate-control: paper (D from the notched gyro) or "
+                 "px4 (from the filtered gyro, PX4's AlphaFilter; --gyro-cutoff default 40 Hz)")
+      ->check(CLI::IsMember({"paper", "px4"}))
+      ->capture_default_str();
   app.add_option("--alpha", a.alpha, "scale of the fixed gains (K_i, K_d; K_p is swept), >= 0")
       ->check(check::non_negative())
       ->capture_default_str();
@@ -67,7 +72,10 @@ int run_margin(const MarginArgs& args) {
   using namespace rcac::vehicle;
   const std::string &preset = args.preset, &axis = args.axis, &json_path = args.json_path;
   const std::string &along_path = args.along_path, &along_out = args.along_out;
-  const double rate_hz = args.rate_hz, cutoff = args.cutoff, alpha = args.alpha, theta_i = args.theta_i,
+  const bool px4 = args.rate_control == "px4";
+  const bool cutoff_given = args.flags.count("--gyro-cutoff") && args.flags.at("--gyro-cutoff")->count() > 0;
+  const double cutoff = px4 && !cutoff_given ? 40.0 : args.cutoff;
+  const double rate_hz = args.rate_hz, alpha = args.alpha, theta_i = args.theta_i,
                along_every = args.along_every;
   const int latency = args.latency;
   const std::vector<double>& notch = args.notch;
@@ -93,6 +101,7 @@ int run_margin(const MarginArgs& args) {
 
   const PlantParams plant = detail::preset(preset);
   AttitudeControlParams<double> ap;
+  if (px4) follow_px4_rate_control(ap);
   ap.gyro_cutoff_hz = cutoff;
   ap.gyro_notch_hz = notch_hz;
   ap.gyro_notch_bandwidth_hz = notch_bw;
@@ -116,8 +125,8 @@ int run_margin(const MarginArgs& args) {
               "K_i %.4g, K_d %.4g\n",
               preset.c_str(), axis.c_str(), m.inertia, m.max_moment, m.motor_time_constant, m.ki,
               m.kd);
-  std::printf("gyro low-pass %g Hz, notch %g Hz (bw %g), latency %d periods at %g Hz\n", cutoff,
-              notch_hz, notch_bw, latency, rate_hz);
+  std::printf("gyro low-pass %g Hz, notch %g Hz (bw %g), latency %d periods at %g Hz, %s D path\n",
+              cutoff, notch_hz, notch_bw, latency, rate_hz, px4 ? "PX4's" : "the paper-era");
   if (limit.found)
     std::printf("stable for K_p from %.4f up to %.4f; at the upper limit the loop oscillates at "
                 "%.2f Hz\n",
@@ -213,6 +222,7 @@ int run_margin(const MarginArgs& args) {
                   {"gyro_notch_hz", notch_hz},
                   {"gyro_notch_bw_hz", notch_bw},
                   {"latency", latency},
+                  {"rate_control", args.rate_control},
                   {"alpha", alpha},
                   {"theta_i", theta_i},
                   {"kp_fixed", ap.rate_p[ax]}};

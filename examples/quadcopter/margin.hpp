@@ -2,6 +2,7 @@
 // body-rate loop.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,8 @@ struct MarginArgs {
   double rate_hz = 400.0, cutoff = 30.0, alpha = 1.0, theta_i = 0.0, along_every = 1.0;
   int latency = 2;
   std::vector<double> notch, kps;
+  std::string rate_control = "paper";  ///< "paper" or "px4" (AttitudeControl's D path, as fly)
+  std::map<std::string, CLI::Option*> flags;  ///< the signal-path flags (was --gyro-cutoff given)
 };
 
 void add_margin_options(CLI::App& app, MarginArgs& args);

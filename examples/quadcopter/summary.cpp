@@ -76,7 +76,8 @@ std::string summary_json(const FlightOptions& o, const FlightSummary& s,
   j["signal_path"] = {{"gyro_cutoff_hz", o.gyro_cutoff_hz},
                       {"gyro_notch_hz", o.gyro_notch_hz},
                       {"gyro_notch_bw_hz", o.gyro_notch_bw_hz},
-                      {"latency_periods", o.latency}};
+                      {"latency_periods", o.latency},
+                      {"rate_control", o.rate_control}};
   j["rate_p"] = vec3(o.rate_p);
   j["alpha"] = {{"r", o.alpha_r}, {"v", o.alpha_v}, {"q", o.alpha_q}, {"omega", o.alpha_w}};
   j["noise"] = {{"gyro", o.gyro_noise},         {"gyro_bias", vec3(o.gyro_bias)},

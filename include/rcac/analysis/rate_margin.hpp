@@ -11,7 +11,8 @@
 //   C(q) F(q) = (K_p + K_i T q/(1 − q)) · (LP(q) N(q) + K_q A(q)) + K_d N(q) (1 − q)/T g/(1 − (1 − g) q),
 //
 // (q = z^{-1}; I from e_0..e_{k-1} as AxisLoop integrates; D the first-order-filtered backward
-// difference of the notched gyro, g = 1 − exp(−2π f_D T); K_q A(q) the attitude loop G_q closed
+// difference of the notched gyro, g = 1 − exp(−2π f_D T), or with PX4's path that of the notched
+// and low-passed gyro, K_d LP(q) N(q) ..., g = T/(T + 1/(2π f_D)); K_q A(q) the attitude loop G_q closed
 // around it, A = T (1 + q)/(2 (1 − q)) the attitude from the rate), the command latency q^{-d}, and the
 // plant from a normalised moment held over one period to the sampled body rate: a first-order
 // rotor lag of time constant τ (the X500's asymmetric up/down lag enters through its describing
@@ -55,6 +56,11 @@ struct RateLoopModel {
   /// loop; 0 opens it.
   double attitude_p = 6.5;
   double derivative_cutoff_hz = 30;  ///< f_D (PX4 IMU_DGYRO_CUTOFF)
+  /// D differentiates the low-passed (and notched) gyro, as PX4 since v1.11; false: the notched
+  /// gyro only (AttitudeControlParams::angular_acceleration_input).
+  bool derivative_of_filtered = false;
+  /// The D filter's gain is PX4's AlphaFilter T/(T + 1/(2 pi f_D)); false: 1 - exp(-2 pi f_D T).
+  bool alpha_derivative_filter = false;
   double gyro_cutoff_hz = 30;        ///< low-pass (PX4 IMU_GYRO_CUTOFF); 0: off
   double notch_hz = 0;               ///< notch centre (PX4 IMU_GYRO_NF0_FRQ); 0: off
   double notch_bandwidth_hz = 20;    ///< notch width (PX4 IMU_GYRO_NF0_BW)
@@ -129,7 +135,8 @@ inline RateLoopPolynomials rate_loop_polynomials(const RateLoopModel& m, double 
   biquad_polys(
       Biquad<double>::design(Biquad<double>::notch(m.rate_hz, m.notch_hz, m.notch_bandwidth_hz)),
       nn, nd);
-  const double g = 1.0 - std::exp(-2.0 * 3.14159265358979323846 * m.derivative_cutoff_hz * T);
+  const double w_d = 2.0 * 3.14159265358979323846 * m.derivative_cutoff_hz;
+  const double g = m.alpha_derivative_filter ? T / (T + 1.0 / w_d) : 1.0 - std::exp(-w_d * T);
   const QPolynomial dd{1.0, -(1.0 - g)};
   // The PI acts on e = ω_sp − F ω with ω_sp = −K_q θ from G_q (setpoint held), θ the sampled
   // attitude, θ = A ω with A = T (1 + q)/(2 (1 − q)) (trapezoidal integral of the rate):
@@ -144,8 +151,11 @@ inline RateLoopPolynomials rate_loop_polynomials(const RateLoopModel& m, double 
     x_den = mul(mul({2.0, -2.0}, nd), ld);
   }
   const QPolynomial pif_num = mul(pi_num, x_num), pif_den = mul(pi_den, x_den);
-  // D on the notched gyro: K_d g/T (1 − q) N / (N_d (1 − (1 − g) q)).
-  const QPolynomial d_num = mul({m.kd * g / T, -m.kd * g / T}, nn), d_den = mul(nd, dd);
+  // D on the notched gyro: K_d g/T (1 − q) N / (N_d (1 − (1 − g) q)); on the filtered gyro
+  // the low-pass LP/LP_d multiplies it.
+  const QPolynomial d_in_num = m.derivative_of_filtered ? mul(nn, ln) : nn;
+  const QPolynomial d_in_den = m.derivative_of_filtered ? mul(nd, ld) : nd;
+  const QPolynomial d_num = mul({m.kd * g / T, -m.kd * g / T}, d_in_num), d_den = mul(d_in_den, dd);
   RateLoopPolynomials p;
   p.controller_num = add(mul(pif_num, d_den), mul(d_num, pif_den));
   p.controller_den = mul(pif_den, d_den);
@@ -386,11 +396,13 @@ inline RateLoopModel rate_loop_model(const PlantParams& plant, const AttitudeCon
   }
   m.motor_time_constant =
       equivalent_time_constant(plant.motor_time_constant_up, plant.motor_time_constant_down, f_ref_hz);
-  m.ki = alpha * ap.rate_i[i] + theta_i;
-  m.kd = alpha * ap.rate_d[i];
+  m.ki = alpha * ap.rate_k[i] * ap.rate_i[i] + theta_i;
+  m.kd = alpha * ap.rate_k[i] * ap.rate_d[i];
   // G_q's yaw gain is applied to the yaw-weighted error; for roll and pitch it is MC_*_P.
   m.attitude_p = alpha * ap.attitude_p[i];
   m.derivative_cutoff_hz = ap.angular_acceleration_cutoff_hz;
+  m.derivative_of_filtered = ap.angular_acceleration_input == AngularAccelerationInput::filtered_gyro;
+  m.alpha_derivative_filter = ap.angular_acceleration_filter == AngularAccelerationFilter::alpha;
   m.gyro_cutoff_hz = ap.gyro_cutoff_hz;
   m.notch_hz = ap.gyro_notch_hz;
   m.notch_bandwidth_hz = ap.gyro_notch_bandwidth_hz;

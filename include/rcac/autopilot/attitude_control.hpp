@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <string_view>
 
 #include "rcac/control/axis_loop.hpp"
@@ -120,6 +121,21 @@ Quat<Scalar> weighted_attitude_setpoint(const Quat<Scalar>& q, const Quat<Scalar
   return unit(Quat<Scalar>(q_red * yaw_part));
 }
 
+/// What the rate loop's D term differentiates.
+enum class AngularAccelerationInput {
+  notched_gyro,   ///< the notched gyro, before the low-pass (rcac's path before PX4 conformance)
+  filtered_gyro,  ///< the notched and low-passed gyro G_omega flies on (PX4 since v1.11)
+};
+
+/// How the differentiated gyro is low-passed at angular_acceleration_cutoff_hz (f, period T).
+enum class AngularAccelerationFilter {
+  /// y += g (x - y), g = 1 - exp(-2 pi f T): exact for an input held over each period.
+  exponential,
+  /// PX4's AlphaFilter: y += a (x - y), a = T / (T + tau), tau = 1 / (2 pi f) (PX4's
+  /// IMU_DGYRO_CUTOFF path since 2021; -3 dB at 24.9 Hz for 30 Hz at 400 Hz).
+  alpha,
+};
+
 template <class Scalar>
 struct AttitudeControlParams {
   // G_q, PX4 MC_ROLL_P / MC_PITCH_P (older default 6.5) and MC_YAW_P, rad/s per rad.
@@ -133,14 +149,31 @@ struct AttitudeControlParams {
   Vec3<Scalar> rate_i{Scalar(0.2), Scalar(0.2), Scalar(0.1)};
   Vec3<Scalar> rate_d{Scalar(0.003), Scalar(0.003), Scalar(0)};
   Vec3<Scalar> rate_integrator_limit{Scalar(0.3), Scalar(0.3), Scalar(0.3)};  ///< PX4 MC_*R_INT_LIM
+  /// PX4 MC_*RATE_K: multiplies P, I and D (the ideal form K (1 + 1/(s T_i) + s T_d)); >= 0.
+  Vec3<Scalar> rate_k{Scalar(1), Scalar(1), Scalar(1)};
+  /// PX4 MC_*RATE_FF: moment per rad/s of rate set-point, added unscaled by alpha; >= 0.
+  Vec3<Scalar> rate_ff{Scalar(0), Scalar(0), Scalar(0)};
+  /// PX4's integrator reduction (AxisLoopParams::integrator_reduction_error), rad/s of rate
+  /// error; PX4 400 deg/s. +inf: none.
+  Scalar rate_integrator_reduction = std::numeric_limits<Scalar>::infinity();
+  /// The rate loop's anti-windup (control::AntiWindup); PX4: previous_saturation.
+  control::AntiWindup rate_antiwindup = control::AntiWindup::conditional;
+  /// Clamp each axis of the rate loop's moment to +-moment_limit inside the controller. PX4's
+  /// rate controller does not (its allocator limits), so with false the mixer alone limits.
+  bool limit_moment = true;
   Scalar moment_limit = Scalar(1);  ///< |normalised moment| per axis, in (0, 1]
   /// Low-pass on the differentiated gyro that feeds the D term (PX4 IMU_DGYRO_CUTOFF), Hz.
   Scalar angular_acceleration_cutoff_hz = Scalar(30);
+  AngularAccelerationInput angular_acceleration_input = AngularAccelerationInput::notched_gyro;
+  AngularAccelerationFilter angular_acceleration_filter = AngularAccelerationFilter::exponential;
+  /// First-order low-pass (PX4 AlphaFilter) on the yaw moment after the rate loop (PX4
+  /// MC_YAW_TQ_CUTOFF, main since 2025-01: 2 Hz), Hz; 0: off.
+  Scalar yaw_torque_cutoff_hz = Scalar(0);
   /// The gyro path G_omega sees (docs/signal_path.md): a second-order Butterworth low-pass on
   /// the rate the loop, its RCAC error and its regressor use (PX4 IMU_GYRO_CUTOFF, Hz; 0: off),
   /// after an optional notch (PX4 IMU_GYRO_NF0_FRQ / IMU_GYRO_NF0_BW, Hz; centre 0: off). The
-  /// D term differentiates the notched, not the low-passed, gyro, as PX4 does. All at the
-  /// rate loop's rate.
+  /// D term differentiates the gyro named by angular_acceleration_input. All at the rate
+  /// loop's rate.
   Scalar gyro_cutoff_hz = Scalar(30);
   Scalar gyro_notch_hz = Scalar(0);
   Scalar gyro_notch_bandwidth_hz = Scalar(20);
@@ -149,6 +182,26 @@ struct AttitudeControlParams {
   Scalar attitude_dt = Scalar(0.0025);  ///< s (the autopilot sets it from its loop rates)
   Scalar rate_dt = Scalar(0.0025);      ///< s (idem)
 };
+
+/// The rate controller and gyro path of PX4 v1.15 (PX4-Autopilot release v1.15, the
+/// RateControl class and VehicleAngularVelocity) on top of p, which keeps its gains:
+///   * D differentiates the notched and low-passed gyro, through PX4's AlphaFilter at
+///     IMU_DGYRO_CUTOFF (angular_acceleration_cutoff_hz is kept; PX4's default is 30 Hz);
+///   * IMU_GYRO_CUTOFF 40 Hz (PX4 since v1.12);
+///   * the integration scaled by i_factor with PX4's 400 deg/s, PX4's anti-windup from the
+///     previous step's saturation, no clamp inside the rate controller (the mixer limits).
+/// The yaw torque low-pass (MC_YAW_TQ_CUTOFF, 2 Hz) is not in v1.15 (PX4 main since 2025-01)
+/// and stays as p has it. The rate loop's rate is the autopilot's (AutopilotParams; PX4 v1.15
+/// runs its multicopter rate loop at IMU_GYRO_RATEMAX 800 Hz).
+template <class Scalar>
+void follow_px4_rate_control(AttitudeControlParams<Scalar>& p) noexcept {
+  p.gyro_cutoff_hz = Scalar(40);
+  p.angular_acceleration_input = AngularAccelerationInput::filtered_gyro;
+  p.angular_acceleration_filter = AngularAccelerationFilter::alpha;
+  p.rate_integrator_reduction = Scalar(6.9813170079773181);  // 400 deg/s in rad/s
+  p.rate_antiwindup = control::AntiWindup::previous_saturation;
+  p.limit_moment = false;
+}
 
 /// G_q and G_omega, each a three-axis use of the layer-2 loop block.
 template <class Scalar, class AttitudeAugmentation = control::NoAugmentation<Scalar>,
@@ -174,6 +227,22 @@ class AttitudeControl {
     if (auto e = check_nonnegative(p.rate_p, "rate_p")) return e;
     if (auto e = check_nonnegative(p.rate_i, "rate_i")) return e;
     if (auto e = check_nonnegative(p.rate_d, "rate_d")) return e;
+    if (auto e = check_nonnegative(p.rate_k, "rate_k")) return e;
+    if (auto e = check_nonnegative(p.rate_ff, "rate_ff")) return e;
+    if (std::isnan(p.rate_integrator_reduction) || !(p.rate_integrator_reduction > Scalar(0)))
+      return config_error(ErrorCode::not_positive, "rate_integrator_reduction",
+                          "must be > 0 (+inf: none)");
+    if (p.rate_antiwindup != control::AntiWindup::conditional &&
+        p.rate_antiwindup != control::AntiWindup::previous_saturation)
+      return config_error(ErrorCode::out_of_range, "rate_antiwindup", "is not an AntiWindup value");
+    if (p.angular_acceleration_input != AngularAccelerationInput::notched_gyro &&
+        p.angular_acceleration_input != AngularAccelerationInput::filtered_gyro)
+      return config_error(ErrorCode::out_of_range, "angular_acceleration_input",
+                          "is not an AngularAccelerationInput value");
+    if (p.angular_acceleration_filter != AngularAccelerationFilter::exponential &&
+        p.angular_acceleration_filter != AngularAccelerationFilter::alpha)
+      return config_error(ErrorCode::out_of_range, "angular_acceleration_filter",
+                          "is not an AngularAccelerationFilter value");
     for (int i = 0; i < 3; ++i) {
       if (std::isnan(p.rate_integrator_limit[i]) || !(p.rate_integrator_limit[i] > Scalar(0)))
         return config_error(ErrorCode::not_positive, "rate_integrator_limit", "must be > 0");
@@ -182,6 +251,10 @@ class AttitudeControl {
     if (auto e = check_nonnegative(p.alpha_rate, "alpha_rate")) return e;
     if (auto e = check_positive(p.attitude_dt, "attitude_dt")) return e;
     if (auto e = check_positive(p.rate_dt, "rate_dt")) return e;
+    if (!all_finite(p.yaw_torque_cutoff_hz) || p.yaw_torque_cutoff_hz < Scalar(0) ||
+        !(p.yaw_torque_cutoff_hz * p.rate_dt < Scalar(0.5)))
+      return config_error(ErrorCode::out_of_range, "yaw_torque_cutoff_hz",
+                          "must be finite, >= 0 and below half the rate loop's rate");
     return validate_gyro_filters(p);
   }
 
@@ -215,12 +288,15 @@ class AttitudeControl {
       a.alpha = p.alpha_attitude;
       a.dt = p.attitude_dt;
       auto& b = w[static_cast<std::size_t>(i)];
-      b.kp = p.rate_p[i];
-      b.ki = p.rate_i[i];
-      b.kd = p.rate_d[i];
+      b.kp = p.rate_k[i] * p.rate_p[i];
+      b.ki = p.rate_k[i] * p.rate_i[i];
+      b.kd = p.rate_k[i] * p.rate_d[i];
       b.integrator_limit = p.rate_integrator_limit[i];
-      b.output_min = -p.moment_limit;
-      b.output_max = p.moment_limit;
+      b.integrator_reduction_error = p.rate_integrator_reduction;
+      b.antiwindup = p.rate_antiwindup;
+      const Scalar limit = p.limit_moment ? p.moment_limit : std::numeric_limits<Scalar>::infinity();
+      b.output_min = -limit;
+      b.output_max = limit;
       b.alpha = p.alpha_rate;
       b.dt = p.rate_dt;
     }
@@ -232,9 +308,13 @@ class AttitudeControl {
     static_cast<void>(gyro_lowpass_.configure(Gyro::lowpass(Scalar(1) / p.rate_dt, p.gyro_cutoff_hz)));
     static_cast<void>(gyro_notch_.configure(
         Gyro::notch(Scalar(1) / p.rate_dt, p.gyro_notch_hz, p.gyro_notch_bandwidth_hz)));
-    // First-order low-pass, exact for a constant input over one rate-loop period.
-    derivative_gain_ = Scalar(1) - std::exp(-Scalar(2) * Scalar(EIGEN_PI) *
-                                            p.angular_acceleration_cutoff_hz * p.rate_dt);
+    derivative_gain_ = first_order_gain(p.angular_acceleration_filter,
+                                        p.angular_acceleration_cutoff_hz, p.rate_dt);
+    feedforward_ = p.rate_ff.cwiseAbs().maxCoeff() > Scalar(0);
+    yaw_filter_ = p.yaw_torque_cutoff_hz > Scalar(0);
+    yaw_gain_ = yaw_filter_ ? first_order_gain(AngularAccelerationFilter::alpha,
+                                               p.yaw_torque_cutoff_hz, p.rate_dt)
+                            : Scalar(1);
     reset();
     return config_ok();
   }
@@ -251,6 +331,7 @@ class AttitudeControl {
     rates_setpoint_.setZero();
     attitude_error_.setZero();
     tracked_setpoint_ = Quat<Scalar>::Identity();
+    yaw_moment_ = yaw_offset_ = Scalar(0);
   }
 
   /// G_q: body-rate setpoint, rad/s. yaw_rate: feedforward of the yaw setpoint's rate, rad/s
@@ -266,29 +347,50 @@ class AttitudeControl {
     return rates_setpoint_;
   }
 
-  /// G_omega: normalised moment in [-moment_limit, moment_limit]^3, from the measured gyro
-  /// `rates`. The loop (and its augmentation) sees the notched, low-passed gyro; D acts on the
-  /// low-passed derivative of the notched gyro, so a setpoint step does not kick the moment.
-  /// A non-finite gyro sample leaves both filters as they were and the loop outputs its trim.
+  /// G_omega: normalised moment (within +-moment_limit per axis when limit_moment), from the
+  /// measured gyro `rates`. The loop (and its augmentation) sees the notched, low-passed gyro;
+  /// D acts on the low-passed derivative of the gyro named by angular_acceleration_input, so a
+  /// setpoint step does not kick the moment. With yaw_torque_cutoff_hz the yaw moment leaves
+  /// through PX4's first-order low-pass. A non-finite gyro sample leaves the filters as they were
+  /// and the loop outputs its trim.
   Vec3<Scalar> update_rate(const Vec3<Scalar>& rate_sp, const Vec3<Scalar>& rates,
                            bool landed) noexcept {
     const Vec3<Scalar> notched = gyro_notch_.apply(rates);
     filtered_rates_ = gyro_lowpass_.apply(notched);
-    if (all_finite(notched)) {
+    const Vec3<Scalar>& differentiated =
+        params_.angular_acceleration_input == AngularAccelerationInput::filtered_gyro
+            ? filtered_rates_
+            : notched;
+    if (all_finite(differentiated)) {
       if (have_previous_rates_) {
-        const Vec3<Scalar> raw = (notched - previous_rates_) * inverse_rate_dt_;
+        const Vec3<Scalar> raw = (differentiated - previous_rates_) * inverse_rate_dt_;
         angular_acceleration_ += derivative_gain_ * (raw - angular_acceleration_);
       }
-      previous_rates_ = notched;
+      previous_rates_ = differentiated;
       have_previous_rates_ = true;
     }
-    return rate_loop_.step(rate_sp, filtered_rates_, angular_acceleration_, Vec3<Scalar>::Zero(),
-                           landed);
+    const Vec3<Scalar> ff =
+        feedforward_ ? Vec3<Scalar>(params_.rate_ff.cwiseProduct(rate_sp)) : Vec3<Scalar>::Zero();
+    Vec3<Scalar> moment = rate_loop_.step(rate_sp, filtered_rates_, angular_acceleration_, ff, landed);
+    if (yaw_filter_) {
+      yaw_moment_ += yaw_gain_ * (moment[2] - yaw_moment_);
+      yaw_offset_ = yaw_moment_ - moment[2];
+      moment[2] = yaw_moment_;
+    }
+    return moment;
   }
 
   /// The moment the mixer achieved (anti-windup and the rate augmentation's applied control).
+  /// With the yaw torque filter the mixer saw the filtered yaw moment; the loop is told what was
+  /// cut from that, so an unclipped yaw moment reads as the loop's own output.
   void report_applied_moment(const Vec3<Scalar>& moment) noexcept {
-    rate_loop_.report_applied(moment);
+    if (yaw_filter_) {
+      Vec3<Scalar> m = moment;
+      m[2] -= yaw_offset_;
+      rate_loop_.report_applied(m);
+    } else {
+      rate_loop_.report_applied(moment);
+    }
   }
 
   AttitudeLoop& attitude_loop() noexcept { return attitude_loop_; }
@@ -305,6 +407,17 @@ class AttitudeControl {
  private:
   using Gyro = Biquad<Scalar, 3>;
 
+  // The gain g of y += g (x - y) at cut-off f and period T (AngularAccelerationFilter).
+  static Scalar first_order_gain(AngularAccelerationFilter kind, Scalar f, Scalar T) noexcept {
+    const Scalar w = Scalar(2) * Scalar(EIGEN_PI) * f;
+    if (kind == AngularAccelerationFilter::alpha) {
+      // PX4's AlphaFilter::setCutoffFreq: tau = 1 / (2 pi f), alpha = T / (tau + T).
+      const Scalar tau = Scalar(1) / w;
+      return T / (tau + T);
+    }
+    return Scalar(1) - std::exp(-w * T);  // exact for a constant input over one period
+  }
+
   Params params_{};
   Gyro gyro_lowpass_{};
   Gyro gyro_notch_{};
@@ -318,7 +431,12 @@ class AttitudeControl {
   Quat<Scalar> tracked_setpoint_ = Quat<Scalar>::Identity();
   Scalar derivative_gain_ = Scalar(1);
   Scalar inverse_rate_dt_ = Scalar(1);  // 1 / rate_dt
+  Scalar yaw_gain_ = Scalar(1);         // the yaw torque filter's alpha
+  Scalar yaw_moment_ = Scalar(0);       // its state: the yaw moment sent to the mixer
+  Scalar yaw_offset_ = Scalar(0);       // filtered minus the loop's own yaw output, last step
   bool have_previous_rates_ = false;
+  bool feedforward_ = false;            // any rate_ff > 0
+  bool yaw_filter_ = false;             // yaw_torque_cutoff_hz > 0
 };
 
 }  // namespace rcac::vehicle

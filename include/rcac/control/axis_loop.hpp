@@ -8,7 +8,10 @@
 // I holds K_i * integral(e dt) in output units (as PX4 does, so that its limit is an output
 // limit: the rate loop's +-0.3 is normalised torque). It is advanced after the output is formed:
 // the output at step k uses the integral of e_0..e_{k-1}, the order PX4 and the flown RCAC
-// regressor (gamma_k = clamp(gamma_{k-1} + e_{k-1} dt)) both use.
+// regressor (gamma_k = clamp(gamma_{k-1} + e_{k-1} dt)) both use. Optionally (PX4's rate
+// controller) the increment is scaled by max(0, 1 - (e/e_r)^2), and the anti-windup follows
+// either this step's clipping (AntiWindup::conditional) or the previous step's saturation
+// (AntiWindup::previous_saturation).
 //
 // The feedforward is a reference, not a gain, so alpha does not scale it: detuning the gains must
 // not change the trajectory being tracked.
@@ -24,6 +27,7 @@
 #include <utility>
 
 #include "rcac/core/error.hpp"
+#include "rcac/core/macros.hpp"
 #include "rcac/core/numeric.hpp"
 
 namespace rcac::control {
@@ -53,6 +57,19 @@ struct NoAugmentation {
   constexpr void reset() noexcept {}
 };
 
+/// How the integrator is kept from winding up against a limit.
+enum class AntiWindup {
+  /// Conditional integration within the step: the step's own limits, and a later stage's
+  /// clipping reported through report_applied() in the same step, stop (undo) the integration
+  /// of an error that pushes the output further out.
+  conditional,
+  /// PX4's rate controller (RateControl::updateIntegral): the saturation seen in the previous
+  /// step (the loop's own limits and any later clipping reported through report_applied(), PX4's
+  /// allocator status) removes the error's part toward the saturated side before integrating:
+  /// e <- min(e, 0) after a high saturation, max(e, 0) after a low one.
+  previous_saturation,
+};
+
 /// Hyperparameters of one axis; units are those of the loop's error and output.
 template <class Scalar>
 struct AxisLoopParams {
@@ -65,6 +82,11 @@ struct AxisLoopParams {
   Scalar output_max = std::numeric_limits<Scalar>::infinity();   ///< > 0 (or +inf)
   Scalar alpha = Scalar(1);  ///< scale of the fixed-gain output, >= 0 (docs/algorithm.md §1)
   Scalar dt = Scalar(0);     ///< period at which this loop runs, s, > 0
+  /// PX4's integrator reduction (RateControl's i_factor): the integration of e is scaled by
+  /// max(0, 1 - (e / e_r)^2), so a large error (a flip, a set-point step) builds less integral.
+  /// e_r in the error's units, > 0; +inf (the default): no reduction.
+  Scalar integrator_reduction_error = std::numeric_limits<Scalar>::infinity();
+  AntiWindup antiwindup = AntiWindup::conditional;
 };
 
 /// Everything a log (or an augmentation wanting its applied share) needs from the last step.
@@ -123,6 +145,11 @@ ConfigError validate(const AxisLoopParams<Scalar>& p) noexcept {
     return config_error(ErrorCode::non_finite, "output_min", "must not be NaN");
   if (!(p.output_min < Scalar(0)))
     return config_error(ErrorCode::not_positive, "output_min", "must be < 0 (its magnitude > 0)");
+  if (std::isnan(p.integrator_reduction_error) || !(p.integrator_reduction_error > Scalar(0)))
+    return config_error(ErrorCode::not_positive, "integrator_reduction_error",
+                        "must be > 0 (+inf: no reduction)");
+  if (p.antiwindup != AntiWindup::conditional && p.antiwindup != AntiWindup::previous_saturation)
+    return config_error(ErrorCode::out_of_range, "antiwindup", "is not an AntiWindup value");
   return check_positive(p.dt, "dt");
 }
 
@@ -139,6 +166,8 @@ class AxisLoop {
   ConfigError configure(const Params& p) noexcept {
     if (auto e = validate(p)) return e;
     params_ = p;
+    reduce_integration_ = p.integrator_reduction_error < std::numeric_limits<Scalar>::infinity();
+    inverse_reduction_error_ = reduce_integration_ ? Scalar(1) / p.integrator_reduction_error : Scalar(0);
     reset();
     return config_ok();
   }
@@ -153,6 +182,7 @@ class AxisLoop {
     state_.saturated = false;
     state_.valid = true;
     integrator_before_ = Scalar(0);
+    saturated_high_ = saturated_low_ = false;
     augmentation_.reset();
   }
 
@@ -193,12 +223,24 @@ class AxisLoop {
     s.adaptive_applied =
         high || low ? s.output - (params_.alpha * s.fixed + feedforward) : s.adaptive;
     s.saturated = high || low;
-    // Conditional integration: stop when the output is clipped and e pushes it further out.
-    // K_i >= 0 and alpha >= 0, so a positive e always raises the integral's contribution.
-    const bool winds_up = (high && error > Scalar(0)) || (low && error < Scalar(0));
-    if (!landed && !winds_up) {
-      s.integrator = clamp_abs_ordered(s.integrator + params_.ki * error * params_.dt,
-                                       params_.integrator_limit);
+    if (params_.antiwindup == AntiWindup::conditional) {
+      // Conditional integration: stop when the output is clipped and e pushes it further out.
+      // K_i >= 0 and alpha >= 0, so a positive e always raises the integral's contribution.
+      const bool winds_up = (high && error > Scalar(0)) || (low && error < Scalar(0));
+      if (!landed && !winds_up) {
+        if (RCAC_LIKELY(!reduce_integration_)) {
+          s.integrator = clamp_abs_ordered(s.integrator + params_.ki * error * params_.dt,
+                                           params_.integrator_limit);
+        } else {
+          s.integrator = clamp_abs_ordered(
+              s.integrator + reduction(error) * params_.ki * error * params_.dt,
+              params_.integrator_limit);
+        }
+      }
+    } else {
+      integrate_after_saturation(error, landed);
+      saturated_high_ = high;
+      saturated_low_ = low;
     }
     return s.output;
   }
@@ -216,8 +258,13 @@ class AxisLoop {
     const Scalar tol = Scalar(64) * std::numeric_limits<Scalar>::epsilon() * mag;
     const bool cut_high = applied < s.output - tol;
     const bool cut_low = applied > s.output + tol;
-    if ((cut_high && s.error > Scalar(0)) || (cut_low && s.error < Scalar(0)))
+    if (params_.antiwindup == AntiWindup::previous_saturation) {
+      // PX4: the allocator's saturation acts on the next step's integration, not this one's.
+      saturated_high_ = saturated_high_ || cut_high;
+      saturated_low_ = saturated_low_ || cut_low;
+    } else if ((cut_high && s.error > Scalar(0)) || (cut_low && s.error < Scalar(0))) {
       s.integrator = integrator_before_;
+    }
     s.saturated = s.saturated || cut_high || cut_low;
     s.applied = applied;
     if (cut_high || cut_low)
@@ -264,6 +311,27 @@ class AxisLoop {
   }
 
  private:
+  // i_factor = max(0, 1 - (e / e_r)^2), PX4's RateControl.
+  Scalar reduction(Scalar error) const noexcept {
+    const Scalar r = error * inverse_reduction_error_;
+    const Scalar f = Scalar(1) - r * r;
+    return f > Scalar(0) ? f : Scalar(0);
+  }
+
+  // PX4's RateControl::updateIntegral: the previous step's saturation clips the error toward
+  // the saturated side, the integration is scaled by i_factor (when configured) and a
+  // non-finite result is not stored. The product is formed in PX4's order,
+  // ((i_factor K_i) e) dt, so that a float build matches PX4's arithmetic.
+  void integrate_after_saturation(Scalar error, bool landed) noexcept {
+    if (landed) return;
+    Scalar e = error;
+    if (saturated_high_ && e > Scalar(0)) e = Scalar(0);
+    if (saturated_low_ && e < Scalar(0)) e = Scalar(0);
+    const Scalar gain = reduce_integration_ ? reduction(e) * params_.ki : params_.ki;
+    const Scalar next = state_.integrator + gain * e * params_.dt;
+    if (all_finite(next)) state_.integrator = clamp_abs_ordered(next, params_.integrator_limit);
+  }
+
   // A non-finite input (a dropout) must neither corrupt the integrator nor reach the
   // augmentation. The output is the loop's trim, alpha I + feedforward: the integral is the
   // loop's estimate of the steady output the axis needs, while the proportional, derivative and
@@ -295,6 +363,10 @@ class AxisLoop {
                  Scalar(1), Scalar(1)};
   State state_{};
   Scalar integrator_before_ = Scalar(0);
+  Scalar inverse_reduction_error_ = Scalar(0);  // 1 / integrator_reduction_error
+  bool reduce_integration_ = false;
+  bool saturated_high_ = false;  // previous_saturation: the last step ended saturated high
+  bool saturated_low_ = false;
   Augmentation augmentation_{};
 };
 
