@@ -46,7 +46,7 @@ struct StepOptions {
 };
 
 struct FlightOptions {
-  std::string preset = "x500";     ///< x500 | sih | jmavsim
+  std::string preset = "x500";     ///< x500 | x500-gz | sih | jmavsim
   std::string controller = "fixed";  ///< fixed (PX4 gains) | adaptive (RCAC on every loop)
   /// Deadzone on G_omega's pitch adaptive part (adaptive only): none | n1 | n2 | n3, and its
   /// parameters (rad/s; docs/algorithm.md §6.1).

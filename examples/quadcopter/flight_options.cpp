@@ -65,8 +65,10 @@ CLI::Option* add_rcac_config_option(CLI::App& app, std::string& file, const std:
 }
 
 CLI::Option* add_preset_option(CLI::App& app, std::string& preset) {
-  return app.add_option("--preset", preset, "plant: x500 (Holybro X500, PX4 Gazebo), sih (PX4 SIH), jmavsim")
-      ->check(CLI::IsMember({"x500", "sih", "jmavsim"}))
+  return app.add_option("--preset", preset, "plant: x500 (Holybro X500, PX4 Gazebo base link only), x500-gz (the X500 as "
+                         "PX4 Gazebo flies it: rotor links included, PX4's linear speed command map), "
+                         "sih (PX4 SIH), jmavsim")
+      ->check(CLI::IsMember({"x500", "x500-gz", "sih", "jmavsim"}))
       ->capture_default_str();
 }
 

@@ -2,7 +2,8 @@
 // ground contact, integrated with fixed-step RK4. Model equations: docs/quadcopter.md "Plant".
 //
 // Per step (fixed-size Eigen only, no allocation, no exceptions):
-//   1. the command is sanitised (NaN -> 0, i.e. motor off; clamped to [0, 1]);
+//   1. the command is sanitised (NaN -> 0 and motor off; clamped to [0, 1]) and mapped to the
+//      rotor's target (rotor speed through PlantParams::rotor_command_map, or thrust);
 //   2. the rotor lag is solved exactly over the step (zero-order-hold command, first-order lag
 //      with the up or down time constant) and sampled at t, t + dt/2, t + dt;
 //   3. the rigid body is advanced by one RK4 step using those rotor loads, the quaternion is
@@ -86,13 +87,15 @@ class Plant {
   /// Sets the wind (world NED, m/s) felt by the drag from the next step on; see wind.hpp.
   void set_wind(const Vec3<double>& wind_world) noexcept { wind_ = wind_world; }
 
-  /// Advances the plant by dt with the rotor commands u (normalised thrust, types.hpp). A NaN
-  /// entry is treated as 0 (the motor is cut, as an ESC does on an invalid signal) and counted in
-  /// nan_commands(); every entry is clamped to [0, 1] (+inf -> 1).
+  /// Advances the plant by dt with the rotor commands u (normalised, types.hpp). A NaN entry is
+  /// treated as 0 and the motor is cut (target speed or thrust 0, as an ESC does on an invalid
+  /// signal), counted in nan_commands(); every entry is clamped to [0, 1] (+inf -> 1).
   void step(const RotorCommand<double>& u) noexcept {
+    bool cut[4];
     for (int i = 0; i < 4; ++i) {
       const double c = u[i];
-      if (std::isnan(c)) ++nan_commands_;
+      cut[i] = std::isnan(c);
+      if (cut[i]) ++nan_commands_;
       command_[i] = !(c >= 0.0) ? 0.0 : (c > 1.0 ? 1.0 : c);
     }
     // Exact first-order lag under a held command: s(h) = s_c + (s0 - s_c) exp(-h / tau), with
@@ -100,8 +103,10 @@ class Plant {
     // within the step (docs/quadcopter.md "Rotors").
     Vec4<double> target, mid, end;
     for (int i = 0; i < 4; ++i) {
+      // A NaN command stops the motor (target 0) under every map; with the linear_speed map a
+      // command of 0 idles at min_rotor_speed instead (the ESC is armed and the signal valid).
       target[i] = p_.thrust_model == ThrustModel::quadratic
-                      ? p_.max_rotor_speed * std::sqrt(command_[i])
+                      ? (cut[i] ? 0.0 : commanded_rotor_speed(p_, command_[i]))
                       : t_max_ * command_[i];
       const double s0 = s_.rotors[i];
       const bool up = target[i] > s0;
@@ -186,14 +191,18 @@ class Plant {
   std::uint64_t nan_commands() const noexcept { return nan_commands_; }
 
   double max_thrust() const noexcept { return t_max_; }
-  /// Normalised per-rotor command that balances gravity, m g / (4 T_max).
-  double hover_command() const noexcept { return p_.mass * p_.gravity / (4.0 * t_max_); }
-  /// Actuator state (PlantState::rotors) at which each rotor's steady thrust is u[i] T_max.
+  /// Normalised per-rotor command whose steady thrust balances gravity (plant_params.hpp
+  /// hover_command()): m g / (4 T_max) when thrust is linear in the command (sqrt map, linear
+  /// model), the inverse of the speed map otherwise.
+  double hover_command() const noexcept { return vehicle::hover_command(p_); }
+  /// Actuator state (PlantState::rotors) a held command u[i] settles to: the commanded rotor
+  /// speed (quadratic model, through the command map) or the thrust u[i] T_max (linear model).
+  /// With the sqrt map and the linear model the steady thrust is u[i] T_max.
   Vec4<double> rotor_state_for(const RotorCommand<double>& u) const noexcept {
     Vec4<double> s;
     for (int i = 0; i < 4; ++i) {
       const double c = !(u[i] >= 0.0) ? 0.0 : (u[i] > 1.0 ? 1.0 : u[i]);
-      s[i] = p_.thrust_model == ThrustModel::quadratic ? p_.max_rotor_speed * std::sqrt(c)
+      s[i] = p_.thrust_model == ThrustModel::quadratic ? commanded_rotor_speed(p_, c)
                                                        : t_max_ * c;
     }
     return s;

@@ -36,6 +36,18 @@ enum class ThrustModel {
   linear,
 };
 
+/// How a rotor turns its normalised command u in [0, 1] into a commanded rotor speed omega_cmd
+/// (ThrustModel::quadratic only; the motor lag then pulls the rotor speed towards omega_cmd).
+enum class RotorCommandMap {
+  /// omega_cmd = omega_max sqrt(u): the steady thrust k_f omega_cmd^2 = u T_max is linear in u,
+  /// which is what the mixer and the autopilot assume (thrust fraction = command).
+  sqrt,
+  /// omega_cmd = omega_min + (omega_max - omega_min) u: PX4's Gazebo ESC output, which scales the
+  /// actuator output linearly between SIM_GZ_EC_MIN and SIM_GZ_EC_MAX. The steady thrust
+  /// k_f omega_cmd^2 is then quadratic in u, and u = 0 idles at omega_min instead of stopping.
+  linear_speed,
+};
+
 /// Which signal drives the rotor reaction (yaw) torque Q_i.
 enum class YawTorqueModel {
   thrust,   ///< Q_i = k_q T_i with the lagged thrust (Gazebo, SIH)
@@ -52,6 +64,8 @@ struct PlantParams {
   ThrustModel thrust_model = ThrustModel::quadratic;
   double thrust_coefficient = 8.54858e-6;  ///< k_f, N/(rad/s)^2 (quadratic model)
   double max_rotor_speed = 1000.0;         ///< omega_max, rad/s (quadratic model)
+  RotorCommandMap rotor_command_map = RotorCommandMap::sqrt;  ///< command -> speed (quadratic model)
+  double min_rotor_speed = 0.0;  ///< omega_min, rad/s, speed at u = 0 (linear_speed map only)
   double max_thrust = 5.0;                 ///< T_max, N (linear model only)
 
   YawTorqueModel yaw_torque_model = YawTorqueModel::thrust;
@@ -91,11 +105,37 @@ inline double max_rotor_thrust(const PlantParams& p) noexcept {
              : p.max_thrust;
 }
 
-/// Holybro X500-class quad, PX4 Gazebo "x500" model (the default). Figures from the X500 model
-/// as listed in docs/quadcopter.md "Presets": mass 2.0 kg; inertia 0.02167/0.02167/0.04 kg m^2;
-/// rotors at (+-0.174, +-0.174) m (arm 0.246 m); k_f = 8.54858e-6 N/(rad/s)^2 with
-/// omega_max = 1000 rad/s (8.55 N); moment constant 0.016 m; time constants 12.5 ms up, 25 ms
-/// down; rotor drag coefficient 8.06e-5.
+/// Commanded rotor speed for a command u already clamped to [0, 1] (quadratic thrust model),
+/// rad/s: omega_max sqrt(u) (sqrt map) or omega_min + (omega_max - omega_min) u (linear_speed).
+inline double commanded_rotor_speed(const PlantParams& p, double u) noexcept {
+  return p.rotor_command_map == RotorCommandMap::linear_speed
+             ? p.min_rotor_speed + (p.max_rotor_speed - p.min_rotor_speed) * u
+             : p.max_rotor_speed * std::sqrt(u);
+}
+
+/// Normalised per-rotor command whose steady thrust carries a quarter of the weight, m g / 4.
+/// sqrt map and linear thrust model: m g / (4 T_max). linear_speed map: the command whose speed
+/// omega_h = sqrt(m g / (4 k_f)) gives that thrust, (omega_h - omega_min) / (omega_max - omega_min).
+/// Outside [0, 1] when the vehicle cannot hover (too heavy, or too light to come down at idle).
+inline double hover_command(const PlantParams& p) noexcept {
+  if (p.thrust_model == ThrustModel::quadratic &&
+      p.rotor_command_map == RotorCommandMap::linear_speed) {
+    const double w = std::sqrt(p.mass * p.gravity / (4.0 * p.thrust_coefficient));
+    return (w - p.min_rotor_speed) / (p.max_rotor_speed - p.min_rotor_speed);
+  }
+  return p.mass * p.gravity / (4.0 * max_rotor_thrust(p));
+}
+
+/// Holybro X500 as PX4's Gazebo "x500" model, **base link only** (the default preset). It takes
+/// the base link's mass and inertia (PX4/PX4-gazebo-models models/x500_base/model.sdf: 2.0 kg,
+/// 0.02167/0.02167/0.04 kg m^2, rounded) and leaves out the four rotor links, which Gazebo
+/// simulates as bodies of their own (together 0.0643 kg more, inertia about 10 % more; see
+/// x500_gz()). Rotors at (+-0.174, +-0.174) m (arm 0.246 m); from models/x500/model.sdf:
+/// k_f = 8.54858e-6 N/(rad/s)^2 with omega_max = 1000 rad/s (8.55 N), moment constant 0.016 m,
+/// time constants 12.5 ms up, 25 ms down, rotor drag coefficient 8.06e-5 (rounded from
+/// 8.06428e-5). Command map: omega = omega_max sqrt(u) (thrust linear in u), where PX4's gz
+/// airframe maps the command linearly to speed from 150 rad/s (x500_gz() does).
+/// Kept as it is so that flights on the default preset stay comparable.
 inline PlantParams x500() noexcept {
   PlantParams p;  // the defaults above are the X500 figures
   p.mass = 2.0;                                 // X500 model: base_link mass
@@ -112,6 +152,57 @@ inline PlantParams x500() noexcept {
   p.linear_drag = 0.0;
   p.quadratic_drag = 0.0;
   p.rotor_drag = 8.06e-5;                       // X500 model: rotorDragCoefficient
+  p.angular_drag = 0.0;
+  return p;
+}
+
+/// Mass of one rotor link of PX4's Gazebo X500 (models/x500_base/model.sdf rotor_0..3), kg.
+inline constexpr double kX500RotorLinkMass = 0.016076923076923075;
+/// Height of the rotor links above the base link's origin (models/x500_base/model.sdf, z up), m.
+inline constexpr double kX500RotorLinkHeight = 0.06;
+
+/// Holybro X500 as PX4's Gazebo simulates it (PX4/PX4-gazebo-models models/x500/model.sdf, which
+/// merges models/x500_base/model.sdf, flown with PX4's airframe 4001_gz_x500): the base link plus
+/// the four rotor links as one rigid body, mass 2.0643 kg and inertia about the combined centre
+/// of mass 0.02384/0.02394/0.04400 kg m^2 (parallel-axis sums in docs/quadcopter.md "Presets"),
+/// the model's exact coefficients, and PX4's gz command map omega = 150 + 850 u rad/s
+/// (SIM_GZ_EC_MIN 150, SIM_GZ_EC_MAX 1000). Not modelled: the rotors sit 0.058 m above the
+/// combined centre of mass, but rotor drag acts at the centre of mass here (no drag moment);
+/// Gazebo's rolling moment (rollingMomentCoefficient 1e-6) and the rotors' gyroscopic moments
+/// are left out (docs/quadcopter.md "Presets").
+inline PlantParams x500_gz() noexcept {
+  PlantParams p = x500();
+  // models/x500_base/model.sdf: base_link 2.0 kg, ixx = iyy = 0.02166666666666667,
+  // izz = 0.04000000000000001 about its origin; four rotor links of kX500RotorLinkMass at
+  // (+-0.174, +-0.174, 0.06) m, each ixx 3.8464910483993325e-07, iyy 2.6115851691700804e-05,
+  // izz 2.649858234714004e-05 about its own centre (link frame = body frame at rest).
+  const double m_base = 2.0, m_rotor = kX500RotorLinkMass;
+  const Vec3<double> i_base(0.02166666666666667, 0.02166666666666667, 0.04000000000000001);
+  const Vec3<double> i_rotor(3.8464910483993325e-07, 2.6115851691700804e-05,
+                             2.649858234714004e-05);
+  const double a = 0.174, h = kX500RotorLinkHeight;
+  p.mass = m_base + 4.0 * m_rotor;
+  // The combined centre of mass lies h_c = 4 m_r h / m above the base origin; parallel axes
+  // about it: the base link is h_c below, the rotors h - h_c above and a off in x and y.
+  const double h_c = 4.0 * m_rotor * h / p.mass, dz = h - h_c;
+  p.inertia = i_base + 4.0 * i_rotor +
+              Vec3<double>(m_base * h_c * h_c + 4.0 * m_rotor * (a * a + dz * dz),
+                           m_base * h_c * h_c + 4.0 * m_rotor * (a * a + dz * dz),
+                           4.0 * m_rotor * (a * a + a * a));
+  set_quad_x_positions(p, a, a);                // rotor joints; x, y unchanged by the CoM shift
+  p.rotor_spin = Vec4<double>(1.0, 1.0, -1.0, -1.0);  // turningDirection ccw, ccw, cw, cw
+  p.thrust_model = ThrustModel::quadratic;
+  p.thrust_coefficient = 8.54858e-6;            // x500/model.sdf: motorConstant
+  p.max_rotor_speed = 1000.0;                   // maxRotVelocity; 4001_gz_x500: SIM_GZ_EC_MAX
+  p.rotor_command_map = RotorCommandMap::linear_speed;
+  p.min_rotor_speed = 150.0;                    // 4001_gz_x500: SIM_GZ_EC_MIN
+  p.yaw_torque_model = YawTorqueModel::thrust;
+  p.yaw_moment_per_thrust = 0.016;              // momentConstant
+  p.motor_time_constant_up = 0.0125;            // timeConstantUp
+  p.motor_time_constant_down = 0.025;           // timeConstantDown
+  p.linear_drag = 0.0;
+  p.quadratic_drag = 0.0;
+  p.rotor_drag = 8.06428e-5;                    // rotorDragCoefficient
   p.angular_drag = 0.0;
   return p;
 }
@@ -201,11 +292,25 @@ inline ConfigError validate(const PlantParams& p) noexcept {
   if (p.thrust_model == ThrustModel::quadratic) {
     if (auto e = positive(p.thrust_coefficient, "thrust_coefficient")) return e;
     if (auto e = positive(p.max_rotor_speed, "max_rotor_speed")) return e;
+    if (p.rotor_command_map != RotorCommandMap::sqrt &&
+        p.rotor_command_map != RotorCommandMap::linear_speed)
+      return config_error(ErrorCode::out_of_range, "rotor_command_map", "unknown command map");
   } else if (p.thrust_model == ThrustModel::linear) {
     if (auto e = positive(p.max_thrust, "max_thrust")) return e;
+    if (p.rotor_command_map != RotorCommandMap::sqrt)
+      return config_error(ErrorCode::inconsistent, "rotor_command_map",
+                          "a command map to rotor speed needs the quadratic thrust model");
   } else {
     return config_error(ErrorCode::out_of_range, "thrust_model", "unknown thrust model");
   }
+  if (auto e = non_negative(p.min_rotor_speed, "min_rotor_speed")) return e;
+  // omega_min is only read by the linear_speed map; set elsewhere it would be silently ignored.
+  if (p.min_rotor_speed > 0.0 && p.rotor_command_map != RotorCommandMap::linear_speed)
+    return config_error(ErrorCode::inconsistent, "min_rotor_speed",
+                        "only the linear_speed command map has a minimum rotor speed");
+  if (p.rotor_command_map == RotorCommandMap::linear_speed &&
+      !(p.min_rotor_speed < p.max_rotor_speed))
+    return config_error(ErrorCode::out_of_range, "min_rotor_speed", "must be < max_rotor_speed");
   if (p.yaw_torque_model != YawTorqueModel::thrust && p.yaw_torque_model != YawTorqueModel::command)
     return config_error(ErrorCode::out_of_range, "yaw_torque_model", "unknown yaw torque model");
   if (auto e = positive(p.yaw_moment_per_thrust, "yaw_moment_per_thrust")) return e;

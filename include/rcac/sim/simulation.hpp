@@ -85,8 +85,11 @@ class Simulation {
     ap.geometry.spin = g.spin.template cast<Scalar>();
     ap.geometry.max_thrust = Scalar(g.max_thrust);
     ap.geometry.yaw_per_thrust = Scalar(g.yaw_per_thrust);
-    if (p.use_plant_hover_thrust)
-      ap.position.hover_thrust = Scalar(pp.mass * pp.gravity / (4.0 * max_rotor_thrust(pp)));
+    // The autopilot's hover thrust is the command that hovers the nominal plant. With thrust
+    // linear in the command that is m g / (4 T_max); with the linear_speed map it is the inverse
+    // of the speed map (docs/quadcopter.md "Rotors"), and the loops then see the local thrust
+    // gain at hover, which differs from the linear model the mixer and position loop assume.
+    if (p.use_plant_hover_thrust) ap.position.hover_thrust = Scalar(hover_command(pp));
     ap.position.gravity = Scalar(pp.gravity);
     if (auto e = autopilot_.configure(ap)) return e;
     static_cast<void>(latency_.configure(p.command_latency, RotorCommand<double>::Zero()));
