@@ -129,6 +129,7 @@ TEST_CASE("quadcopter program: bad flags and values exit 2 with a one-line error
       {"--bogus", "--bogus"},                      // unknown flag (CLI11)
       {"--seed abc", "--seed"},                    // not a number (CLI11)
       {"--preset foo", "--preset"},                // not a preset (CLI11 check)
+      {"--preset x500_gz", "--preset"},            // the program's name is x500-gz
       {"--duration -1", "--duration"},             // program check
       {"--gyro-noise -1", "--gyro-noise"},         // SensorParams validation
       {"--position-noise=-0.1", "--position-noise"},
@@ -319,6 +320,36 @@ TEST_CASE("quadcopter program: a short Hilbert mission is flown with J_r below i
   const Result d = run("--order 1 --alpha 0.5 --summary '" + path("h2.json") + "' -q", "h2");
   REQUIRE(d.status == 0);
   CHECK(read_json(path("h2.json")).at("J_r").get<double>() > 1.5 * s.at("J_r").get<double>());
+}
+
+TEST_CASE("quadcopter program: --preset x500-gz (PX4 Gazebo's X500, linear speed map) flies",
+          "[quadcopter_program]") {
+  // 20 s of the order-2 mission: the take-off to 10 m and the start of the first leg. The
+  // autopilot gets the preset's hover command, the inverse of omega = 150 + 850 u rad/s for
+  // 2.0643 kg (0.7287, against x500's 0.5736), so it climbs and cruises in trim; measured
+  // J_r 0.096 m, max error 0.18 m (the x500 preset: 0.099 m, 0.19 m over the same 20 s).
+  REQUIRE(run("--preset x500-gz --duration 20 --summary '" + path("gz.json") + "' --log '" +
+                  path("gz.csv") + "' --log-every 40 -q",
+              "gz")
+              .status == 0);
+  const nlohmann::json s = read_json(path("gz.json"));
+  INFO(s.dump());
+  CHECK(s.at("preset").get<std::string>() == "x500-gz");
+  CHECK(s.at("touchdowns").get<long>() == 0);
+  CHECK(s.at("non_finite_commands").get<long>() == 0);
+  CHECK(s.at("J_r").get<double>() < 0.15);
+  CHECK(s.at("max_position_error_m").get<double>() < 0.3);
+  const Csv csv = read_csv(path("gz.csv"));
+  REQUIRE(csv.rows.size() == 200);  // every 40th of 8000 steps
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    if (csv.at(k, "t") <= 10.0) continue;
+    REQUIRE(csv.at(k, "z") < -9.9);  // holds 10 m
+    sum += csv.at(k, "u0") + csv.at(k, "u1") + csv.at(k, "u2") + csv.at(k, "u3");
+    n += 4;
+  }
+  CHECK(sum / n == Approx(0.7287).margin(0.01));  // the rotors fly at the hover command
 }
 
 TEST_CASE("quadcopter program: step flights settle on the stepped setpoint",
