@@ -53,6 +53,7 @@ TEST_CASE("presets carry the figures of quadcopter.md and validate") {
   CHECK(validate(x).ok());
   CHECK(validate(px4_sih()).ok());
   CHECK(validate(jmavsim()).ok());
+  CHECK(validate(x500_gz()).ok());
   CHECK(validate(PlantParams{}).ok());
   CHECK(max_rotor_thrust(x) == Approx(8.54858));
   Plant plant = make_plant(x);
@@ -83,7 +84,7 @@ TEST_CASE("free fall with zero thrust accelerates at g") {
 }
 
 TEST_CASE("hover command holds altitude on every preset") {
-  for (const PlantParams& p : {x500(), px4_sih(), jmavsim()}) {
+  for (const PlantParams& p : {x500(), x500_gz(), px4_sih(), jmavsim()}) {
     Plant plant = make_plant(p);
     const V4 u = V4::Constant(plant.hover_command());
     place(plant, u, -10.0);
