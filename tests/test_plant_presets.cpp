@@ -153,9 +153,15 @@ TEST_CASE("hover command: the inverse of the command map, given to the autopilot
   CHECK(bit_identical(plant.hover_command(), u_h));
   const double w = commanded_rotor_speed(gz, u_h);
   CHECK(4.0 * kf * w * w == Approx(gz.mass * g).epsilon(1e-13));
-  // Thrust linear in u (sqrt map, linear model): m g / (4 T_max), the expression of before.
-  for (const PlantParams& p : {x500(), px4_sih(), jmavsim()})
+  // The local thrust gain there, against the mixer's T_max: 2 k_f omega_h (omega_max - omega_min).
+  CHECK(hover_thrust_gain(gz) * max_rotor_thrust(gz) == Approx(2.0 * kf * w_h * 850.0).epsilon(1e-14));
+  CHECK(hover_thrust_gain(gz) == Approx(1.30804).epsilon(1e-5));
+  // Thrust linear in u (sqrt map, linear model): m g / (4 T_max), the expression of before, and
+  // the gain is exactly 1.
+  for (const PlantParams& p : {x500(), px4_sih(), jmavsim()}) {
     CHECK(bit_identical(hover_command(p), p.mass * p.gravity / (4.0 * max_rotor_thrust(p))));
+    CHECK(bit_identical(hover_thrust_gain(p), 1.0));
+  }
 
   // The simulation hands u_h to the autopilot; at trim the hover is an equilibrium.
   using AP = Autopilot<double>;

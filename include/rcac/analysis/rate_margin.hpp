@@ -47,7 +47,7 @@ struct RateLoopModel {
   double rate_hz = 400.0;            ///< rate-loop rate 1/T, Hz
   double inertia = 0.02167;          ///< J about the axis, kg m^2
   double angular_drag = 0.0;         ///< c, N m/(rad/s)
-  double max_moment = 2.975;         ///< M_max: N m per unit normalised moment
+  double max_moment = 2.975;         ///< M_max: N m per unit normalised moment (at hover)
   double motor_time_constant = 0.018;  ///< τ, s (0: no lag)
   double ki = 0.2;                   ///< total K_i (α K_i,fixed + θ_i), per rad
   double kd = 0.003;                 ///< K_d, per rad/s^2
@@ -382,7 +382,9 @@ inline RateLoopModel rate_loop_model(const PlantParams& plant, const AttitudeCon
   if (!p.configure(plant)) {
     const RotorGeometry<double> g = p.geometry();
     Mixer<double> mixer;
-    if (!mixer.configure(g)) m.max_moment = mixer.max_moment()[i];
+    // The mixer's moment per unit command assumes thrust linear in the command; linearised at
+    // hover, a plant whose thrust is not (linear_speed map) gives hover_thrust_gain() times it.
+    if (!mixer.configure(g)) m.max_moment = mixer.max_moment()[i] * hover_thrust_gain(plant);
   }
   m.motor_time_constant =
       equivalent_time_constant(plant.motor_time_constant_up, plant.motor_time_constant_down, f_ref_hz);

@@ -126,6 +126,19 @@ inline double hover_command(const PlantParams& p) noexcept {
   return p.mass * p.gravity / (4.0 * max_rotor_thrust(p));
 }
 
+/// Local thrust gain at hover, dT_i/du at u = hover_command(p), as a multiple of T_max (the gain
+/// the mixer assumes for every u): 1 where thrust is linear in u (sqrt map, linear model);
+/// 2 k_f omega_h (omega_max - omega_min) / T_max with the linear_speed map (X500 gz: 1.31).
+inline double hover_thrust_gain(const PlantParams& p) noexcept {
+  if (p.thrust_model == ThrustModel::quadratic &&
+      p.rotor_command_map == RotorCommandMap::linear_speed) {
+    const double w = std::sqrt(p.mass * p.gravity / (4.0 * p.thrust_coefficient));
+    return 2.0 * p.thrust_coefficient * w * (p.max_rotor_speed - p.min_rotor_speed) /
+           max_rotor_thrust(p);
+  }
+  return 1.0;
+}
+
 /// Holybro X500 as PX4's Gazebo "x500" model, **base link only** (the default preset). It takes
 /// the base link's mass and inertia (PX4/PX4-gazebo-models models/x500_base/model.sdf: 2.0 kg,
 /// 0.02167/0.02167/0.04 kg m^2, rounded) and leaves out the four rotor links, which Gazebo
