@@ -3,7 +3,8 @@
 //
 // Conventions (docs/quadcopter.md "Plant / Conventions"):
 //   * world frame NED, body frame FRD, SI units;
-//   * the rotors lie in the body x-y plane through the centre of mass;
+//   * the rotors lie in the body x-y plane through the centre of mass (PX4's Gazebo X500 has them
+//     0.058 m above it; only rotor drag would feel that, see x500_gz());
 //   * rotor numbering follows PX4's quad-X:  index 0 front-right, 1 rear-left, 2 front-left,
 //     3 rear-right, i.e. body positions (+a, +b), (-a, -b), (+a, -b), (-a, +b);
 //   * spin[i] is the sign of rotor i's reaction torque about +z_body (FRD, pointing down):
@@ -128,7 +129,7 @@ inline double hover_command(const PlantParams& p) noexcept {
 
 /// Local thrust gain at hover, dT_i/du at u = hover_command(p), as a multiple of T_max (the gain
 /// the mixer assumes for every u): 1 where thrust is linear in u (sqrt map, linear model);
-/// 2 k_f omega_h (omega_max - omega_min) / T_max with the linear_speed map (X500 gz: 1.31).
+/// 2 k_f omega_h (omega_max - omega_min) / T_max with the linear_speed map (x500_gz(): 1.308).
 inline double hover_thrust_gain(const PlantParams& p) noexcept {
   if (p.thrust_model == ThrustModel::quadratic &&
       p.rotor_command_map == RotorCommandMap::linear_speed) {
