@@ -13,13 +13,17 @@ extern "C" RCAC_BENCH_NOINLINE void kernel_autopilot_f(void* s, const void* in, 
 
 namespace rcac_bench {
 
-void AutopilotCase::init(KernelFn kernel, const char* symbol, bool every_tick, bool supervised) noexcept {
+void AutopilotCase::init(KernelFn kernel, const char* symbol, bool every_tick, bool supervised,
+                         bool px4_rate_control) noexcept {
   using namespace rcac::vehicle;
   fn = kernel;
-  info = {"autopilot_step", "rcac", "float", 18, "two-row",
-          supervised ? "px4-schedule-supervised" : (every_tick ? "all-loops-400Hz" : "px4-schedule"), 0,
-          symbol};
+  const char* variant = px4_rate_control ? "px4-schedule-px4-rate-control"
+                        : supervised     ? "px4-schedule-supervised"
+                        : every_tick     ? "all-loops-400Hz"
+                                         : "px4-schedule";
+  info = {"autopilot_step", "rcac", "float", 18, "two-row", variant, 0, symbol};
   AutopilotParams<float> p;
+  if (px4_rate_control) follow_px4_rate_control(p.attitude);
   if (every_tick) p.position_rate_hz = p.velocity_rate_hz = 400.0f;
   if (supervised) {
     // The program's supervisor and gyro check (supervise_adaptation). The inputs below are

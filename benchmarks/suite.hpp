@@ -58,6 +58,8 @@ RCAC_BENCH_NOINLINE void visit_autopilot(Visitor& v) {
   v(c);
   c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, true);
   v(c);
+  c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, false, true);
+  v(c);
 }
 
 #ifndef RCAC_BENCH_NO_PLANT

@@ -27,7 +27,8 @@ struct AutopilotOut {
 /// every_tick = true: all four loops at 400 Hz, so every call runs the whole cascade, 12 RCAC updates
 /// and the mixer (the worst tick). false: the default PX4-like schedule (G_r, G_v at 100 Hz): the mean
 /// over calls is the average tick, the max the full tick. supervised: the px4 schedule with the
-/// supervisor and the gyro check (AutopilotParams::supervisor, ::consistency) on.
+/// supervisor and the gyro check (AutopilotParams::supervisor, ::consistency) on; px4_rate_control:
+/// the px4 schedule with PX4's rate controller and gyro path.
 /// Inputs: an estimate near hover, 10 m up, with independent uniform errors (position ±0.5 m, velocity
 /// ±0.5 m/s, acceleration ±0.5 m/s², attitude ≈ ±3° per axis, rates ±0.3 rad/s), not landed.
 struct AutopilotCase {
@@ -40,8 +41,10 @@ struct AutopilotCase {
   KernelFn fn;
 
   /// supervised: the px4 schedule with the supervisor and its gyro check on (supervise_adaptation).
-  void init(KernelFn kernel, const char* symbol, bool every_tick,
-            bool supervised = false) noexcept;  // kernels_autopilot.cpp
+  /// px4_rate_control: the px4 schedule with PX4 v1.15's rate controller and gyro path
+  /// (follow_px4_rate_control).
+  void init(KernelFn kernel, const char* symbol, bool every_tick, bool supervised = false,
+            bool px4_rate_control = false) noexcept;  // kernels_autopilot.cpp
   const void* next() noexcept {
     const AutopilotIn* e = &table[idx];
     idx = next_index(idx);
