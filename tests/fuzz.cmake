@@ -7,7 +7,8 @@ foreach(target updater maps replay)
     continue()
   endif()
   add_executable(test_fuzz_${target} ${RCAC_FUZZ_DIR}/fuzz_${target}.cpp ${RCAC_FUZZ_DIR}/replay_main.cpp)
-  target_link_libraries(test_fuzz_${target} PRIVATE rcac::rcac rcac_warnings)
+  # All three drive core code only (the updater, the maps, rcac-replay's parser and updater).
+  target_link_libraries(test_fuzz_${target} PRIVATE rcac::core rcac_warnings)
   target_include_directories(test_fuzz_${target} PRIVATE ${RCAC_FUZZ_DIR} ${PROJECT_SOURCE_DIR}/examples)
   add_test(NAME fuzz_corpus:${target}
            COMMAND test_fuzz_${target} ${RCAC_FUZZ_DIR}/corpus/${target} ${RCAC_FUZZ_DIR}/regressions/${target})

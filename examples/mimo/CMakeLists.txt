@@ -1,2 +1,2 @@
 add_executable(mimo main.cpp)
-target_link_libraries(mimo PRIVATE rcac::rcac rcac_warnings)
+target_link_libraries(mimo PRIVATE rcac::core rcac_warnings)

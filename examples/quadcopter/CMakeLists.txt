@@ -12,9 +12,10 @@ find_package(Threads REQUIRED)
 add_library(quadcopter_experiment STATIC flight.cpp experiment.cpp experiment_shard.cpp
                                          rcac_config.cpp)
 target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(quadcopter_experiment PUBLIC rcac::rcac Threads::Threads
+target_link_libraries(quadcopter_experiment PUBLIC rcac::sim Threads::Threads
                       PRIVATE rcac_warnings nlohmann_json::nlohmann_json)
 add_executable(quadcopter main.cpp flight_options.cpp experiment_cli.cpp summary.cpp margin.cpp)
-target_link_libraries(quadcopter PRIVATE quadcopter_experiment rcac::rcac CLI11::CLI11
+# rcac::analysis for margin.cpp (the rate loop's margins); the rest is rcac::sim.
+target_link_libraries(quadcopter PRIVATE quadcopter_experiment rcac::sim rcac::analysis CLI11::CLI11
                                          nlohmann_json::nlohmann_json rcac_warnings Threads::Threads)
 install(TARGETS quadcopter)

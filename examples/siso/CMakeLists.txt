@@ -1,2 +1,2 @@
 add_executable(siso main.cpp)
-target_link_libraries(siso PRIVATE rcac::rcac rcac_warnings)
+target_link_libraries(siso PRIVATE rcac::core rcac_warnings)
