@@ -2,7 +2,10 @@
 # CI gate: builds the Cortex-M4F/M7 images, runs the QEMU instruction counts, and fails if
 #   - any kernel's instructions per call grew more than 10% over benchmarks/embedded/baseline.json,
 #   - a kernel of the baseline is missing or failed its own check (status not `updated`),
-#   - an image references the heap (malloc/free/new/delete/sbrk), or the harness failed.
+#   - an image references the heap (malloc/free/new/delete/sbrk), or the harness failed,
+#   - the object of a deployable layer (core, control, autopilot; each compiled alone for the M4F
+#     from its own include roots, run_embedded.sh) references the heap; sim and analysis are host
+#     only and not built.
 #   benchmarks/embedded/check.sh [OUTDIR]      (default: a temporary directory)
 # To accept a deliberate change, rerun benchmarks/run_embedded.sh and commit its embedded.json as
 # benchmarks/embedded/baseline.json, saying why in the commit.
@@ -13,7 +16,7 @@ BASE=${BASELINE:-benchmarks/embedded/baseline.json}
 rc=0
 benchmarks/embedded/run_embedded.sh "$OUT" >/dev/null || rc=$?
 if [ "$rc" -ne 0 ]; then
-  echo "embedded check: run_embedded.sh failed (harness failure or heap reference); see $OUT" >&2
+  echo "embedded check: run_embedded.sh failed (harness failure, or a heap reference in an image or a layer); see $OUT" >&2
   exit 1
 fi
 # Rows are one JSON object per line; key = target/kernel/impl/scalar/n_theta/form/variant.

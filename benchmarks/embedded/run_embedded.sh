@@ -9,6 +9,11 @@
 # (listed); stack_bytes = measured (painted stack, empty call subtracted); stack_static_bytes = the
 # worst path of GCC's -fcallgraph-info=su call graph; heap_refs = malloc/free/new/delete/sbrk symbols
 # in the linked image (must be 0).
+# The deployable layers (core, control, autopilot: what a flight computer links) are also checked one
+# by one on the Cortex-M4F: benchmarks/embedded/CMakeLists.txt compiles one object per layer with
+# every header of the layer and explicit instantiations of its templates, from that layer's include
+# roots only; an allocator among an object's undefined symbols fails the run (OUT/layers.txt). sim
+# and analysis (HOST_ONLY_LAYERS) are host only and never built for Cortex-M.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=${1:?usage: benchmarks/run_embedded.sh OUTDIR}
@@ -17,7 +22,11 @@ OUT=$(cd "$OUT" && pwd)
 scripts/deps.sh build embedded
 JOBS=${JOBS:-2}
 TARGETS=${TARGETS:-"cortex-m4 cortex-m7"}
-HEAP_RE=' (malloc|free|calloc|realloc|_malloc_r|_free_r|_calloc_r|_realloc_r|_sbrk|_sbrk_r|_Znwj|_Znaj|_ZdlPv|_ZdaPv|_ZdlPvj|_ZnwjSt11align_val_t|_ZdlPvSt11align_val_t)$'
+HEAP_RE=' (malloc|free|calloc|realloc|_malloc_r|_free_r|_calloc_r|_realloc_r|_sbrk|_sbrk_r|_Znwj|_Znaj|_ZdlPv|_ZdaPv|_ZdlPvj|_ZdaPvj|_ZnwjRKSt9nothrow_t|_ZnajRKSt9nothrow_t|_ZnwjSt11align_val_t|_ZnajSt11align_val_t|_ZdlPvSt11align_val_t|_ZdaPvSt11align_val_t)$'
+DEPLOYABLE_LAYERS="core control autopilot"
+HOST_ONLY_LAYERS="sim analysis"
+LAYERS_TARGET=cortex-m4  # the core the layer objects are built for
+: >"$OUT/layers.txt"
 
 rows=()
 status=0
@@ -55,6 +64,24 @@ for target in $TARGETS; do
   arm-none-eabi-nm -u $objs | awk 'NF == 2 {print $2}' | sort -u >"$OUT/undefined-$target.txt"
   heap_refs=$(wc -l <"$OUT/heap-$target.txt")
   [ "$heap_refs" -eq 0 ] || { echo "run_embedded: $target: the image references the heap:" >&2; cat "$OUT/heap-$target.txt" >&2; status=1; }
+  if [ "$target" = "$LAYERS_TARGET" ]; then
+    for layer in $DEPLOYABLE_LAYERS; do
+      obj=$(find "$build" -name "layer_$layer.cpp.obj")
+      if [ -z "$obj" ]; then
+        echo "run_embedded: $target: no object for the $layer layer" >&2; status=1; continue
+      fi
+      # Functions the object defines: 0 would make the check vacuous.
+      functions=$(arm-none-eabi-nm --defined-only "$obj" | grep -c ' [TtWw] ' || true)
+      arm-none-eabi-nm -u "$obj" | grep -E "$HEAP_RE" >"$OUT/heap-layer-$layer.txt" || true
+      refs=$(wc -l <"$OUT/heap-layer-$layer.txt")
+      echo "$target $layer functions=$functions heap_refs=$refs undefined: $(arm-none-eabi-nm -u "$obj" | awk '{print $2}' | tr '\n' ' ')" >>"$OUT/layers.txt"
+      if [ "$refs" -ne 0 ] || [ "$functions" -eq 0 ]; then
+        echo "run_embedded: $target: the $layer layer references the heap (or compiled to nothing):" >&2
+        cat "$OUT/heap-layer-$layer.txt" >&2; status=1
+      fi
+    done
+  fi
+
   # GCC's call graph (.ci): node stack sizes and edges, titles without the "file:" prefix of local symbols.
   awk '
     /^node:/ { t = $0; sub(/.*title: "/, "", t); sub(/".*/, "", t); sub(/^[^:]*:/, "", t)
@@ -112,6 +139,10 @@ done
   for target in $TARGETS; do
     echo "$target: $(grep '^CHECK' "$OUT/raw-$target.txt" | sed 's/^CHECK //'); heap symbols in the image: $(wc -l <"$OUT/heap-$target.txt"); undefined in the kernels' objects: $(tr '\n' ' ' <"$OUT/undefined-$target.txt")"
   done
+  echo
+  echo "Deployable layers, each compiled alone (every header, templates explicitly instantiated), heap symbols referenced:"
+  awk '{ sub(/^functions=/, "", $3); sub(/^heap_refs=/, "", $4); printf "%s %s: %s functions, %s heap symbols\n", $1, $2, $3, $4 }' "$OUT/layers.txt"
+  echo "Host only, not built for Cortex-M: $HOST_ONLY_LAYERS."
 } >"$OUT/embedded.md"
 cat "$OUT/embedded.md"
 exit $status

@@ -1,4 +1,8 @@
-// Uses the installed headers through the umbrella include; exits 0 when an RCAC step adapts.
+// rcac::core: the umbrella of the adaptive core only; exits 0 when an RCAC step adapts. Eigen
+// comes through rcac::core (the consumer never names it).
+#define RCAC_CONSUMER_LAYER 1
+#include "layers.hpp"
+
 #include <rcac/rcac.hpp>
 
 int main() {
