@@ -17,7 +17,7 @@ set(RCAC_LIBRARY_TESTS
     test_updater test_updater_behaviour test_updater_contract test_kernels test_robustness test_deadzone
     test_normalization test_protection test_regressor test_numeric test_signal_path
     test_mimo_updater test_axis_loop test_rcac_augmentation test_augmentation_protection
-    test_faults test_closed_loop test_cascade_hold test_supervisor)
+    test_faults test_closed_loop test_cascade_hold test_supervisor test_px4_rate_control)
 add_custom_target(library_tests)
 
 # The narrowest library target each test links (rcac::<layer>): the highest layer whose headers it
@@ -30,10 +30,11 @@ set(RCAC_TESTS_core
     test_regressor test_robustness test_siso_example test_updater test_updater_behaviour
     test_updater_contract test_docs_commands test_oscillation_measure test_quadcopter_program)
 set(RCAC_TESTS_control test_augmentation_protection test_axis_loop)
-set(RCAC_TESTS_autopilot test_attitude test_position_control test_rcac_config test_signal_path)
+set(RCAC_TESTS_autopilot test_attitude test_position_control test_px4_rate_control test_rcac_config
+    test_signal_path)
 set(RCAC_TESTS_sim
     test_adaptive_experiment test_cascade_hold test_closed_loop test_faults test_mission test_mixer
-    test_plant test_program_io test_rcac_augmentation test_sensors test_supervisor)
+    test_plant test_plant_presets test_program_io test_rcac_augmentation test_sensors test_supervisor)
 set(RCAC_TESTS_analysis test_rate_margin)
 
 # Every tests/test_*.cpp is its own executable; its TEST_CASEs become CTest tests.
