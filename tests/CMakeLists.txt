@@ -16,7 +16,7 @@ set(RCAC_LIBRARY_TESTS
     test_updater test_updater_behaviour test_updater_contract test_kernels test_robustness test_deadzone
     test_normalization test_protection test_regressor test_numeric test_signal_path
     test_mimo_updater test_axis_loop test_rcac_augmentation test_augmentation_protection
-    test_faults test_closed_loop test_cascade_hold test_supervisor)
+    test_faults test_closed_loop test_cascade_hold test_supervisor test_params_schema)
 add_custom_target(library_tests)
 
 # Every tests/test_*.cpp is its own executable; its TEST_CASEs become CTest tests.

@@ -262,16 +262,19 @@ enum class DeadzoneKind {
   smooth  ///< SmoothDeadzone, 𝒩₃
 };
 
-/// "none", "hard", "cubic" or "smooth".
-constexpr const char* to_string(DeadzoneKind k) noexcept {
-  switch (k) {
-    case DeadzoneKind::none: return "none";
-    case DeadzoneKind::hard: return "hard";
-    case DeadzoneKind::cubic: return "cubic";
-    case DeadzoneKind::smooth: return "smooth";
-  }
-  return "unknown";
-}
+/// The names of DeadzoneKind: "none", "hard", "cubic", "smooth", each map also by the paper's
+/// name of it ("n1", "n2", "n3" for 𝒩₁, 𝒩₂, 𝒩₃; the quadcopter program's hyperparameter file
+/// spells them so).
+inline constexpr EnumName<DeadzoneKind> kDeadzoneKindNames[] = {
+    {DeadzoneKind::none, "none", nullptr},
+    {DeadzoneKind::hard, "hard", "n1"},
+    {DeadzoneKind::cubic, "cubic", "n2"},
+    {DeadzoneKind::smooth, "smooth", "n3"},
+};
+constexpr const auto& enum_names(DeadzoneKind) noexcept { return kDeadzoneKindNames; }
+/// to_string: "none", "hard", "cubic" or "smooth"; to_alias: "none", "n1", "n2" or "n3";
+/// from_string accepts either spelling.
+RCAC_ENUM_NAME_FUNCTIONS(DeadzoneKind)
 
 /// Run-time choice among 𝒩₁, 𝒩₂, 𝒩₃ and the identity. Holds all three (a few scalars each) rather than a
 /// union so that switching kind keeps each one's last valid parameters. Costs one switch per call; use the

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "rcac/core/enum_names.hpp"
 #include "rcac/core/numeric.hpp"
 
 /// rcac's core (include/rcac/core, Eigen only): the RCAC updaters Rcac and MimoRcac, the PID
@@ -93,19 +94,19 @@ ConfigError check_nonnegative(const T& x, const char* parameter) noexcept {
   return config_ok();
 }
 
-/// Human-readable name of an error code.
-constexpr const char* to_string(ErrorCode code) noexcept {
-  switch (code) {
-    case ErrorCode::ok: return "ok";
-    case ErrorCode::non_finite: return "non-finite";
-    case ErrorCode::not_positive: return "not positive";
-    case ErrorCode::negative: return "negative";
-    case ErrorCode::out_of_range: return "out of range";
-    case ErrorCode::not_positive_definite: return "not positive definite";
-    case ErrorCode::all_zero: return "all zero";
-    case ErrorCode::inconsistent: return "inconsistent";
-  }
-  return "unknown";
-}
+/// Human-readable names of the error codes (e.g. "non-finite"); from_string also takes the
+/// enumerator's own spelling (e.g. "non_finite").
+inline constexpr EnumName<ErrorCode> kErrorCodeNames[] = {
+    {ErrorCode::ok, "ok", nullptr},
+    {ErrorCode::non_finite, "non-finite", "non_finite"},
+    {ErrorCode::not_positive, "not positive", "not_positive"},
+    {ErrorCode::negative, "negative", nullptr},
+    {ErrorCode::out_of_range, "out of range", "out_of_range"},
+    {ErrorCode::not_positive_definite, "not positive definite", "not_positive_definite"},
+    {ErrorCode::all_zero, "all zero", "all_zero"},
+    {ErrorCode::inconsistent, "inconsistent", nullptr},
+};
+constexpr const auto& enum_names(ErrorCode) noexcept { return kErrorCodeNames; }
+RCAC_ENUM_NAME_FUNCTIONS(ErrorCode)
 
 }  // namespace rcac

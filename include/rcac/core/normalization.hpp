@@ -269,18 +269,17 @@ enum class NormalizationKind {
   erf          ///< ErfNormalization (the flown choice)
 };
 
-/// "none", "rational", "arctangent", "algebraic", "tanh" or "erf".
-constexpr const char* to_string(NormalizationKind k) noexcept {
-  switch (k) {
-    case NormalizationKind::none: return "none";
-    case NormalizationKind::rational: return "rational";
-    case NormalizationKind::arctangent: return "arctangent";
-    case NormalizationKind::algebraic: return "algebraic";
-    case NormalizationKind::tanh: return "tanh";
-    case NormalizationKind::erf: return "erf";
-  }
-  return "unknown";
-}
+/// The names of NormalizationKind: "none", "rational", "arctangent", "algebraic", "tanh", "erf".
+inline constexpr EnumName<NormalizationKind> kNormalizationKindNames[] = {
+    {NormalizationKind::none, "none", nullptr},
+    {NormalizationKind::rational, "rational", nullptr},
+    {NormalizationKind::arctangent, "arctangent", nullptr},
+    {NormalizationKind::algebraic, "algebraic", nullptr},
+    {NormalizationKind::tanh, "tanh", nullptr},
+    {NormalizationKind::erf, "erf", nullptr},
+};
+constexpr const auto& enum_names(NormalizationKind) noexcept { return kNormalizationKindNames; }
+RCAC_ENUM_NAME_FUNCTIONS(NormalizationKind)
 
 /// Run-time choice of the normalisation (one switch per call; the concrete maps are cheaper when the
 /// kind is fixed at compile time).

@@ -279,6 +279,22 @@ enum class CovarianceAction {
   reset,  ///< P ← P₀: forgets what was learned (covariance resetting); rescaled if P₀ itself exceeds max
 };
 
+/// The names of CovarianceMeasure: "trace", "max_diagonal".
+inline constexpr EnumName<CovarianceMeasure> kCovarianceMeasureNames[] = {
+    {CovarianceMeasure::trace, "trace", nullptr},
+    {CovarianceMeasure::max_diagonal, "max_diagonal", nullptr},
+};
+constexpr const auto& enum_names(CovarianceMeasure) noexcept { return kCovarianceMeasureNames; }
+RCAC_ENUM_NAME_FUNCTIONS(CovarianceMeasure)
+
+/// The names of CovarianceAction: "rescale", "reset".
+inline constexpr EnumName<CovarianceAction> kCovarianceActionNames[] = {
+    {CovarianceAction::rescale, "rescale", nullptr},
+    {CovarianceAction::reset, "reset", nullptr},
+};
+constexpr const auto& enum_names(CovarianceAction) noexcept { return kCovarianceActionNames; }
+RCAC_ENUM_NAME_FUNCTIONS(CovarianceAction)
+
 /// Bounds on the covariance: an upper bound against covariance wind-up (P grows without bound when λ < 1
 /// and the excitation vanishes, so one burst of noise then moves θ far), and an optional floor against
 /// covariance wind-down (P → 0 stops adaptation altogether). The floor adds δI with δ chosen to bring the

@@ -16,16 +16,15 @@ enum class RegressorKind {
   PID   ///< φ = [e, γ, Δe]
 };
 
-/// "P", "PI", "PD" or "PID".
-constexpr const char* to_string(RegressorKind k) noexcept {
-  switch (k) {
-    case RegressorKind::P: return "P";
-    case RegressorKind::PI: return "PI";
-    case RegressorKind::PD: return "PD";
-    case RegressorKind::PID: return "PID";
-  }
-  return "unknown";
-}
+/// The names of RegressorKind: "P", "PI", "PD", "PID".
+inline constexpr EnumName<RegressorKind> kRegressorKindNames[] = {
+    {RegressorKind::P, "P", nullptr},
+    {RegressorKind::PI, "PI", nullptr},
+    {RegressorKind::PD, "PD", nullptr},
+    {RegressorKind::PID, "PID", nullptr},
+};
+constexpr const auto& enum_names(RegressorKind) noexcept { return kRegressorKindNames; }
+RCAC_ENUM_NAME_FUNCTIONS(RegressorKind)
 
 /// The digital PID regressor φ_k of one axis (docs/algorithm.md §6.3), from the (possibly deadzoned) error e:
 ///

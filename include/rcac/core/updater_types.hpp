@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "rcac/core/enum_names.hpp"
 #include "rcac/core/simd.hpp"
 
 namespace rcac {
@@ -28,6 +29,15 @@ enum class Kernel : std::uint8_t { scalar, sse, block };
 /// RCAC_NO_SIMD.
 /// \var Kernel::block
 /// The general l_z × l_u recursion (LDLᵀ of S): any sizes.
+
+/// The names of Kernel: "scalar", "sse", "block".
+inline constexpr EnumName<Kernel> kKernelNames[] = {
+    {Kernel::scalar, "scalar", nullptr},
+    {Kernel::sse, "sse", nullptr},
+    {Kernel::block, "block", nullptr},
+};
+constexpr const auto& enum_names(Kernel) noexcept { return kKernelNames; }
+RCAC_ENUM_NAME_FUNCTIONS(Kernel)
 
 /// True when this translation unit can use Kernel::sse: RCAC_HAVE_SSE (simd.hpp) is defined exactly
 /// when the compiler targets SSE2 (__SSE2__, every x86-64 build) and RCAC_NO_SIMD is not defined.
@@ -71,18 +81,17 @@ enum class StepStatus : std::uint8_t {
   not_configured,    ///< configure() has not succeeded; u = 0
 };
 
-/// The enumerator's name, e.g. "updated".
-constexpr const char* to_string(StepStatus s) noexcept {
-  switch (s) {
-    case StepStatus::updated: return "updated";
-    case StepStatus::warming_up: return "warming_up";
-    case StepStatus::frozen: return "frozen";
-    case StepStatus::non_finite_input: return "non_finite_input";
-    case StepStatus::numerical_guard: return "numerical_guard";
-    case StepStatus::not_configured: return "not_configured";
-  }
-  return "unknown";
-}
+/// The names of StepStatus: the enumerators' own, e.g. "updated".
+inline constexpr EnumName<StepStatus> kStepStatusNames[] = {
+    {StepStatus::updated, "updated", nullptr},
+    {StepStatus::warming_up, "warming_up", nullptr},
+    {StepStatus::frozen, "frozen", nullptr},
+    {StepStatus::non_finite_input, "non_finite_input", nullptr},
+    {StepStatus::numerical_guard, "numerical_guard", nullptr},
+    {StepStatus::not_configured, "not_configured", nullptr},
+};
+constexpr const auto& enum_names(StepStatus) noexcept { return kStepStatusNames; }
+RCAC_ENUM_NAME_FUNCTIONS(StepStatus)
 
 /// The control and status one step returns. Control: Scalar for one control (Rcac), an l_u-vector for
 /// l_u controls (MimoRcac).
