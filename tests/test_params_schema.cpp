@@ -253,7 +253,7 @@ TEST_CASE("the adaptive autopilot's descriptions: defaults in bounds, each bound
   const auto bad = sc::validate(p);
   REQUIRE(bad);
   CHECK(std::string(bad.path.c_str()) == "rate.pitch.protection.sigma_mod.sigma");
-  CHECK(std::string(bad.error.message) == "must lie in (0, 1]");
+  CHECK(std::string(bad.error.message) == "must lie in (0, 1] (larger overshoots theta0)");
   CHECK(bad.error.code == rcac::ErrorCode::out_of_range);
   // A root prefix.
   const auto one = sc::validate(p.rate[1], "rate.pitch");

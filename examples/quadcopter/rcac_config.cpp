@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "../common/output_file.hpp"
+#include "rcac/autopilot/params_schema.hpp"
 #include "rcac_config_impl.hpp"
 
 namespace quadcopter {
@@ -26,21 +27,10 @@ namespace rv = rcac::vehicle;
 
 constexpr const char* kFormat = "rcac-hyperparameters";
 constexpr int kVersion = 1;
-constexpr const char* kLoops[4] = {"position", "velocity", "attitude", "rate"};
-constexpr const char* kLinearAxes[3] = {"x", "y", "z"};
-constexpr const char* kAngularAxes[3] = {"roll", "pitch", "yaw"};
 constexpr const char* kPx4Loops[4] = {"POS", "VEL", "ATT", "RAT"};
-const char* const* axes_of(int loop) { return loop < 2 ? kLinearAxes : kAngularAxes; }
-
-const char* deadzone_name(rcac::DeadzoneKind k) {
-  switch (k) {
-    case rcac::DeadzoneKind::none: return "none";
-    case rcac::DeadzoneKind::hard: return "n1";
-    case rcac::DeadzoneKind::cubic: return "n2";
-    case rcac::DeadzoneKind::smooth: return "n3";
-  }
-  return "none";
-}
+/// The loop and axis names of the document (the library's: rcac/autopilot/params_schema.hpp).
+const char* loop_name(int loop) { return rv::kAdaptiveLoops[loop].name; }
+const char* const* axes_of(int loop) { return rv::kAdaptiveLoops[loop].axes; }
 
 [[noreturn]] void reject(const std::string& path, const std::string& message) {
   throw RcacConfigError(path, message);
@@ -57,19 +47,6 @@ std::string type_name(const Json& j) {
   if (j.is_array()) return "an array";
   if (j.is_object()) return "an object";
   return "null";
-}
-
-/// An object with exactly the keys `keys` (each must be there, no other).
-const Json& object(const Json& j, const std::string& path, std::initializer_list<const char*> keys) {
-  if (!j.is_object()) reject(path, "must be an object, got " + type_name(j));
-  std::set<std::string> allowed;
-  for (const char* k : keys) {
-    allowed.insert(k);
-    if (!j.contains(k)) reject(join(path, k), "missing");
-  }
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (allowed.count(it.key()) == 0) reject(join(path, it.key()), "unknown key");
-  return j;
 }
 
 double number(const Json& j, const std::string& path) {
@@ -118,121 +95,6 @@ void bounds(const Json& j, const std::string& path, V& out, double inf_sign) {
   for (std::size_t i = 0; i < n; ++i)
     out(Eigen::Index(i)) = j[i].is_null() ? inf_sign * std::numeric_limits<double>::infinity()
                                           : number(j[i], path + "[" + std::to_string(i) + "]");
-}
-
-template <class Aug>
-void read_axis(const Json& j, const std::string& path, typename Aug::Params& a, bool& dt_loop) {
-  using M = typename Aug::Updater::Matrix;
-  constexpr int n = Aug::n_theta;
-  object(j, path, {"enabled", "updater", "regressor", "deadzone", "normalization", "protection"});
-  a.enabled = boolean(j["enabled"], join(path, "enabled"));
-
-  const std::string up = join(path, "updater");
-  const Json& u = object(j["updater"], up, {"p0", "theta0", "rz", "ru", "lambda", "filter", "warmup"});
-  const Json& p0 = u["p0"];
-  if (p0.is_number()) {
-    const double v = number(p0, join(up, "p0"));
-    if (!(v > 0)) reject(join(up, "p0"), "must be > 0");
-    a.updater.p0 = v * M::Identity();
-  } else if (p0.is_array()) {
-    if (p0.size() != std::size_t(n))
-      reject(join(up, "p0"), "must be a number or " + std::to_string(n) + " rows of " +
-                                 std::to_string(n) + ", got " + std::to_string(p0.size()) + " rows");
-    for (int r = 0; r < n; ++r) {
-      Eigen::Matrix<double, 1, n> row;
-      vector(p0[std::size_t(r)], join(up, "p0") + "[" + std::to_string(r) + "]", row);
-      a.updater.p0.row(r) = row;
-    }
-  } else {
-    reject(join(up, "p0"), "must be a number or an array of rows, got " + type_name(p0));
-  }
-  vector(u["theta0"], join(up, "theta0"), a.updater.theta0);
-  a.updater.rz = number(u["rz"], join(up, "rz"));
-  a.updater.ru = number(u["ru"], join(up, "ru"));
-  a.updater.lambda = number(u["lambda"], join(up, "lambda"));
-  vector(u["filter"], join(up, "filter"), a.updater.filter);
-  a.updater.warmup = integer(u["warmup"], join(up, "warmup"));
-
-  const std::string rp = join(path, "regressor");
-  const Json& r = object(j["regressor"], rp, {"dt", "integrator_limit"});
-  if (r["dt"].is_string()) {
-    if (r["dt"].get<std::string>() != "loop")
-      reject(join(rp, "dt"), "must be \"loop\" or a number of seconds, got \"" +
-                                 r["dt"].get<std::string>() + "\"");
-    dt_loop = true;
-    a.regressor.dt = 0.0025;  // placeholder: resolve() sets the loop's period
-  } else {
-    if (!r["dt"].is_number())
-      reject(join(rp, "dt"), "must be \"loop\" or a number of seconds, got " + type_name(r["dt"]));
-    dt_loop = false;
-    a.regressor.dt = number(r["dt"], join(rp, "dt"));
-  }
-  a.regressor.integrator_limit = number(r["integrator_limit"], join(rp, "integrator_limit"));
-
-  const std::string dp = join(path, "deadzone");
-  const Json& d = object(j["deadzone"], dp, {"kind", "in_cost", "in_regressor", "n1", "n2", "n3"});
-  const std::string kind = text(d["kind"], join(dp, "kind"));
-  if (kind == "none") a.deadzone.kind = rcac::DeadzoneKind::none;
-  else if (kind == "n1") a.deadzone.kind = rcac::DeadzoneKind::hard;
-  else if (kind == "n2") a.deadzone.kind = rcac::DeadzoneKind::cubic;
-  else if (kind == "n3") a.deadzone.kind = rcac::DeadzoneKind::smooth;
-  else reject(join(dp, "kind"), "must be none, n1, n2 or n3, got \"" + kind + "\"");
-  a.deadzone_in_cost = boolean(d["in_cost"], join(dp, "in_cost"));
-  a.deadzone_in_regressor = boolean(d["in_regressor"], join(dp, "in_regressor"));
-  const Json& n1 = object(d["n1"], join(dp, "n1"), {"s"});
-  a.deadzone.hard.s = number(n1["s"], join(dp, "n1.s"));
-  const Json& n2 = object(d["n2"], join(dp, "n2"), {"s1", "a"});
-  a.deadzone.cubic.s1 = number(n2["s1"], join(dp, "n2.s1"));
-  a.deadzone.cubic.a = number(n2["a"], join(dp, "n2.a"));
-  const Json& n3 = object(d["n3"], join(dp, "n3"), {"s1", "s2"});
-  a.deadzone.smooth.s1 = number(n3["s1"], join(dp, "n3.s1"));
-  a.deadzone.smooth.s2 = number(n3["s2"], join(dp, "n3.s2"));
-
-  const std::string np = join(path, "normalization");
-  const Json& g = object(j["normalization"], np, {"kind", "mu", "nu"});
-  const std::string nk = text(g["kind"], join(np, "kind"));
-  bool known = false;
-  for (auto k : {rcac::NormalizationKind::none, rcac::NormalizationKind::rational,
-                 rcac::NormalizationKind::arctangent, rcac::NormalizationKind::algebraic,
-                 rcac::NormalizationKind::tanh, rcac::NormalizationKind::erf})
-    if (nk == rcac::to_string(k)) {
-      a.normalization.kind = k;
-      known = true;
-    }
-  if (!known)
-    reject(join(np, "kind"),
-           "must be none, rational, arctangent, algebraic, tanh or erf, got \"" + nk + "\"");
-  a.normalization.mu = number(g["mu"], join(np, "mu"));
-  a.normalization.nu = number(g["nu"], join(np, "nu"));
-
-  // Drift protections; null stands for an infinite bound (JSON has no infinity).
-  const std::string pp = join(path, "protection");
-  const Json& pr = object(j["protection"], pp, {"sigma_mod", "e_mod", "projection", "covariance_bound"});
-  auto& q = a.protection;
-  const Json& sm = object(pr["sigma_mod"], join(pp, "sigma_mod"), {"on", "sigma"});
-  q.sigma_mod = boolean(sm["on"], join(pp, "sigma_mod.on"));
-  q.leakage.sigma = number(sm["sigma"], join(pp, "sigma_mod.sigma"));
-  const Json& em = object(pr["e_mod"], join(pp, "e_mod"), {"on", "sigma"});
-  q.e_mod = boolean(em["on"], join(pp, "e_mod.on"));
-  q.e_modification.sigma = number(em["sigma"], join(pp, "e_mod.sigma"));
-  const Json& bx = object(pr["projection"], join(pp, "projection"), {"on", "lower", "upper"});
-  q.projection = boolean(bx["on"], join(pp, "projection.on"));
-  bounds(bx["lower"], join(pp, "projection.lower"), q.box.lower, -1.0);
-  bounds(bx["upper"], join(pp, "projection.upper"), q.box.upper, 1.0);
-  const Json& cb = object(pr["covariance_bound"], join(pp, "covariance_bound"),
-                          {"on", "max", "min", "measure", "action"});
-  q.covariance_bound = boolean(cb["on"], join(pp, "covariance_bound.on"));
-  q.covariance.max = cb["max"].is_null() ? std::numeric_limits<double>::infinity()
-                                         : number(cb["max"], join(pp, "covariance_bound.max"));
-  q.covariance.min = number(cb["min"], join(pp, "covariance_bound.min"));
-  const std::string measure = text(cb["measure"], join(pp, "covariance_bound.measure"));
-  if (measure == "trace") q.covariance.measure = rcac::CovarianceMeasure::trace;
-  else if (measure == "max_diagonal") q.covariance.measure = rcac::CovarianceMeasure::max_diagonal;
-  else reject(join(pp, "covariance_bound.measure"), "must be trace or max_diagonal, got \"" + measure + "\"");
-  const std::string action = text(cb["action"], join(pp, "covariance_bound.action"));
-  if (action == "rescale") q.covariance.action = rcac::CovarianceAction::rescale;
-  else if (action == "reset") q.covariance.action = rcac::CovarianceAction::reset;
-  else reject(join(pp, "covariance_bound.action"), "must be rescale or reset, got \"" + action + "\"");
 }
 
 /// The library's name of a rejected parameter, as a place in the axis object.
@@ -299,82 +161,241 @@ bool same_bits(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   return true;
 }
 
-Json number_json(double v) { return Json(v); }
-
-template <class V>
-Json vector_json(const V& v) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number_json(double(v(i))));
-  return a;
-}
-
-template <class Aug>
-Json axis_json(const typename Aug::Params& a, bool dt_loop) {
-  using M = typename Aug::Updater::Matrix;
-  Json j;
-  j["enabled"] = a.enabled;
-  Json u;
-  const double d = a.updater.p0(0, 0);
-  // P0 = p0 I is written as the number p0 (bit for bit), any other matrix as its rows.
-  bool scalar = true;
-  for (Eigen::Index r = 0; r < M::RowsAtCompileTime; ++r)
-    for (Eigen::Index c = 0; c < M::ColsAtCompileTime; ++c) {
-      scalar = scalar && same_bits(a.updater.p0(r, c), r == c ? d : 0.0);
-    }
-  if (scalar) {
-    u["p0"] = number_json(d);
-  } else {
-    Json rows = Json::array();
-    for (Eigen::Index r = 0; r < M::RowsAtCompileTime; ++r)
-      rows.push_back(vector_json(a.updater.p0.row(r)));
-    u["p0"] = rows;
+/// The names a file spells an enumeration's values with, for a message: "none, n1, n2 or n3".
+template <class E>
+std::string spellings(E) {
+  const auto& table = enum_names(E{});
+  std::string s;
+  const std::size_t n = std::size(table);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) s += i + 1 == n ? " or " : ", ";
+    s += rcac::to_alias(table[i].value);
   }
-  u["theta0"] = vector_json(a.updater.theta0);
-  u["rz"] = number_json(a.updater.rz);
-  u["ru"] = number_json(a.updater.ru);
-  u["lambda"] = number_json(a.updater.lambda);
-  u["filter"] = vector_json(a.updater.filter);
-  u["warmup"] = a.updater.warmup;
-  j["updater"] = u;
-  Json r;
-  if (dt_loop) r["dt"] = "loop";
-  else r["dt"] = number_json(a.regressor.dt);
-  r["integrator_limit"] = number_json(a.regressor.integrator_limit);
-  j["regressor"] = r;
-  Json dz;
-  dz["kind"] = deadzone_name(a.deadzone.kind);
-  dz["in_cost"] = a.deadzone_in_cost;
-  dz["in_regressor"] = a.deadzone_in_regressor;
-  dz["n1"] = Json{{"s", number_json(a.deadzone.hard.s)}};
-  dz["n2"] = Json{{"s1", number_json(a.deadzone.cubic.s1)}, {"a", number_json(a.deadzone.cubic.a)}};
-  dz["n3"] = Json{{"s1", number_json(a.deadzone.smooth.s1)}, {"s2", number_json(a.deadzone.smooth.s2)}};
-  j["deadzone"] = dz;
-  Json g;
-  g["kind"] = rcac::to_string(a.normalization.kind);
-  g["mu"] = number_json(a.normalization.mu);
-  g["nu"] = number_json(a.normalization.nu);
-  j["normalization"] = g;
-  const auto& q = a.protection;
-  const auto finite_or_null = [](double v) { return std::isfinite(v) ? number_json(v) : Json(nullptr); };
-  const auto bound_json = [&](const auto& v) {
-    Json b = Json::array();
-    for (Eigen::Index i = 0; i < v.size(); ++i) b.push_back(finite_or_null(double(v(i))));
-    return b;
-  };
-  Json pr;
-  pr["sigma_mod"] = Json{{"on", q.sigma_mod}, {"sigma", number_json(q.leakage.sigma)}};
-  pr["e_mod"] = Json{{"on", q.e_mod}, {"sigma", number_json(q.e_modification.sigma)}};
-  pr["projection"] =
-      Json{{"on", q.projection}, {"lower", bound_json(q.box.lower)}, {"upper", bound_json(q.box.upper)}};
-  pr["covariance_bound"] =
-      Json{{"on", q.covariance_bound},
-           {"max", finite_or_null(q.covariance.max)},
-           {"min", number_json(q.covariance.min)},
-           {"measure", q.covariance.measure == rcac::CovarianceMeasure::trace ? "trace" : "max_diagonal"},
-           {"action", q.covariance.action == rcac::CovarianceAction::rescale ? "rescale" : "reset"}};
-  j["protection"] = pr;
-  return j;
+  return s;
 }
+
+/// A field of bounds b may hold an infinity (written null).
+bool admits_infinity(const rcac::schema::Bounds& b) {
+  return b.admits_plus_infinity() || b.admits_minus_infinity();
+}
+
+/// The infinity a null stands for in a field of bounds b (0 when b admits none): null is the file's
+/// spelling of an infinite bound (JSON has no infinity).
+double null_value(const rcac::schema::Bounds& b) {
+  if (b.admits_plus_infinity()) return std::numeric_limits<double>::infinity();
+  if (b.admits_minus_infinity()) return -std::numeric_limits<double>::infinity();
+  return 0.0;
+}
+
+/// The visit of the library's description of AdaptiveParams (rcac/autopilot/params_schema.hpp)
+/// that fills it from the document: each group is an object with exactly the group's keys (each
+/// required, no other), each field a value of its type. What the file format adds to the
+/// description: "dt": "loop" (the loop's period, resolve()), P0 as a number p (P0 = p I) or rows,
+/// null for an infinite bound. The plausibility gate is not in the file format (a file's flight
+/// has it off): its group is skipped and keeps the in-memory default.
+class FileReader {
+ public:
+  FileReader(const Json& doc, RcacHyperparameters& h) : h_(h) {
+    frames_.push_back(Frame{&doc, "", {"format", "version"}});
+  }
+
+  bool begin(const char* name) {
+    const std::size_t depth = frames_.size() - 1;  // 0: the document, 1: a loop, 2: an axis
+    if (depth == 2 && std::strcmp(name, "gate") == 0) return false;
+    if (depth == 0) loop_ = index_in_loops(name);
+    if (depth == 1) axis_ = index_in_axes(name);
+    const Json& child = member(name);
+    const std::string path = join(frames_.back().path, name);
+    if (!child.is_object()) reject(path, "must be an object, got " + type_name(child));
+    frames_.push_back(Frame{&child, path, {}});
+    return true;
+  }
+
+  void end() {
+    const Frame& f = frames_.back();
+    for (auto it = f.json->begin(); it != f.json->end(); ++it)
+      if (f.seen.count(it.key()) == 0) reject(join(f.path, it.key()), "unknown key");
+    frames_.pop_back();
+  }
+
+  template <class T>
+  void field(const char* name, T& value, const rcac::schema::Field& info) {
+    const Json& j = member(name);
+    const std::string path = join(frames_.back().path, name);
+    if constexpr (std::is_same<T, bool>::value) {
+      value = boolean(j, path);
+    } else if constexpr (std::is_enum<T>::value) {
+      const std::string s = text(j, path);
+      if (!from_string(s.c_str(), value))
+        reject(path, "must be " + spellings(value) + ", got \"" + s + "\"");
+    } else if constexpr (std::is_integral<T>::value) {
+      value = integer(j, path);
+    } else if constexpr (std::is_floating_point<T>::value) {
+      if (is_regressor_dt(name)) {
+        read_dt(j, path, value);
+      } else if (j.is_null() && admits_infinity(info.bounds)) {
+        value = null_value(info.bounds);
+      } else {
+        value = number(j, path);
+      }
+    } else if (info.shape == rcac::schema::Shape::spd) {
+      read_spd(j, path, value);
+    } else if (admits_infinity(info.bounds)) {
+      bounds(j, path, value, null_value(info.bounds) > 0 ? 1.0 : -1.0);
+    } else {
+      vector(j, path, value);
+    }
+  }
+
+  /// The document's own keys not in the description are unknown.
+  void finish() { end(); }
+
+ private:
+  struct Frame {
+    const Json* json;
+    std::string path;
+    std::set<std::string> seen;
+  };
+
+  /// The member `name` of the current object (missing: rejected), marked as seen.
+  const Json& member(const char* name) {
+    Frame& f = frames_.back();
+    f.seen.insert(name);
+    if (!f.json->contains(name)) reject(join(f.path, name), "missing");
+    return (*f.json)[name];
+  }
+
+  static std::size_t index_in_loops(const char* name) {
+    for (std::size_t l = 0; l < 4; ++l)
+      if (std::strcmp(rv::kAdaptiveLoops[l].name, name) == 0) return l;
+    return 0;
+  }
+  std::size_t index_in_axes(const char* name) const {
+    for (std::size_t i = 0; i < 3; ++i)
+      if (std::strcmp(rv::kAdaptiveLoops[loop_].axes[i], name) == 0) return i;
+    return 0;
+  }
+
+  /// The regressor's dt of an axis (document, loop, axis, "regressor"): "loop" or seconds.
+  bool is_regressor_dt(const char* name) const {
+    return frames_.size() == 4 && std::strcmp(name, "dt") == 0 &&
+           frames_.back().path.size() >= 10 &&
+           frames_.back().path.compare(frames_.back().path.size() - 10, 10, ".regressor") == 0;
+  }
+
+  void read_dt(const Json& j, const std::string& path, double& dt) {
+    bool& from_loop = h_.dt_from_loop[loop_][axis_];
+    if (j.is_string()) {
+      if (j.get<std::string>() != "loop")
+        reject(path, "must be \"loop\" or a number of seconds, got \"" + j.get<std::string>() + "\"");
+      from_loop = true;
+      dt = 0.0025;  // placeholder: resolve() sets the loop's period
+    } else {
+      if (!j.is_number()) reject(path, "must be \"loop\" or a number of seconds, got " + type_name(j));
+      from_loop = false;
+      dt = number(j, path);
+    }
+  }
+
+  /// A symmetric positive definite matrix: a number p > 0 (p I) or its rows.
+  template <class M>
+  void read_spd(const Json& j, const std::string& path, M& m) {
+    constexpr int n = M::RowsAtCompileTime;
+    if constexpr (n != M::ColsAtCompileTime) {
+      throw std::logic_error(path + ": a symmetric positive definite field that is not square");
+    } else {
+    if (j.is_number()) {
+      const double v = number(j, path);
+      if (!(v > 0)) reject(path, "must be > 0");
+      m = v * M::Identity();
+    } else if (j.is_array()) {
+      if (j.size() != std::size_t(n))
+        reject(path, "must be a number or " + std::to_string(n) + " rows of " + std::to_string(n) +
+                         ", got " + std::to_string(j.size()) + " rows");
+      for (int r = 0; r < n; ++r) {
+        Eigen::Matrix<double, 1, n> row;
+        vector(j[std::size_t(r)], path + "[" + std::to_string(r) + "]", row);
+        m.row(r) = row;
+      }
+    } else {
+      reject(path, "must be a number or an array of rows, got " + type_name(j));
+    }
+    }
+  }
+
+  RcacHyperparameters& h_;
+  std::vector<Frame> frames_;
+  std::size_t loop_ = 0, axis_ = 0;
+};
+
+/// The visit of the same description that writes the document: the keys in the description's
+/// order, enumerations by the file's spelling (rcac::to_alias: "n1" for the hard deadzone),
+/// infinite bounds as null, P0 = p I as the number p (bit for bit) and any other P0 as its rows.
+class FileWriter {
+ public:
+  FileWriter(Json& doc, const RcacHyperparameters& h) : h_(h) { stack_.push_back(&doc); }
+
+  bool begin(const char* name) {
+    const std::size_t depth = stack_.size() - 1;
+    if (depth == 2 && std::strcmp(name, "gate") == 0) return false;
+    if (depth == 0) ++loop_, axis_ = 0;
+    if (depth == 1) ++axis_;
+    Json& parent = *stack_.back();
+    parent[name] = Json::object();
+    stack_.push_back(&parent[name]);
+    path_.push_back(name);
+    return true;
+  }
+  void end() {
+    stack_.pop_back();
+    path_.pop_back();
+  }
+
+  template <class T>
+  void field(const char* name, const T& value, const rcac::schema::Field& info) {
+    Json& out = (*stack_.back())[name];
+    if constexpr (std::is_same<T, bool>::value || std::is_integral<T>::value) {
+      out = value;
+    } else if constexpr (std::is_enum<T>::value) {
+      out = rcac::to_alias(value);
+    } else if constexpr (std::is_floating_point<T>::value) {
+      const bool dt = stack_.size() == 4 && path_.back() == "regressor" && std::strcmp(name, "dt") == 0;
+      if (dt && h_.dt_from_loop[loop_ - 1][axis_ - 1]) out = "loop";
+      else out = number_or_null(double(value), info.bounds);
+    } else if (info.shape == rcac::schema::Shape::spd && scalar_identity(value)) {
+      out = Json(double(value(0, 0)));
+    } else if (info.shape == rcac::schema::Shape::spd) {
+      out = Json::array();
+      for (Eigen::Index r = 0; r < value.rows(); ++r) out.push_back(entries(value.row(r), info.bounds));
+    } else {
+      out = entries(value, info.bounds);
+    }
+  }
+
+ private:
+  static Json number_or_null(double v, const rcac::schema::Bounds& b) {
+    return !std::isfinite(v) && admits_infinity(b) ? Json(nullptr) : Json(v);
+  }
+  template <class V>
+  static Json entries(const V& v, const rcac::schema::Bounds& b) {
+    Json a = Json::array();
+    for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number_or_null(double(v(i)), b));
+    return a;
+  }
+  template <class M>
+  static bool scalar_identity(const M& m) {
+    const double d = m(0, 0);
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c)
+        if (!same_bits(double(m(r, c)), r == c ? d : 0.0)) return false;
+    return true;
+  }
+
+  const RcacHyperparameters& h_;
+  std::vector<Json*> stack_;
+  std::vector<std::string> path_;
+  std::size_t loop_ = 0, axis_ = 0;
+};
 
 using PosD = rv::PositionRcac<double>;
 using VelD = rv::VelocityRcac<double>;
@@ -386,7 +407,7 @@ template <class H, class F>
 void for_each_axis(H& h, F&& f) {
   for (int l = 0; l < 4; ++l)
     for (std::size_t i = 0; i < 3; ++i) {
-      const char* loop = kLoops[l];
+      const char* loop = loop_name(l);
       const char* axis = axes_of(l)[i];
       switch (l) {
         case 0: f(l, loop, i, axis, h.params.position[i], static_cast<PosD*>(nullptr)); break;
@@ -413,23 +434,24 @@ std::shared_ptr<const RcacHyperparameters> parse_rcac_config(const std::string& 
   } catch (const Json::parse_error& e) {
     reject("", std::string("not valid JSON: ") + e.what());
   }
-  object(doc, "", {"format", "version", "position", "velocity", "attitude", "rate"});
+  if (!doc.is_object()) reject("", "must be an object, got " + type_name(doc));
+  for (const char* key : {"format", "version"})
+    if (!doc.contains(key)) reject(key, "missing");
   if (text(doc["format"], "format") != kFormat)
     reject("format", std::string("must be \"") + kFormat + "\"");
   if (integer(doc["version"], "version") != kVersion)
     reject("version", "must be " + std::to_string(kVersion) + " (the only version this program reads)");
   auto h = std::make_shared<RcacHyperparameters>();
-  for (int l = 0; l < 4; ++l) {
-    const char* const* ax = axes_of(l);
-    object(doc[kLoops[l]], kLoops[l], {ax[0], ax[1], ax[2]});
-  }
-  for_each_axis(*h, [&](int l, const char* loop, std::size_t i, const char* axis, auto& a, auto* tag) {
+  // The document's structure and types, through the library's description of the parameters.
+  FileReader reader(doc, *h);
+  describe(reader, h->params);
+  reader.finish();
+  // Each field in its documented bounds, named by its full path ("rate.pitch.updater.lambda").
+  if (const auto bad = rcac::schema::validate(h->params)) reject(bad.path.c_str(), bad.error.message);
+  // What the bounds cannot say (rules between fields, the float range): the library's configure().
+  for_each_axis(*h, [&](int, const char* loop, std::size_t, const char* axis, auto& a, auto* tag) {
     using Aug = std::remove_pointer_t<decltype(tag)>;
-    const std::string path = std::string(loop) + "." + axis;
-    bool dt_loop = false;
-    read_axis<Aug>(doc[loop][axis], path, a, dt_loop);
-    h->dt_from_loop[std::size_t(l)][i] = dt_loop;
-    check_both<Aug>(a, path);
+    check_both<Aug>(a, std::string(loop) + "." + axis);
   });
   return h;
 }
@@ -442,19 +464,37 @@ std::shared_ptr<const RcacHyperparameters> read_rcac_config(const std::string& f
   return parse_rcac_config(s);
 }
 
-std::string rcac_config_text(const RcacHyperparameters& h_in) {
+std::string rcac_config_text(const RcacHyperparameters& h) {
   Json doc;
   doc["format"] = kFormat;
   doc["version"] = kVersion;
-  RcacHyperparameters h = h_in;
-  for_each_axis(h, [&](int l, const char* loop, std::size_t i, const char* axis, auto& a, auto* tag) {
-    using Aug = std::remove_pointer_t<decltype(tag)>;
-    doc[loop][axis] = axis_json<Aug>(a, h.dt_from_loop[std::size_t(l)][i]);
-  });
+  FileWriter writer(doc, h);
+  describe(writer, h.params);
   return doc.dump(2) + "\n";
 }
 
 namespace {
+
+/// Every field of one augmentation (its description's order) with the bytes of its value: equal
+/// bytes mean the same number (bit for bit), switch or kind.
+template <class P>
+std::vector<std::pair<std::string, std::string>> field_bytes(const P& a) {
+  std::vector<std::pair<std::string, std::string>> out;
+  rcac::schema::for_each_field(a, [&](const auto& path, const char*, const auto& value, const rcac::schema::Field&) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(value)>>;
+    std::string bytes;
+    if constexpr (rcac::schema::is_eigen<T>::value) {
+      for (Eigen::Index i = 0; i < value.size(); ++i) {
+        const double v = double(value.data()[i]);
+        bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+      }
+    } else {
+      bytes.assign(reinterpret_cast<const char*>(&value), sizeof value);
+    }
+    out.emplace_back(path.c_str(), std::move(bytes));
+  });
+  return out;
+}
 
 /// One line of a QGroundControl parameter file: vehicle 1, component 1, name, value, type
 /// (6: INT32, 9: REAL32). REAL32 values in the shortest form that reads back to the same float.
@@ -511,34 +551,17 @@ std::string px4_params_text(const RcacHyperparameters& h) {
         reject(path + "." + field,
                "differs from " + other + " (the PX4 set keeps one value per loop)");
     };
-    same(a.enabled == first.enabled, "enabled");
-    same(same_bits(a.updater.p0, first.updater.p0), "updater.p0");
-    same(same_bits(a.updater.theta0, first.updater.theta0), "updater.theta0");
-    same(same_bits(a.updater.rz, first.updater.rz), "updater.rz");
-    same(same_bits(a.updater.ru, first.updater.ru), "updater.ru");
-    same(same_bits(a.updater.lambda, first.updater.lambda), "updater.lambda");
-    same(same_bits(a.updater.filter, first.updater.filter), "updater.filter");
-    same(a.updater.warmup == first.updater.warmup, "updater.warmup");
-    same(same_bits(a.regressor.integrator_limit, first.regressor.integrator_limit), "regressor.integrator_limit");
-    same(pitch_rate || a.deadzone_in_cost == first.deadzone_in_cost, "deadzone.in_cost");
-    same(pitch_rate || a.deadzone_in_regressor == first.deadzone_in_regressor, "deadzone.in_regressor");
-    same(a.normalization.kind == first.normalization.kind, "normalization.kind");
-    same(same_bits(a.normalization.mu, first.normalization.mu), "normalization.mu");
-    same(same_bits(a.normalization.nu, first.normalization.nu), "normalization.nu");
-    const auto& q = a.protection;
-    const auto& f0 = first.protection;
-    same(q.sigma_mod == f0.sigma_mod, "protection.sigma_mod.on");
-    same(same_bits(q.leakage.sigma, f0.leakage.sigma), "protection.sigma_mod.sigma");
-    same(q.e_mod == f0.e_mod, "protection.e_mod.on");
-    same(same_bits(q.e_modification.sigma, f0.e_modification.sigma), "protection.e_mod.sigma");
-    same(q.projection == f0.projection, "protection.projection.on");
-    same(same_bits(q.box.lower, f0.box.lower), "protection.projection.lower");
-    same(same_bits(q.box.upper, f0.box.upper), "protection.projection.upper");
-    same(q.covariance_bound == f0.covariance_bound, "protection.covariance_bound.on");
-    same(same_bits(q.covariance.max, f0.covariance.max), "protection.covariance_bound.max");
-    same(same_bits(q.covariance.min, f0.covariance.min), "protection.covariance_bound.min");
-    same(q.covariance.measure == f0.covariance.measure, "protection.covariance_bound.measure");
-    same(q.covariance.action == f0.covariance.action, "protection.covariance_bound.action");
+    // Every field of the description but the regressor's dt (checked above), the deadzone's kind
+    // and maps (the pitch rate axis's only), the placement switches on the pitch rate axis (its
+    // own) and the gate (not in the file).
+    const auto mine = field_bytes(a), theirs = field_bytes(first);
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      const std::string& field = mine[k].first;
+      const bool placement = field == "deadzone.in_cost" || field == "deadzone.in_regressor";
+      if (field == "regressor.dt" || field.rfind("gate.", 0) == 0) continue;
+      if (field.rfind("deadzone.", 0) == 0 && (!placement || pitch_rate)) continue;
+      same(mine[k].second == theirs[k].second, field.c_str());
+    }
   });
   for_each_axis(copy, [&](int l, const char*, std::size_t i, const char*, auto& a, auto*) {
     if (i != 0) return;

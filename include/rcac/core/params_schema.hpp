@@ -447,7 +447,7 @@ constexpr void describe(V& v, P& p) {
 /// sigma-modification (Leakage<…>::Params).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, Leakage<schema::member_t<decltype(std::declval<P&>().sigma)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
-  v.field("sigma", p.sigma, schema::Field{"", schema::interval(0.0, true, 1.0, false, "must lie in (0, 1]"), "fraction of theta - theta0 removed per updating step"});
+  v.field("sigma", p.sigma, schema::Field{"", schema::interval(0.0, true, 1.0, false, "must lie in (0, 1] (larger overshoots theta0)"), "fraction of theta - theta0 removed per updating step"});
 }
 
 /// e-modification (EModification<…>::Params).
