@@ -52,49 +52,136 @@ FAILED_PENALTY = 10.0       # objective of a flight that diverged or stayed far 
 # --------------------------------------------------------------------------------------------
 # The search space and the hyperparameter file of a trial
 
-def suggest(trial, space):
-    """Parameters of one trial: the rate loop (every axis alike, as the PX4 set keeps them) and
-    the pitch-rate deadzone; with space 'all' also P0 and R_u of the three outer loops."""
-    p = {
-        "rate.p0": trial.suggest_float("rate.p0", 1e-5, 1.0, log=True),
-        "rate.ru": trial.suggest_float("rate.ru", 1e-3, 10.0, log=True),
-        "rate.n": trial.suggest_float("rate.n", -100.0, -0.5, log=False),
-        "pitch.deadzone": trial.suggest_categorical("pitch.deadzone", ["none", "n1", "n2", "n3"]),
-        # Up to 10 sigma of the search's gyro noise (0.05 rad/s; docs/results.md sets 3 sigma).
-        "pitch.dz_s1": trial.suggest_float("pitch.dz_s1", 0.002, 0.5, log=True),
-    }
-    if space == "all":
-        for loop in ("position", "velocity", "attitude"):
-            p[loop + ".p0"] = trial.suggest_float(loop + ".p0", 1e-4, 10.0, log=True)
-            p[loop + ".ru"] = trial.suggest_float(loop + ".ru", 1e-4, 1.0, log=True)
-    return p
-
-
 AXES = {"position": ("x", "y", "z"), "velocity": ("x", "y", "z"),
         "attitude": ("roll", "pitch", "yaw"), "rate": ("roll", "pitch", "yaw")}
 
 
-def config_for(base, p):
-    """The hyperparameter document of parameters p, on top of the program's defaults `base`."""
+class Target:
+    """One field of the hyperparameter file a search parameter sets, by its schema path
+    (`quadcopter schema`): the entry `index` of an array field (None: the field itself), set to the
+    parameter's value times `scale`."""
+
+    def __init__(self, path, index=None, scale=1.0):
+        self.path, self.index, self.scale = path, index, scale
+
+
+class Param:
+    """One search parameter: its Optuna name (kept from earlier studies, so that they resume), a
+    float range [low, high] (log: searched on a log scale) or the categorical `choices`, and the
+    fields it sets. The ranges are tuning choices; check_space() verifies that they lie within the
+    schema's bounds of every field they set."""
+
+    def __init__(self, name, targets, low=None, high=None, log=False, choices=None):
+        self.name, self.targets = name, targets
+        self.low, self.high, self.log, self.choices = low, high, log, choices
+
+
+def search_space(space):
+    """The parameters of a trial, in the order they are suggested: the rate loop (every axis alike,
+    as the PX4 set keeps them) and the pitch-rate deadzone; with space 'all' also P0 and R_u of the
+    three outer loops."""
+    rate = ["rate.%s.updater." % axis for axis in AXES["rate"]]
+    dz = "rate.pitch.deadzone."
+    params = [
+        Param("rate.p0", [Target(u + "p0") for u in rate], 1e-5, 1.0, log=True),
+        Param("rate.ru", [Target(u + "ru") for u in rate], 1e-3, 10.0, log=True),
+        # The flown filter is (0, N): the search sets its last tap.
+        Param("rate.n", [Target(u + "filter", -1) for u in rate], -100.0, -0.5),
+        Param("pitch.deadzone", [Target(dz + "kind")], choices=["none", "n1", "n2", "n3"]),
+        # Up to 10 sigma of the search's gyro noise (0.05 rad/s; docs/results.md sets 3 sigma).
+        # One width for every kind (s of N1, s1 of N2 and N3); N3's end s2 = 2.5 s1 and N2's a as
+        # in the paper's figures (s1 = 0.02 -> s2 = 0.05), so the kinds are compared at equal widths.
+        Param("pitch.dz_s1", [Target(dz + "n1.s"), Target(dz + "n2.s1"), Target(dz + "n3.s1"),
+                              Target(dz + "n3.s2", scale=2.5)], 0.002, 0.5, log=True),
+    ]
+    if space == "all":
+        for loop in ("position", "velocity", "attitude"):
+            updaters = ["%s.%s.updater." % (loop, axis) for axis in AXES[loop]]
+            params.append(Param(loop + ".p0", [Target(u + "p0") for u in updaters], 1e-4, 10.0, log=True))
+            params.append(Param(loop + ".ru", [Target(u + "ru") for u in updaters], 1e-4, 1.0, log=True))
+    return params
+
+
+def program_schema(args):
+    """The program's schema of the hyperparameter file: path -> field (`quadcopter schema`)."""
+    r = subprocess.run([program_path(args), "schema"], stdout=subprocess.PIPE, check=True, text=True)
+    return {f["path"]: f for f in json.loads(r.stdout)["fields"]}
+
+
+def within(x, field):
+    """x lies within the field's bounds (min/max null: unbounded on that side)."""
+    lo, hi = field.get("min"), field.get("max")
+    if lo is not None and (x <= lo if field["min_open"] else x < lo):
+        return False
+    if hi is not None and (x >= hi if field["max_open"] else x > hi):
+        return False
+    return True
+
+
+def space_errors(schema, params):
+    """What is wrong with the search space against the schema: a path it does not have, a field of
+    another type, a choice it does not accept, a range end outside the field's bounds ([] if
+    nothing)."""
+    errors = []
+    for p in params:
+        for t in p.targets:
+            f = schema.get(t.path)
+            if f is None:
+                errors.append("%s: %s is not a field of the hyperparameter file" % (p.name, t.path))
+                continue
+            if p.choices is not None:
+                if f["type"] != "enum":
+                    errors.append("%s: %s is a %s, not a choice" % (p.name, t.path, f["type"]))
+                else:
+                    errors += ["%s: %s does not take %r (%s)" % (p.name, t.path, c, ", ".join(f["values"]))
+                               for c in p.choices if c not in f["values"]]
+                continue
+            if f["type"] not in ("number", "vector", "matrix") or (t.index is not None) != (f["type"] == "vector"):
+                errors.append("%s: %s is a %s" % (p.name, t.path, f["type"]))
+                continue
+            for end in (p.low, p.high):
+                x = end * t.scale
+                # A matrix field set by a number p is P = p I: p must be > 0 for it to be definite.
+                if not within(x, f) or (f["type"] == "matrix" and not x > 0):
+                    errors.append("%s: %s = %r is outside its bounds (%s)" % (p.name, t.path, x, f.get("bounds_message")))
+    return errors
+
+
+def check_space(args, space):
+    errors = space_errors(program_schema(args), search_space(space))
+    if errors:
+        sys.exit("tune.py: the search space does not fit the program's hyperparameter file:\n  " +
+                 "\n  ".join(errors))
+
+
+def suggest(trial, space):
+    """The parameters of one trial (search_space), by their Optuna names."""
+    p = {}
+    for q in search_space(space):
+        if q.choices is not None:
+            p[q.name] = trial.suggest_categorical(q.name, q.choices)
+        else:
+            p[q.name] = trial.suggest_float(q.name, q.low, q.high, log=q.log)
+    return p
+
+
+def config_for(base, p, space="all"):
+    """The hyperparameter document of parameters p, on top of the program's defaults `base`: each
+    parameter of p sets the fields of its targets."""
     doc = copy.deepcopy(base)
-    for loop, axes in AXES.items():
-        for axis in axes:
-            u = doc[loop][axis]["updater"]
-            if loop + ".p0" in p:
-                u["p0"] = p[loop + ".p0"]
-            if loop + ".ru" in p:
-                u["ru"] = p[loop + ".ru"]
-            if loop == "rate" and "rate.n" in p:
-                u["filter"][-1] = p["rate.n"]
-    dz = doc["rate"]["pitch"]["deadzone"]
-    dz["kind"] = p["pitch.deadzone"]
-    s1 = p["pitch.dz_s1"]
-    # One width for every kind (s of N1, s1 of N2 and N3); N3's end s2 = 2.5 s1 and N2's a as in
-    # the paper's figures (s1 = 0.02 -> s2 = 0.05), so the kinds are compared at equal widths.
-    dz["n1"]["s"] = s1
-    dz["n2"]["s1"] = s1
-    dz["n3"]["s1"] = s1
-    dz["n3"]["s2"] = 2.5 * s1
+    for q in search_space(space):
+        if q.name not in p:
+            continue
+        for t in q.targets:
+            keys = t.path.split(".")
+            parent = doc
+            for k in keys[:-1]:
+                parent = parent[k]
+            value = p[q.name] if q.choices is not None else p[q.name] * t.scale  # x * 1.0 is x
+            if t.index is None:
+                parent[keys[-1]] = value
+            else:
+                parent[keys[-1]][t.index] = value
     return doc
 
 
@@ -325,6 +412,7 @@ def work(args, worker):
     runs what is waiting, so that a study a worker leaves is complete."""
     optuna = load_optuna()
     study = open_study(optuna, args, worker)
+    check_space(args, args.space)
     base = base_config(args)
 
     def objective(trial):

@@ -274,6 +274,18 @@ TEST_CASE("the other structs' descriptions: defaults in bounds, each bound enfor
   check_struct(rcac::PidRegressor<float, rcac::RegressorKind::PID, true>::Params{}, {"dt"});
 }
 
+TEST_CASE("the autopilot's own descriptions: defaults in bounds, each bound enforced") {
+  rcac::vehicle::AutopilotParams<float> ap;
+  // No valid default for the geometry: the plant's (any valid one does here).
+  ap.geometry.x << 1, -1, 1, -1;
+  ap.geometry.y << 1, -1, -1, 1;
+  ap.geometry.spin << 1, 1, -1, -1;
+  ap.geometry.max_thrust = 8.0f;
+  ap.geometry.yaw_per_thrust = 0.016f;
+  check_struct(ap, {"step_rate_hz", "supervisor.fade_in_s", "consistency.observer_hz", "position.tilt_max",
+                    "attitude.rate_integrator_limit", "attitude.gyro_notch_bandwidth_hz", "geometry.max_thrust"});
+}
+
 TEST_CASE("a path longer than its buffer is cut and marked") {
   sc::Path<8> p("rate");
   p.push("pitch");

@@ -1,4 +1,4 @@
-// quadcopter program: its subcommands (`quadcopter fly|experiment|experiment-merge|margin`), each
+// quadcopter program: its subcommands (`quadcopter fly|experiment|experiment-merge|margin|schema`), each
 // registering its flags on its own CLI::App and run after a successful parse (main.cpp).
 #pragma once
 
@@ -24,6 +24,8 @@ std::unique_ptr<Command> margin_command(CLI::App& sub);
 /// `experiment` (experiment_cli.cpp); `args` are the arguments after "experiment" (the shards'
 /// key).
 std::unique_ptr<Command> experiment_command(CLI::App& sub, std::vector<std::string> args);
+/// `schema` (main.cpp): the hyperparameter file's schema.
+std::unique_ptr<Command> schema_command(CLI::App& sub);
 /// `experiment-merge` (experiment_cli.cpp).
 std::unique_ptr<Command> experiment_merge_command(CLI::App& sub);
 

@@ -25,14 +25,8 @@ namespace quadcopter::experiment {
 
 namespace {
 
-const char* deadzone_name(DeadzoneKind k) {
-  switch (k) {
-    case DeadzoneKind::hard: return "n1";
-    case DeadzoneKind::cubic: return "n2";
-    case DeadzoneKind::smooth: return "n3";
-    default: return "none";
-  }
-}
+/// The program's name of a deadzone kind: the library's alias ("n1", "n2", "n3"; "none").
+const char* deadzone_name(DeadzoneKind k) { return rcac::to_alias(k); }
 
 const char* protection_name(RateProtection p) {
   switch (p) {

@@ -32,11 +32,11 @@ namespace {
 template <class S>
 typename rcac::Deadzone<S>::Params pitch_deadzone(const FlightOptions& o,
                                                   typename rcac::Deadzone<S>::Params dz) {
-  if (o.deadzone == "none") dz.kind = rcac::DeadzoneKind::none;
-  else if (o.deadzone == "n1") dz.kind = rcac::DeadzoneKind::hard;
-  else if (o.deadzone == "n2") dz.kind = rcac::DeadzoneKind::cubic;
-  else if (o.deadzone == "n3") dz.kind = rcac::DeadzoneKind::smooth;
-  else throw FlightError("deadzone", "unknown deadzone '" + o.deadzone + "' (none, n1, n2, n3)");
+  // The program's spellings are the library's aliases (n1, n2, n3; --deadzone lists them).
+  rcac::DeadzoneKind kind{};
+  if (!rcac::from_string(o.deadzone.c_str(), kind) || o.deadzone != rcac::to_alias(kind))
+    throw FlightError("deadzone", "unknown deadzone '" + o.deadzone + "' (none, n1, n2, n3)");
+  dz.kind = kind;
   return dz;
 }
 

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "../common/enum_names.hpp"
+#include "rcac/core/deadzone.hpp"  // DeadzoneKind and its names
+
 namespace quadcopter {
 
 namespace {
@@ -147,7 +150,7 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
       ->check(CLI::IsMember({"fixed", "adaptive"}))
       ->capture_default_str();
   add("--deadzone", o.deadzone, "deadzone on the pitch-rate adaptive part: none, n1, n2, n3")
-      ->check(CLI::IsMember({"none", "n1", "n2", "n3"}))
+      ->check(CLI::IsMember(rcac_examples::enum_spellings<rcac::DeadzoneKind>(rcac_examples::Spellings::aliases)))
       ->capture_default_str();
   add("--dz-s", o.dz_s, "n1 half-width s, rad/s")->capture_default_str();
   add("--dz-s1", o.dz_s1, "n2/n3 half-width s1, rad/s")->capture_default_str();

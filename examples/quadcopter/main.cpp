@@ -7,6 +7,7 @@
 //                                   docs/results.md; --shard I/N flies a part)
 //   quadcopter experiment-merge DIR... --out DIR   combines the shards (experiment_cli.cpp)
 //   quadcopter margin [...]         the rate loop's stability margins (margin.cpp)
+//   quadcopter schema [--out FILE]  the hyperparameter file's schema as JSON (rcac_config.hpp)
 //
 // Every subcommand is a CLI11 subcommand (commands.hpp); the flags of a flight are registered in
 // flight_options.cpp. Errors: one line `quadcopter: --flag: what is wrong` on stderr, exit
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +25,7 @@
 #include "flight.hpp"
 #include "flight_options.hpp"
 #include "margin.hpp"
+#include "rcac_config.hpp"
 
 namespace quadcopter {
 
@@ -112,10 +115,31 @@ class MarginCommand final : public Command {
   MarginArgs a_;
 };
 
+/// `schema`: every field of the hyperparameter file (path, type, unit, bounds, documentation,
+/// default) as JSON, from the library's description of the parameters.
+class SchemaCommand final : public Command {
+ public:
+  explicit SchemaCommand(CLI::App& sub) {
+    sub.add_option("--out", out_, "where to write the schema (-: stdout)")->capture_default_str();
+  }
+  int run() override {
+    try {
+      write_text_file(out_, rcac_config_schema_text());
+    } catch (const std::exception& e) {
+      usage(std::string("--out: ") + e.what());
+    }
+    return 0;
+  }
+
+ private:
+  std::string out_ = "-";
+};
+
 }  // namespace
 
 std::unique_ptr<Command> fly_command(CLI::App& sub) { return std::make_unique<FlyCommand>(sub); }
 std::unique_ptr<Command> margin_command(CLI::App& sub) { return std::make_unique<MarginCommand>(sub); }
+std::unique_ptr<Command> schema_command(CLI::App& sub) { return std::make_unique<SchemaCommand>(sub); }
 
 }  // namespace quadcopter
 
@@ -135,7 +159,7 @@ int usage_error(const std::string& prefix, const std::string& msg) {
 
 int main(int argc, char** argv) {
   using namespace quadcopter;
-  const std::vector<std::string> names = {"fly", "experiment", "experiment-merge", "margin"};
+  const std::vector<std::string> names = {"fly", "experiment", "experiment-merge", "margin", "schema"};
   std::vector<std::string> args(argv + 1, argv + argc);
   // `fly` is the default: `quadcopter --seed 2` is `quadcopter fly --seed 2`.
   const bool top_help = !args.empty() && (args[0] == "-h" || args[0] == "--help");
@@ -156,12 +180,14 @@ int main(int argc, char** argv) {
                          "experiment-merge SHARD_DIR... --out DIR");
   CLI::App* margin = app.add_subcommand(
       "margin", "the linearised body-rate loop's stability margins over proportional gains");
+  CLI::App* schema = app.add_subcommand(
+      "schema", "the hyperparameter file's schema as JSON: every field's path, type, unit, bounds, doc, default");
   std::unique_ptr<Command> commands[] = {
       fly_command(*fly),
       experiment_command(*experiment,
                          std::vector<std::string>(args.begin() + (top_help ? 0 : 1), args.end())),
-      experiment_merge_command(*merge), margin_command(*margin)};
-  CLI::App* subs[] = {fly, experiment, merge, margin};
+      experiment_merge_command(*merge), margin_command(*margin), schema_command(*schema)};
+  CLI::App* subs[] = {fly, experiment, merge, margin, schema};
   std::string prefix = "quadcopter";
   if (!top_help && args[0] != "fly") prefix += " " + args[0];
   try {
@@ -182,7 +208,7 @@ int main(int argc, char** argv) {
     return usage_error(prefix, e.what());
   }
   try {
-    for (std::size_t i = 0; i < 4; ++i)
+    for (std::size_t i = 0; i < std::size(subs); ++i)
       if (subs[i]->parsed()) return commands[i]->run();
   } catch (const UsageError& e) {
     return usage_error(prefix, e.what());

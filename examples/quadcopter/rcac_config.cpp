@@ -456,6 +456,90 @@ std::shared_ptr<const RcacHyperparameters> parse_rcac_config(const std::string& 
   return h;
 }
 
+namespace {
+
+/// The visit that lists every field of the file (the description without the gate, which the file
+/// does not hold) with its path, type, unit, bounds, documentation and default (from `defaults`,
+/// the written default document).
+class SchemaWriter {
+ public:
+  SchemaWriter(Json& fields, const Json& defaults) : fields_(fields), defaults_(defaults) {}
+
+  bool begin(const char* name) {
+    if (path_.size() == 2 && std::strcmp(name, "gate") == 0) return false;
+    path_.push_back(name);
+    return true;
+  }
+  void end() { path_.pop_back(); }
+
+  template <class T>
+  void field(const char* name, const T& value, const rcac::schema::Field& info) {
+    std::string path;
+    const Json* d = &defaults_;
+    for (const auto& p : path_) {
+      path += p + ".";
+      d = &(*d)[p];
+    }
+    path += name;
+    Json f;
+    f["path"] = path;
+    f["type"] = rcac::schema::type_name<T>(info);
+    if constexpr (rcac::schema::is_eigen<T>::value) f["size"] = Json::array({value.rows(), value.cols()});
+    f["unit"] = info.unit;
+    if constexpr (std::is_enum<T>::value) {
+      // The spellings the file writes (the library's aliases where there are) and the other ones
+      // it also reads (the canonical names).
+      Json values = Json::array(), other = Json::object();
+      for (const auto& e : enum_names(T{})) {
+        values.push_back(rcac::to_alias(e.value));
+        if (e.alias != nullptr) other[e.name] = e.alias;
+      }
+      f["values"] = values;
+      f["also_accepted"] = other;
+    } else if constexpr (!std::is_same<T, bool>::value) {
+      const auto& b = info.bounds;
+      f["min"] = std::isfinite(b.min) ? Json(b.min) : Json(nullptr);
+      f["min_open"] = b.min_open;
+      f["max"] = std::isfinite(b.max) ? Json(b.max) : Json(nullptr);
+      f["max_open"] = b.max_open;
+      f["bounds_message"] = b.message;
+      f["null"] = admits_infinity(b) ? (b.admits_plus_infinity() ? "+inf" : "-inf") : "not allowed";
+    }
+    if (info.shape == rcac::schema::Shape::spd)
+      f["shape"] = "symmetric positive definite; a number p > 0 stands for p I";
+    if (path_.size() == 3 && path_.back() == "regressor" && std::strcmp(name, "dt") == 0)
+      f["also"] = "\"loop\": the period of the loop at the flown rates";
+    f["doc"] = info.doc;
+    f["default"] = (*d)[name];
+    fields_.push_back(f);
+  }
+
+ private:
+  Json& fields_;
+  const Json& defaults_;
+  std::vector<std::string> path_;
+};
+
+}  // namespace
+
+std::string rcac_config_schema_text() {
+  const auto h = default_rcac_config();
+  const Json defaults = Json::parse(rcac_config_text(*h));
+  Json doc;
+  doc["format"] = "rcac-hyperparameters-schema";
+  doc["version"] = 1;
+  doc["document"] = Json{{"format", kFormat}, {"version", kVersion}};
+  doc["note"] =
+      "every field of a hyperparameter file (--rcac-config): each key required, no other key; "
+      "min/max null: unbounded on that side; each field is also checked by the library's "
+      "configure() (rules between fields, the float range)";
+  Json fields = Json::array();
+  SchemaWriter writer(fields, defaults);
+  describe(writer, h->params);
+  doc["fields"] = fields;
+  return doc.dump(2) + "\n";
+}
+
 std::shared_ptr<const RcacHyperparameters> read_rcac_config(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) reject("", "cannot read " + file);

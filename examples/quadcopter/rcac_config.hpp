@@ -22,10 +22,15 @@
 //                                               "action": "rescale"|"reset"}}}
 //   (null for an infinite bound: projection.lower/upper entries, covariance_bound.max)
 //
-// Every key is required and no other key is allowed, so a file says everything it flies. Values
-// are checked by the library's own configure() (in double and in float, each protection's
-// and deadzone's whether switched on or not, the two precisions the
-// program flies), and every error names its place: "rate.pitch.updater.p0: must be > 0".
+// Every key is required and no other key is allowed, so a file says everything it flies. The keys,
+// their types and bounds come from the library's description of AdaptiveParams
+// (rcac/autopilot/params_schema.hpp): the reader and the writer walk it, enumerations go through
+// the library's name tables (the deadzone kinds n1, n2, n3 are the aliases of hard, cubic,
+// smooth, which are read too), and `quadcopter schema` prints it (rcac_config_schema_text). Values
+// are checked against each field's bounds (rcac::schema::validate), then by the library's own
+// configure() (in double and in float, each protection's and deadzone's whether switched on or
+// not, the two precisions the program flies), and every error names its place:
+// "rate.pitch.updater.p0: must be > 0".
 //
 // This header is light (no Eigen, no JSON): main.cpp holds the parsed file through a pointer.
 // The parsed form and its conversion to the library's parameters are in rcac_config_impl.hpp.
@@ -62,6 +67,10 @@ std::string rcac_config_text(const RcacHyperparameters& h);
 /// holds something the PX4 set cannot express (per-axis values, a deadzone off the pitch rate
 /// axis, a non-scalar P0, a fixed regressor dt).
 std::string px4_params_text(const RcacHyperparameters& h);
+/// The schema of the document as JSON: every field's path, type, unit, bounds, documentation and
+/// default, from the library's description of the parameters (`quadcopter schema`; scripts/tune.py
+/// reads its search space's paths and bounds from it).
+std::string rcac_config_schema_text();
 /// Writes `text` to FILE ("-": stdout); throws std::runtime_error.
 void write_text_file(const std::string& file, const std::string& text);
 

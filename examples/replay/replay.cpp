@@ -1,6 +1,7 @@
 // rcac-replay: command line of the log-replay tool (replay_core.hpp holds the replay itself).
 #include <CLI/CLI.hpp>
 
+#include "../common/enum_names.hpp"
 #include "mimo_format.hpp"
 #include "replay_core.hpp"
 
@@ -55,7 +56,8 @@ int main(int argc, char** argv) {
   app.add_option("--deadzone", o.deadzone,
                  "deadzone on z: none, hard or n1 (N1), cubic or n2 (N2), smooth or n3 (N3); n1..n3 are "
                  "the quadcopter program's names")
-      ->check(CLI::IsMember({"none", "hard", "cubic", "smooth", "n1", "n2", "n3"}))
+      ->check(CLI::IsMember(rcac_examples::enum_spellings<rcac::DeadzoneKind>(
+          rcac_examples::Spellings::names_then_aliases)))
       ->capture_default_str();
   app.add_option("--dz-s", o.dz_s, "hard deadzone half-width s")->capture_default_str();
   app.add_option("--dz-s1", o.dz_s1, "cubic/smooth deadzone s1")->capture_default_str();
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
   app.add_option("--dz-a", o.dz_a, "cubic deadzone curvature a")->capture_default_str();
   app.add_option("--normalize", o.normalize,
                  "saturating map of z after the deadzone: none, rational, arctangent, algebraic, tanh, erf")
-      ->check(CLI::IsMember({"none", "rational", "arctangent", "algebraic", "tanh", "erf"}))
+      ->check(CLI::IsMember(rcac_examples::enum_spellings<rcac::NormalizationKind>(rcac_examples::Spellings::names)))
       ->capture_default_str();
   app.add_option("--mu", o.mu, "normalisation bound mu")->capture_default_str();
   app.add_option("--nu", o.nu, "normalisation slope at 0, nu")->capture_default_str();

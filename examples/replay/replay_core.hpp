@@ -319,10 +319,9 @@ template <class Scalar>
 ErrorMap<Scalar> make_error_map(const Options& o) {
   ErrorMap<Scalar> m;
   typename rcac::Deadzone<Scalar>::Params dz;
-  if (o.deadzone == "none") dz.kind = rcac::DeadzoneKind::none;
-  else if (o.deadzone == "hard" || o.deadzone == "n1") dz.kind = rcac::DeadzoneKind::hard;
-  else if (o.deadzone == "cubic" || o.deadzone == "n2") dz.kind = rcac::DeadzoneKind::cubic;
-  else if (o.deadzone == "smooth" || o.deadzone == "n3") dz.kind = rcac::DeadzoneKind::smooth;
+  // Either spelling ("hard" or the quadcopter program's "n1"): the library's name table.
+  if (!rcac::from_string(o.deadzone.c_str(), dz.kind))
+    fail("--deadzone: unknown deadzone '" + o.deadzone + "'");
   dz.hard.s = narrow<Scalar>(o.dz_s, "--dz-s");
   dz.cubic.s1 = narrow<Scalar>(o.dz_s1, "--dz-s1");
   dz.cubic.a = narrow<Scalar>(o.dz_a, "--dz-a");
@@ -330,12 +329,8 @@ ErrorMap<Scalar> make_error_map(const Options& o) {
   dz.smooth.s2 = narrow<Scalar>(o.dz_s2, "--dz-s2");
   check(m.deadzone.configure(dz));
   typename rcac::Normalization<Scalar>::Params np;
-  if (o.normalize == "none") np.kind = rcac::NormalizationKind::none;
-  else if (o.normalize == "rational") np.kind = rcac::NormalizationKind::rational;
-  else if (o.normalize == "arctangent") np.kind = rcac::NormalizationKind::arctangent;
-  else if (o.normalize == "algebraic") np.kind = rcac::NormalizationKind::algebraic;
-  else if (o.normalize == "tanh") np.kind = rcac::NormalizationKind::tanh;
-  else if (o.normalize == "erf") np.kind = rcac::NormalizationKind::erf;
+  if (!rcac::from_string(o.normalize.c_str(), np.kind))
+    fail("--normalize: unknown normalisation '" + o.normalize + "'");
   np.mu = narrow<Scalar>(o.mu, "--mu");
   np.nu = narrow<Scalar>(o.nu, "--nu");
   check(m.normalization.configure(np));

@@ -10,6 +10,10 @@
   workers --workers 2 on one SQLite study: the trial count as asked, both workers contributed
   crash   a flight that crashes (a rotor lost in flight) scores as failed, and so does a whole
           mission that did not complete; a resume with another --gyro-noise is refused
+  space   the search space against the program's schema (`quadcopter schema`): both spaces fit,
+          a range outside a field's bounds, a path the file does not have and a deadzone kind it
+          does not take are each reported; a trial's document at the ends of every range is one
+          the program reads
 
 usage: test_tune.py CASE --program PATH/TO/quadcopter
 """
@@ -204,11 +208,49 @@ def case_crash(program, out):
           % text.strip().splitlines()[-1])
 
 
+def case_space(program, out):
+    class Args:
+        pass
+    args = Args()
+    args.program = program
+    schema = tune.program_schema(args)
+    check(schema["rate.pitch.updater.lambda"]["min"] == 0.5 and schema["rate.pitch.deadzone.kind"]["values"]
+          == ["none", "n1", "n2", "n3"], "the schema has the file's paths, bounds and deadzone spellings")
+    for space in ("rate", "all"):
+        errors = tune.space_errors(schema, tune.search_space(space))
+        check(errors == [], "space %s fits the schema %s" % (space, errors))
+    params = tune.search_space("rate")
+    params[1].low = -1.0  # R_u >= 0
+    params[0].targets[0].path = "rate.roll.updater.p1"
+    params[3].choices = ["none", "n4"]
+    params[4].low = 0.0  # a deadzone width must be > 0
+    errors = tune.space_errors(schema, params)
+    check(any(e.startswith("rate.ru: rate.roll.updater.ru = -1.0 is outside") for e in errors),
+          "a range below a field's bound is reported: %s" % errors)
+    check(any("rate.roll.updater.p1 is not a field" in e for e in errors), "an unknown path is reported")
+    check(any("does not take 'n4'" in e for e in errors), "an unknown deadzone kind is reported")
+    check(any(e.startswith("pitch.dz_s1: rate.pitch.deadzone.n1.s = 0.0") for e in errors),
+          "a width of 0 is reported")
+    # R_u of three axes, the path, the kind, and n1.s, n2.s1, n3.s1 at 0 (n3.s2 = 0 is finite).
+    check(len(errors) == 8, "nothing else is reported (%d)" % len(errors))
+    # The documents of the ends of every range are read by the program.
+    base = json.loads(subprocess.run([program, "--write-rcac-config", "-"], stdout=subprocess.PIPE,
+                                     check=True, text=True).stdout)
+    for end in ("low", "high"):
+        p = {q.name: (q.choices[-1] if q.choices else getattr(q, end)) for q in tune.search_space("all")}
+        f = os.path.join(out, end + ".json")
+        with open(f, "w") as fh:
+            fh.write(tune.config_text(tune.config_for(base, p)))
+        r = subprocess.run([program, "--rcac-config", f, "--write-rcac-config", os.devnull],
+                           stderr=subprocess.PIPE, text=True)
+        check(r.returncode == 0, "the document at the %s ends is accepted %s" % (end, r.stderr.strip()))
+
+
 def main():
     if len(sys.argv) != 4 or sys.argv[2] != "--program":
         sys.exit(__doc__)
     case = {"resume": case_resume, "kill": case_kill, "refly": case_refly,
-            "workers": case_workers, "crash": case_crash}[sys.argv[1]]
+            "workers": case_workers, "crash": case_crash, "space": case_space}[sys.argv[1]]
     out = tempfile.mkdtemp(prefix="rcac_tune_test_")
     try:
         case(os.path.abspath(sys.argv[3]), out)
