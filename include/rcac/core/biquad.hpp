@@ -23,8 +23,8 @@ inline constexpr EnumName<BiquadKind> kBiquadKindNames[] = {
     {BiquadKind::lowpass, "lowpass", nullptr},
     {BiquadKind::notch, "notch", nullptr},
 };
+/// The name table of BiquadKind (found by argument-dependent lookup).
 constexpr const auto& enum_names(BiquadKind) noexcept { return kBiquadKindNames; }
-RCAC_ENUM_NAME_FUNCTIONS(BiquadKind)
 
 /// One biquad's coefficients, normalised so that a0 = 1:
 /// y_k = b0 x_k + b1 x_{k−1} + b2 x_{k−2} − a1 y_{k−1} − a2 y_{k−2}. The defaults pass x through.

@@ -271,10 +271,8 @@ inline constexpr EnumName<DeadzoneKind> kDeadzoneKindNames[] = {
     {DeadzoneKind::cubic, "cubic", "n2"},
     {DeadzoneKind::smooth, "smooth", "n3"},
 };
+/// The name table of DeadzoneKind (found by argument-dependent lookup).
 constexpr const auto& enum_names(DeadzoneKind) noexcept { return kDeadzoneKindNames; }
-/// to_string: "none", "hard", "cubic" or "smooth"; to_alias: "none", "n1", "n2" or "n3";
-/// from_string accepts either spelling.
-RCAC_ENUM_NAME_FUNCTIONS(DeadzoneKind)
 
 /// Run-time choice among 𝒩₁, 𝒩₂, 𝒩₃ and the identity. Holds all three (a few scalars each) rather than a
 /// union so that switching kind keeps each one's last valid parameters. Costs one switch per call; use the

@@ -1,8 +1,8 @@
 // Names of enumerators, one table per enumeration: the canonical name (what to_string gives) and at
 // most one alias (another spelling from_string accepts, e.g. the paper's "n1" for the hard
-// deadzone 𝒩₁). Each enumeration's header defines its table next to the enumeration and derives
-// to_string and from_string from it, so a name is written once and parsing and printing cannot
-// disagree.
+// deadzone 𝒩₁). Each enumeration's header defines its table next to the enumeration; to_string,
+// to_alias and from_string below are derived from it, so a name is written once and parsing and
+// printing cannot disagree.
 //
 // No allocation, no exceptions, constexpr: usable on a flight controller (a parser of a parameter
 // store can call from_string on the bytes it holds, with their length).
@@ -15,9 +15,9 @@ namespace rcac {
 /// One enumerator: its value, its canonical name and an optional second spelling (nullptr: none).
 template <class E>
 struct EnumName {
-  E value;
-  const char* name;
-  const char* alias;
+  E value;            ///< the enumerator
+  const char* name;   ///< its canonical name (to_string)
+  const char* alias;  ///< another spelling from_string accepts (to_alias), or nullptr
 };
 
 namespace detail {
@@ -72,22 +72,34 @@ constexpr bool enum_from_string(const EnumName<E> (&table)[N], const char* s, st
 
 }  // namespace detail
 
-/// Defines, for an enumeration E whose table `enum_names(E)` is declared, the canonical
-/// `to_string(E)`, `to_alias(E)` (the alias where there is one) and `from_string(text[, length], E&)`
-/// next to the enumeration (found by argument-dependent lookup).
-#define RCAC_ENUM_NAME_FUNCTIONS(E)                                                                \
-  constexpr const char* to_string(E value) noexcept {                                              \
-    return ::rcac::detail::enum_to_string(enum_names(E{}), value);                                 \
-  }                                                                                                \
-  constexpr const char* to_alias(E value) noexcept {                                               \
-    return ::rcac::detail::enum_to_alias(enum_names(E{}), value);                                  \
-  }                                                                                                \
-  constexpr bool from_string(const char* text, std::size_t length, E& out) noexcept {             \
-    return ::rcac::detail::enum_from_string(enum_names(E{}), text, length, out);                   \
-  }                                                                                                \
-  constexpr bool from_string(const char* text, E& out) noexcept {                                  \
-    return text != nullptr &&                                                                      \
-           ::rcac::detail::enum_from_string(enum_names(E{}), text, ::rcac::detail::text_length(text), out); \
-  }
+// The functions of every enumeration E with a name table: E's header declares
+// `constexpr const auto& enum_names(E) noexcept` returning its EnumName<E> array, and these find it
+// by argument-dependent lookup (E must be declared in namespace rcac).
+
+/// The canonical name of `value` ("unknown" for a value outside E's table).
+template <class E, class = decltype(enum_names(E{}))>
+constexpr const char* to_string(E value) noexcept {
+  return detail::enum_to_string(enum_names(E{}), value);
+}
+
+/// The alias of `value` where it has one, else its canonical name (the spelling of a format that
+/// uses the aliases, e.g. "n1" for DeadzoneKind::hard).
+template <class E, class = decltype(enum_names(E{}))>
+constexpr const char* to_alias(E value) noexcept {
+  return detail::enum_to_alias(enum_names(E{}), value);
+}
+
+/// Sets `out` to the enumerator whose name or alias is text[0, length) and returns true; false
+/// (`out` unchanged) for any other text.
+template <class E, class = decltype(enum_names(E{}))>
+constexpr bool from_string(const char* text, std::size_t length, E& out) noexcept {
+  return detail::enum_from_string(enum_names(E{}), text, length, out);
+}
+
+/// The same for a NUL-terminated `text` (nullptr: false).
+template <class E, class = decltype(enum_names(E{}))>
+constexpr bool from_string(const char* text, E& out) noexcept {
+  return text != nullptr && detail::enum_from_string(enum_names(E{}), text, detail::text_length(text), out);
+}
 
 }  // namespace rcac

@@ -106,7 +106,7 @@ inline constexpr EnumName<ErrorCode> kErrorCodeNames[] = {
     {ErrorCode::all_zero, "all zero", "all_zero"},
     {ErrorCode::inconsistent, "inconsistent", nullptr},
 };
+/// The name table of ErrorCode (found by argument-dependent lookup).
 constexpr const auto& enum_names(ErrorCode) noexcept { return kErrorCodeNames; }
-RCAC_ENUM_NAME_FUNCTIONS(ErrorCode)
 
 }  // namespace rcac

@@ -278,8 +278,8 @@ inline constexpr EnumName<NormalizationKind> kNormalizationKindNames[] = {
     {NormalizationKind::tanh, "tanh", nullptr},
     {NormalizationKind::erf, "erf", nullptr},
 };
+/// The name table of NormalizationKind (found by argument-dependent lookup).
 constexpr const auto& enum_names(NormalizationKind) noexcept { return kNormalizationKindNames; }
-RCAC_ENUM_NAME_FUNCTIONS(NormalizationKind)
 
 /// Run-time choice of the normalisation (one switch per call; the concrete maps are cheaper when the
 /// kind is fixed at compile time).

@@ -53,12 +53,12 @@ namespace rcac::schema {
 /// +inf means none), an open one does not. NaN never lies in it. `message` is what validate()
 /// reports when a value does not (a static literal, e.g. "must be > 0").
 struct Bounds {
-  double min = -std::numeric_limits<double>::infinity();
-  bool min_open = true;
-  double max = std::numeric_limits<double>::infinity();
-  bool max_open = true;
-  const char* message = "must be finite";
-  ErrorCode code = ErrorCode::non_finite;
+  double min = -std::numeric_limits<double>::infinity();  ///< the lower end (-inf: none)
+  bool min_open = true;                                   ///< the lower end itself is excluded
+  double max = std::numeric_limits<double>::infinity();   ///< the upper end (+inf: none)
+  bool max_open = true;                                   ///< the upper end itself is excluded
+  const char* message = "must be finite";                 ///< what validate() reports outside
+  ErrorCode code = ErrorCode::non_finite;                 ///< the code validate() reports outside
 
   /// x lies in the interval.
   constexpr bool contains(double x) const noexcept {
@@ -77,6 +77,7 @@ struct Bounds {
   }
 };
 
+/// +inf, for the ends of Bounds.
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Any finite value.
@@ -144,8 +145,10 @@ using member_t = std::remove_cv_t<std::remove_reference_t<T>>;
 // ---------------------------------------------------------------------------------------------
 // Traits of field types.
 
+/// True for an Eigen matrix or vector type (a field of entries).
 template <class T, class = void>
 struct is_eigen : std::false_type {};
+/// An Eigen matrix or vector type: it has a Scalar and a compile-time row count.
 template <class T>
 struct is_eigen<T, std::void_t<typename T::Scalar, decltype(T::RowsAtCompileTime)>> : std::true_type {};
 
@@ -178,7 +181,9 @@ class Path {
   static_assert(N >= 2, "room for one character and the terminator");
 
  public:
+  /// The empty path.
   constexpr Path() noexcept : text_{} {}
+  /// The path `root` (nullptr: empty).
   constexpr explicit Path(const char* root) noexcept : text_{} { append(root); }
 
   /// Appends ".name" (or "name" at the start).
@@ -206,9 +211,13 @@ class Path {
       truncated_ = false;
     }
   }
+  /// The number of characters.
   constexpr std::size_t length() const noexcept { return length_; }
+  /// The path, NUL-terminated.
   constexpr const char* c_str() const noexcept { return text_; }
+  /// A push did not fit: the path was cut.
   constexpr bool truncated() const noexcept { return truncated_; }
+  /// No character.
   constexpr bool empty() const noexcept { return length_ == 0; }
 
  private:
@@ -234,17 +243,21 @@ class Path {
 template <std::size_t N, class F>
 class PathVisitor {
  public:
+  /// Calls `f`; every path starts with `root`.
   constexpr PathVisitor(F& f, const char* root) noexcept : f_(f), path_(root) {}
+  /// Enters the group `name` (always: returns true).
   constexpr bool begin(const char* name) noexcept {
     if (depth_ < kMaxDepth) saved_[depth_] = path_.length();
     ++depth_;
     path_.push(name);
     return true;
   }
+  /// Leaves the group entered last.
   constexpr void end() noexcept {
     --depth_;
     if (depth_ < kMaxDepth) path_.truncate(saved_[depth_]);
   }
+  /// Calls f(path, name, value, info) with the field's full path.
   template <class T>
   constexpr void field(const char* name, T& value, const Field& info) {
     const std::size_t before = path_.length();
@@ -276,8 +289,9 @@ constexpr void for_each_field(P& p, F&& f, const char* root = nullptr) {
 /// message) and the field's full path. Empty (converts to false) when every field lay in bounds.
 template <std::size_t N>
 struct Invalid {
-  ConfigError error{};
-  Path<N> path{};
+  ConfigError error{};  ///< code, the field's name as `parameter`, the bound's message
+  Path<N> path{};       ///< the field's full path
+  /// True when a field was rejected.
   constexpr explicit operator bool() const noexcept { return static_cast<bool>(error); }
 };
 

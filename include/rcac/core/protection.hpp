@@ -284,16 +284,16 @@ inline constexpr EnumName<CovarianceMeasure> kCovarianceMeasureNames[] = {
     {CovarianceMeasure::trace, "trace", nullptr},
     {CovarianceMeasure::max_diagonal, "max_diagonal", nullptr},
 };
+/// The name table of CovarianceMeasure (found by argument-dependent lookup).
 constexpr const auto& enum_names(CovarianceMeasure) noexcept { return kCovarianceMeasureNames; }
-RCAC_ENUM_NAME_FUNCTIONS(CovarianceMeasure)
 
 /// The names of CovarianceAction: "rescale", "reset".
 inline constexpr EnumName<CovarianceAction> kCovarianceActionNames[] = {
     {CovarianceAction::rescale, "rescale", nullptr},
     {CovarianceAction::reset, "reset", nullptr},
 };
+/// The name table of CovarianceAction (found by argument-dependent lookup).
 constexpr const auto& enum_names(CovarianceAction) noexcept { return kCovarianceActionNames; }
-RCAC_ENUM_NAME_FUNCTIONS(CovarianceAction)
 
 /// Bounds on the covariance: an upper bound against covariance wind-up (P grows without bound when λ < 1
 /// and the excitation vanishes, so one burst of noise then moves θ far), and an optional floor against

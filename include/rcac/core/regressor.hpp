@@ -23,8 +23,8 @@ inline constexpr EnumName<RegressorKind> kRegressorKindNames[] = {
     {RegressorKind::PD, "PD", nullptr},
     {RegressorKind::PID, "PID", nullptr},
 };
+/// The name table of RegressorKind (found by argument-dependent lookup).
 constexpr const auto& enum_names(RegressorKind) noexcept { return kRegressorKindNames; }
-RCAC_ENUM_NAME_FUNCTIONS(RegressorKind)
 
 /// The digital PID regressor φ_k of one axis (docs/algorithm.md §6.3), from the (possibly deadzoned) error e:
 ///

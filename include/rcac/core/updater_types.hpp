@@ -36,8 +36,8 @@ inline constexpr EnumName<Kernel> kKernelNames[] = {
     {Kernel::sse, "sse", nullptr},
     {Kernel::block, "block", nullptr},
 };
+/// The name table of Kernel (found by argument-dependent lookup).
 constexpr const auto& enum_names(Kernel) noexcept { return kKernelNames; }
-RCAC_ENUM_NAME_FUNCTIONS(Kernel)
 
 /// True when this translation unit can use Kernel::sse: RCAC_HAVE_SSE (simd.hpp) is defined exactly
 /// when the compiler targets SSE2 (__SSE2__, every x86-64 build) and RCAC_NO_SIMD is not defined.
@@ -90,8 +90,8 @@ inline constexpr EnumName<StepStatus> kStepStatusNames[] = {
     {StepStatus::numerical_guard, "numerical_guard", nullptr},
     {StepStatus::not_configured, "not_configured", nullptr},
 };
+/// The name table of StepStatus (found by argument-dependent lookup).
 constexpr const auto& enum_names(StepStatus) noexcept { return kStepStatusNames; }
-RCAC_ENUM_NAME_FUNCTIONS(StepStatus)
 
 /// The control and status one step returns. Control: Scalar for one control (Rcac), an l_u-vector for
 /// l_u controls (MimoRcac).
