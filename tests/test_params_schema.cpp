@@ -16,6 +16,8 @@
 #include "rcac/autopilot/params_schema.hpp"
 #include "rcac/control/params_schema.hpp"
 #include "rcac/core/params_schema.hpp"
+#include "rcac/sim/faults.hpp"
+#include "rcac/sim/plant_params.hpp"
 
 namespace {
 
@@ -23,6 +25,10 @@ namespace sc = rcac::schema;
 
 template <class E, std::size_t N>
 void check_table(const rcac::EnumName<E> (&table)[N]) {
+  // The functions are rcac's; an enumeration of another namespace (rcac::vehicle) reaches them so.
+  using rcac::from_string;
+  using rcac::to_alias;
+  using rcac::to_string;
   std::set<std::string> spellings;
   for (std::size_t i = 0; i < N; ++i) {
     const auto& entry = table[i];
@@ -213,6 +219,9 @@ TEST_CASE("every enumeration's names round-trip, aliases included") {
   check_table(rcac::kErrorCodeNames);
   check_table(rcac::kKernelNames);
   check_table(rcac::kBiquadKindNames);
+  check_table(rcac::vehicle::kThrustModelNames);
+  check_table(rcac::vehicle::kYawTorqueModelNames);
+  check_table(rcac::vehicle::kSensorChannelTable);
   // The spellings of the quadcopter program's file and of replay's --deadzone.
   rcac::DeadzoneKind k{};
   REQUIRE(rcac::from_string("n3", k));

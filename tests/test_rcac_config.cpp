@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -374,4 +375,76 @@ TEST_CASE("the PX4 parameter file has one line per MPC_RCAC_* parameter and refu
   d["rate"]["pitch"]["deadzone"]["kind"] = "n2";
   CHECK(quadcopter::px4_params_text(*quadcopter::parse_rcac_config(d.dump())).find("MPC_RCAC_DZ_K\t2\t6") !=
         std::string::npos);
+}
+
+TEST_CASE("an augmentation's parameters reach the other precision field by field") {
+  // Every entry of a double augmentation set to its own value (switches alternating, kinds the
+  // last enumerator), converted to float, and each member compared by name with float(value).
+  using AugD = rcac::vehicle::RateRcac<double>;
+  using AugF = rcac::vehicle::RateRcac<float>;
+  typename AugD::Params d;
+  double x = 0.0;
+  int flag = 0;
+  rcac::schema::for_each_field(d, [&](const auto&, const char*, auto& v, const rcac::schema::Field&) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(v)>>;
+    if constexpr (rcac::schema::is_eigen<T>::value) {
+      for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = (x += 1.125) / 3.0;
+    } else if constexpr (std::is_same<T, bool>::value) {
+      v = (flag++ % 2) == 0;
+    } else if constexpr (std::is_enum<T>::value) {
+      v = static_cast<T>(1);
+    } else if constexpr (std::is_integral<T>::value) {
+      v = 7 + flag++;
+    } else {
+      v = (x += 1.125) / 3.0;
+    }
+  });
+  typename AugF::Params f;
+  quadcopter::detail::cast_augmentation(f, d);
+  const auto same = [](float a, double b) {
+    const float fb = float(b);
+    return std::memcmp(&a, &fb, sizeof a) == 0;
+  };
+  CHECK(f.enabled == d.enabled);
+  for (int i = 0; i < 4; ++i) CHECK(same(f.updater.p0.data()[i], d.updater.p0.data()[i]));
+  for (int i = 0; i < 2; ++i) {
+    CHECK(same(f.updater.theta0(i), d.updater.theta0(i)));
+    CHECK(same(f.updater.filter(i), d.updater.filter(i)));
+    CHECK(same(f.protection.box.lower(i), d.protection.box.lower(i)));
+    CHECK(same(f.protection.box.upper(i), d.protection.box.upper(i)));
+  }
+  CHECK(same(f.updater.rz, d.updater.rz));
+  CHECK(same(f.updater.ru, d.updater.ru));
+  CHECK(same(f.updater.lambda, d.updater.lambda));
+  CHECK(f.updater.warmup == d.updater.warmup);
+  CHECK(same(f.regressor.dt, d.regressor.dt));
+  CHECK(same(f.regressor.integrator_limit, d.regressor.integrator_limit));
+  CHECK(f.deadzone.kind == d.deadzone.kind);
+  CHECK(same(f.deadzone.hard.s, d.deadzone.hard.s));
+  CHECK(same(f.deadzone.cubic.s1, d.deadzone.cubic.s1));
+  CHECK(same(f.deadzone.cubic.a, d.deadzone.cubic.a));
+  CHECK(same(f.deadzone.smooth.s1, d.deadzone.smooth.s1));
+  CHECK(same(f.deadzone.smooth.s2, d.deadzone.smooth.s2));
+  CHECK(f.deadzone_in_cost == d.deadzone_in_cost);
+  CHECK(f.deadzone_in_regressor == d.deadzone_in_regressor);
+  CHECK(f.normalization.kind == d.normalization.kind);
+  CHECK(same(f.normalization.mu, d.normalization.mu));
+  CHECK(same(f.normalization.nu, d.normalization.nu));
+  CHECK(f.gate.enabled == d.gate.enabled);
+  CHECK(same(f.gate.max_measurement, d.gate.max_measurement));
+  CHECK(same(f.gate.max_slew, d.gate.max_slew));
+  CHECK(f.gate.hold == d.gate.hold);
+  const auto& q = f.protection;
+  const auto& r = d.protection;
+  CHECK((q.sigma_mod == r.sigma_mod && q.e_mod == r.e_mod && q.projection == r.projection &&
+         q.covariance_bound == r.covariance_bound));
+  CHECK(same(q.leakage.sigma, r.leakage.sigma));
+  CHECK(same(q.e_modification.sigma, r.e_modification.sigma));
+  CHECK(same(q.covariance.max, r.covariance.max));
+  CHECK(same(q.covariance.min, r.covariance.min));
+  CHECK(q.covariance.measure == r.covariance.measure);
+  CHECK(q.covariance.action == r.covariance.action);
+  // Every value distinct, so that two fields swapped would show.
+  CHECK(d.updater.rz < d.updater.ru);
+  CHECK(d.gate.hold != d.updater.warmup);
 }

@@ -3,9 +3,13 @@
 #pragma once
 
 #include <array>
+#include <stdexcept>
+#include <type_traits>
+#include <vector>
 
 #include "rcac_config.hpp"
 #include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/autopilot/params_schema.hpp"
 
 namespace quadcopter {
 
@@ -19,51 +23,34 @@ struct RcacHyperparameters {
 };
 
 namespace detail {
-/// One augmentation's parameters in another precision.
+/// One augmentation's parameters in another precision: every field of the library's description
+/// (rcac/control/params_schema.hpp), in its order, each entry converted as To's scalar
+/// (bit-identical to S(x) field by field), switches, kinds and counts copied. The plausibility
+/// gate is not in the file format (a file's flight has it off); copied with the rest so that the
+/// in-memory defaults keep it.
 template <class To, class From>
 void cast_augmentation(To& out, const From& in) {
-  using S = decltype(out.updater.rz);
-  out.enabled = in.enabled;
-  out.updater.p0 = in.updater.p0.template cast<S>();
-  out.updater.theta0 = in.updater.theta0.template cast<S>();
-  out.updater.rz = S(in.updater.rz);
-  out.updater.ru = S(in.updater.ru);
-  out.updater.lambda = S(in.updater.lambda);
-  out.updater.filter = in.updater.filter.template cast<S>();
-  out.updater.warmup = in.updater.warmup;
-  out.regressor.dt = S(in.regressor.dt);
-  out.regressor.integrator_limit = S(in.regressor.integrator_limit);
-  out.deadzone.kind = in.deadzone.kind;
-  out.deadzone.hard.s = S(in.deadzone.hard.s);
-  out.deadzone.cubic.s1 = S(in.deadzone.cubic.s1);
-  out.deadzone.cubic.a = S(in.deadzone.cubic.a);
-  out.deadzone.smooth.s1 = S(in.deadzone.smooth.s1);
-  out.deadzone.smooth.s2 = S(in.deadzone.smooth.s2);
-  out.deadzone_in_cost = in.deadzone_in_cost;
-  out.deadzone_in_regressor = in.deadzone_in_regressor;
-  out.normalization.kind = in.normalization.kind;
-  out.normalization.mu = S(in.normalization.mu);
-  out.normalization.nu = S(in.normalization.nu);
-  const auto& pi = in.protection;
-  auto& po = out.protection;
-  po.sigma_mod = pi.sigma_mod;
-  po.leakage.sigma = S(pi.leakage.sigma);
-  po.e_mod = pi.e_mod;
-  po.e_modification.sigma = S(pi.e_modification.sigma);
-  po.projection = pi.projection;
-  po.box.lower = pi.box.lower.template cast<S>();
-  po.box.upper = pi.box.upper.template cast<S>();
-  po.covariance_bound = pi.covariance_bound;
-  po.covariance.max = S(pi.covariance.max);
-  po.covariance.min = S(pi.covariance.min);
-  po.covariance.measure = pi.covariance.measure;
-  po.covariance.action = pi.covariance.action;
-  // The plausibility gate is not in the file format (a file's flight has it off); copied so
-  // that the in-memory defaults keep it.
-  out.gate.enabled = in.gate.enabled;
-  out.gate.max_measurement = S(in.gate.max_measurement);
-  out.gate.max_slew = S(in.gate.max_slew);
-  out.gate.hold = in.gate.hold;
+  std::vector<double> values;  // every entry of `in`, in the description's order
+  rcac::schema::for_each_field(in, [&](const auto&, const char*, const auto& v, const rcac::schema::Field&) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(v)>>;
+    if constexpr (rcac::schema::is_eigen<T>::value) {
+      for (Eigen::Index i = 0; i < v.size(); ++i) values.push_back(double(v.data()[i]));
+    } else {
+      values.push_back(double(v));  // bool, int and enumerators are exact in a double
+    }
+  });
+  std::size_t k = 0;
+  rcac::schema::for_each_field(out, [&](const auto&, const char*, auto& v, const rcac::schema::Field&) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(v)>>;
+    if constexpr (rcac::schema::is_eigen<T>::value) {
+      for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = typename T::Scalar(values.at(k++));
+    } else if constexpr (std::is_same<T, bool>::value) {
+      v = values.at(k++) > 0.5;
+    } else {
+      v = static_cast<T>(values.at(k++));
+    }
+  });
+  if (k != values.size()) throw std::logic_error("cast_augmentation: descriptions of different lengths");
 }
 }  // namespace detail
 

@@ -76,6 +76,27 @@ inline constexpr const char* kSensorChannelNames[kSensorChannels] = {
     "gyro-p", "gyro-q", "gyro-r", "pos-x", "pos-y", "pos-z", "vel-x",
     "vel-y",  "vel-z",  "acc-x",  "acc-y", "acc-z", "attitude"};
 
+/// The name table of SensorChannel (rcac::to_string, rcac::from_string): "none" and the names
+/// above.
+inline constexpr EnumName<SensorChannel> kSensorChannelTable[] = {
+    {SensorChannel::none, "none", nullptr},
+    {SensorChannel::gyro_x, kSensorChannelNames[0], nullptr},
+    {SensorChannel::gyro_y, kSensorChannelNames[1], nullptr},
+    {SensorChannel::gyro_z, kSensorChannelNames[2], nullptr},
+    {SensorChannel::position_x, kSensorChannelNames[3], nullptr},
+    {SensorChannel::position_y, kSensorChannelNames[4], nullptr},
+    {SensorChannel::position_z, kSensorChannelNames[5], nullptr},
+    {SensorChannel::velocity_x, kSensorChannelNames[6], nullptr},
+    {SensorChannel::velocity_y, kSensorChannelNames[7], nullptr},
+    {SensorChannel::velocity_z, kSensorChannelNames[8], nullptr},
+    {SensorChannel::acceleration_x, kSensorChannelNames[9], nullptr},
+    {SensorChannel::acceleration_y, kSensorChannelNames[10], nullptr},
+    {SensorChannel::acceleration_z, kSensorChannelNames[11], nullptr},
+    {SensorChannel::attitude, kSensorChannelNames[12], nullptr},
+};
+/// The name table of SensorChannel (found by argument-dependent lookup).
+constexpr const auto& enum_names(SensorChannel) noexcept { return kSensorChannelTable; }
+
 struct ChannelWindow {
   SensorChannel channel = SensorChannel::none;  ///< none: no fault
   double start_time = 0.0;  ///< s, inclusive

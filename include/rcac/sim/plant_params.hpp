@@ -22,6 +22,7 @@
 #include <cmath>
 
 #include "rcac/core/error.hpp"
+#include "rcac/core/enum_names.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/autopilot/types.hpp"
 
@@ -41,6 +42,22 @@ enum class YawTorqueModel {
   thrust,   ///< Q_i = k_q T_i with the lagged thrust (Gazebo, SIH)
   command,  ///< Q_i = k_q T_max u_i with the clamped, unlagged command (jMAVSim)
 };
+
+/// The names of ThrustModel: "quadratic", "linear" (rcac::to_string, rcac::from_string).
+inline constexpr EnumName<ThrustModel> kThrustModelNames[] = {
+    {ThrustModel::quadratic, "quadratic", nullptr},
+    {ThrustModel::linear, "linear", nullptr},
+};
+/// The name table of ThrustModel (found by argument-dependent lookup).
+constexpr const auto& enum_names(ThrustModel) noexcept { return kThrustModelNames; }
+
+/// The names of YawTorqueModel: "thrust", "command".
+inline constexpr EnumName<YawTorqueModel> kYawTorqueModelNames[] = {
+    {YawTorqueModel::thrust, "thrust", nullptr},
+    {YawTorqueModel::command, "command", nullptr},
+};
+/// The name table of YawTorqueModel (found by argument-dependent lookup).
+constexpr const auto& enum_names(YawTorqueModel) noexcept { return kYawTorqueModelNames; }
 
 struct PlantParams {
   double mass = 2.0;                                  ///< kg
