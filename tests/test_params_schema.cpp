@@ -246,7 +246,7 @@ TEST_CASE("name tables work at compile time") {
     p.push_index(12);
     return p.length();
   }();
-  static_assert(path == std::strlen("rate.pitch[12]"), "Path is constexpr");
+  static_assert(path == sizeof("rate.pitch[12]") - 1, "Path is constexpr");
 }
 
 TEST_CASE("the adaptive autopilot's descriptions: defaults in bounds, each bound enforced with the full path") {
@@ -256,7 +256,7 @@ TEST_CASE("the adaptive autopilot's descriptions: defaults in bounds, each bound
                    "rate.roll.protection.covariance_bound.action", "rate.yaw.regressor.dt"});
   const auto f = rcac::vehicle::default_adaptive_params(rcac::vehicle::AutopilotParams<float>{});
   check_struct(f, {"rate.pitch.deadzone.kind"});
-  // The brief example of a full path: one field of one axis.
+  // A rejected field named by its full path: loop, axis, group, field.
   auto p = d;
   p.rate[1].protection.leakage.sigma = 2.0;
   const auto bad = sc::validate(p);

@@ -151,15 +151,8 @@ void check_both(const typename AugD::Params& a, const std::string& path) {
   check_axis<float, AugD>(a, path, "float");
 }
 
-/// Bit-for-bit equality (the export keeps one value per loop: equal means the same number).
+/// Bit-for-bit equality (P0 = p I is written as the number p only when it is exactly that).
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-template <class A, class B>
-bool same_bits(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  for (Eigen::Index r = 0; r < a.rows(); ++r)
-    for (Eigen::Index c = 0; c < a.cols(); ++c)
-      if (!same_bits(double(a(r, c)), double(b(r, c)))) return false;
-  return true;
-}
 
 /// The names a file spells an enumeration's values with, for a message: "none, n1, n2 or n3".
 template <class E>
@@ -302,9 +295,9 @@ class FileReader {
   void read_spd(const Json& j, const std::string& path, M& m) {
     constexpr int n = M::RowsAtCompileTime;
     if constexpr (n != M::ColsAtCompileTime) {
+      // Instantiated for every matrix field; the descriptions mark square ones only.
       throw std::logic_error(path + ": a symmetric positive definite field that is not square");
-    } else {
-    if (j.is_number()) {
+    } else if (j.is_number()) {
       const double v = number(j, path);
       if (!(v > 0)) reject(path, "must be > 0");
       m = v * M::Identity();
@@ -319,7 +312,6 @@ class FileReader {
       }
     } else {
       reject(path, "must be a number or an array of rows, got " + type_name(j));
-    }
     }
   }
 
