@@ -17,6 +17,7 @@
 #include "rcac/control/params_schema.hpp"
 #include "rcac/core/params_schema.hpp"
 #include "rcac/sim/faults.hpp"
+#include "rcac/sim/params_schema.hpp"
 #include "rcac/sim/plant_params.hpp"
 
 namespace {
@@ -293,6 +294,13 @@ TEST_CASE("the autopilot's own descriptions: defaults in bounds, each bound enfo
   ap.geometry.yaw_per_thrust = 0.016f;
   check_struct(ap, {"step_rate_hz", "supervisor.fade_in_s", "consistency.observer_hz", "position.tilt_max",
                     "attitude.rate_integrator_limit", "attitude.gyro_notch_bandwidth_hz", "geometry.max_thrust"});
+}
+
+TEST_CASE("the plant's description: every preset in bounds, each bound enforced") {
+  for (const auto& plant : {rcac::vehicle::x500(), rcac::vehicle::px4_sih(), rcac::vehicle::jmavsim()}) {
+    REQUIRE_FALSE(rcac::vehicle::validate(plant));  // the simulator's own check accepts it
+    check_struct(plant, {"mass", "inertia", "thrust_model", "dt", "gravity"});
+  }
 }
 
 TEST_CASE("a path longer than its buffer is cut and marked") {
