@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Flies the reference quadcopter with the cascaded PX4-style autopilot through the Hilbert "
       "mission (or a step response) and prints J_r and J_omega; runs the paper's experiment; "
-      "computes the rate loop's stability margins."};
+      "computes the rate loop's stability margins; prints the hyperparameter file's schema."};
   app.name("quadcopter");
   app.require_subcommand(1, 1);
   CLI::App* fly = app.add_subcommand("fly", "fly one flight (the default subcommand)");
