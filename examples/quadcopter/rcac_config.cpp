@@ -219,7 +219,7 @@ class FileReader {
       value = boolean(j, path);
     } else if constexpr (std::is_enum<T>::value) {
       const std::string s = text(j, path);
-      if (!from_string(s.c_str(), value))
+      if (!rcac::from_string(s.c_str(), value))
         reject(path, "must be " + spellings(value) + ", got \"" + s + "\"");
     } else if constexpr (std::is_integral<T>::value) {
       value = integer(j, path);
