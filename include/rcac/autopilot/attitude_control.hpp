@@ -13,6 +13,7 @@
 
 #include "rcac/control/axis_loop.hpp"
 #include "rcac/core/biquad.hpp"
+#include "rcac/core/enum_names.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/autopilot/types.hpp"
@@ -135,6 +136,22 @@ enum class AngularAccelerationFilter {
   /// IMU_DGYRO_CUTOFF path since 2021; -3 dB at 24.9 Hz for 30 Hz at 400 Hz).
   alpha,
 };
+
+/// The names of AngularAccelerationInput and AngularAccelerationFilter.
+inline constexpr EnumName<AngularAccelerationInput> kAngularAccelerationInputNames[] = {
+    {AngularAccelerationInput::notched_gyro, "notched_gyro", nullptr},
+    {AngularAccelerationInput::filtered_gyro, "filtered_gyro", nullptr},
+};
+constexpr const auto& enum_names(AngularAccelerationInput) noexcept {
+  return kAngularAccelerationInputNames;
+}
+inline constexpr EnumName<AngularAccelerationFilter> kAngularAccelerationFilterNames[] = {
+    {AngularAccelerationFilter::exponential, "exponential", nullptr},
+    {AngularAccelerationFilter::alpha, "alpha", nullptr},
+};
+constexpr const auto& enum_names(AngularAccelerationFilter) noexcept {
+  return kAngularAccelerationFilterNames;
+}
 
 template <class Scalar>
 struct AttitudeControlParams {

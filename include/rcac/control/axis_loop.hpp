@@ -26,6 +26,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "rcac/core/enum_names.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/macros.hpp"
 #include "rcac/core/numeric.hpp"
@@ -69,6 +70,13 @@ enum class AntiWindup {
   /// e <- min(e, 0) after a high saturation, max(e, 0) after a low one.
   previous_saturation,
 };
+
+/// The names of AntiWindup: "conditional", "previous_saturation".
+inline constexpr EnumName<AntiWindup> kAntiWindupNames[] = {
+    {AntiWindup::conditional, "conditional", nullptr},
+    {AntiWindup::previous_saturation, "previous_saturation", nullptr},
+};
+constexpr const auto& enum_names(AntiWindup) noexcept { return kAntiWindupNames; }
 
 /// Hyperparameters of one axis; units are those of the loop's error and output.
 template <class Scalar>
