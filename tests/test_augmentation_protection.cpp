@@ -96,7 +96,7 @@ bool matches_reference(const typename Aug<S>::Params& p, int steps, unsigned see
   const S tol = S(64) * std::numeric_limits<S>::epsilon();
   for (int k = 0; k < steps; ++k) {
     const S e = S(n(rng)) + S(0.2) * S(std::sin(0.01 * k));
-    const S u = aug.step(e, S(0), S(0), v);
+    const S u = aug.step_adaptive(e, S(0), v);
     const S ur = ref.step(e, v);
     const auto dth = (aug.theta() - ref.rcac.theta()).cwiseAbs().maxCoeff();
     const auto dP = (aug.updater().covariance() - ref.rcac.covariance()).cwiseAbs().maxCoeff();
@@ -132,8 +132,8 @@ TEMPLATE_TEST_CASE("augmentation protections: off by default and then the unprot
   S v = S(0);
   for (int k = 0; k < 2000; ++k) {
     const S e = S(n(rng));
-    const S ua = a.step(e, S(0), S(0), v);
-    const S ub = b.step(e, S(0), S(0), v);
+    const S ua = a.step_adaptive(e, S(0), v);
+    const S ub = b.step_adaptive(e, S(0), v);
     const S ur = ref.rcac.step(ref.g(e), ref.reg.step(e), v).u;  // no protection at all
     REQUIRE(same(ua, ub));
     REQUIRE(same(ua, ur));
@@ -201,8 +201,8 @@ TEMPLATE_TEST_CASE("augmentation protections: each one is the core step followed
   S va = S(0), vb = S(0);
   for (int k = 0; k < 3000; ++k) {
     const S e = S(n(rng)) + S(0.2) * S(std::sin(0.01 * k));
-    va = a.step(e, S(0), S(0), va);
-    vb = b.step(e, S(0), S(0), vb);
+    va = a.step_adaptive(e, S(0), va);
+    vb = b.step_adaptive(e, S(0), vb);
   }
   CHECK((a.theta() - b.theta()).norm() + (a.updater().covariance() - b.updater().covariance()).norm() >
         S(1e-4));
@@ -223,7 +223,7 @@ double drift_run(const Aug<double>::Params& p, double* max_trace = nullptr,
   double v = 0, worst = 0, tr = 0;
   if (in_box) *in_box = true;
   for (int k = 0; k < 40000; ++k) {
-    v = aug.step(n(rng), 0.0, 0.0, v);
+    v = aug.step_adaptive(n(rng), 0.0, v);
     worst = std::max(worst, aug.theta().cwiseAbs().maxCoeff());
     tr = std::max(tr, aug.updater().covariance().trace());
     if (box && in_box && !box->contains(aug.theta())) *in_box = false;

@@ -50,11 +50,11 @@ bool same(T a, T b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-// Records both applied values the loop hands over.
+// Records the adaptive share of the applied control the loop hands over.
 struct ShareProbe {
-  double value = 0.0, last_applied = -99, last_share = -99;
-  double step(double, double, double applied, double share) {
-    last_applied = applied;
+  static constexpr bool takes_adaptive_share = true;
+  double value = 0.0, last_share = -99;
+  double step_adaptive(double, double, double share) {
     last_share = share;
     return value;
   }
@@ -85,7 +85,7 @@ TEMPLATE_TEST_CASE("rcac augmentation: a step is the core pipeline driven by han
     for (int k = 0; k < 500; ++k) {
       const S e = S(n(rng));
       const S share = S(0.9) * v_prev;  // as if a limiter cut 10 % of the adaptive part
-      const S u = aug.step(e, S(0), S(123), share);
+      const S u = aug.step_adaptive(e, S(0), share);
       const auto phi = reg.step(in_regressor ? dz(e) : e);
       const auto r = rcac.step(g(dz(e)), phi, share);
       REQUIRE(same(u, r.u));
@@ -126,7 +126,7 @@ TEST_CASE("rcac augmentation: configure names the rejected parameter and keeps t
   CHECK(aug.params().updater.filter(1) == Approx(-10));  // unchanged
   // Unconfigured (or disabled): contributes exactly zero.
   RcacAugmentation<double, RegressorKind::P> fresh;
-  CHECK(same(fresh.step(1.0, 0.0, 0.0, 0.0), 0.0));
+  CHECK(same(fresh.step_adaptive(1.0, 0.0, 0.0), 0.0));
 }
 
 TEST_CASE("axis loop: the augmentation gets the adaptive share of what was applied",
@@ -140,8 +140,8 @@ TEST_CASE("axis loop: the augmentation gets the adaptive share of what was appli
   loop.augmentation().value = 0.5;
   loop.step(0.2, 0.0);  // raw > 0.2: clipped at 0.2
   const double fixed = loop.state().fixed;
+  CHECK(loop.state().applied == Approx(0.2));  // the total applied, in the loop's state
   loop.step(0.2, 0.0);
-  CHECK(loop.augmentation().last_applied == Approx(0.2));
   CHECK(loop.augmentation().last_share == Approx(0.2 - 0.5 * fixed));
   loop.report_applied(0.1);  // a later limiter
   const double fixed2 = loop.state().fixed;

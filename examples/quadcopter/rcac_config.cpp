@@ -245,9 +245,9 @@ std::string field_of(const std::string& part, const char* parameter) {
 /// when its kind is none (as erf, the flown map).
 template <class S, class Aug>
 struct Rebind;
-template <class S, class S0, rcac::RegressorKind K, int NF, bool FF>
-struct Rebind<S, rcac::control::RcacAugmentation<S0, K, NF, FF>> {
-  using type = rcac::control::RcacAugmentation<S, K, NF, FF>;
+template <class S, class S0, rcac::RegressorKind K, int NF, bool FF, rcac::Kernel KK>
+struct Rebind<S, rcac::control::RcacAugmentation<S0, K, NF, FF, KK>> {
+  using type = rcac::control::RcacAugmentation<S, K, NF, FF>;  // S's own default kernel
 };
 
 template <class S, class AugD>

@@ -17,6 +17,7 @@
 #include "rcac/control/axis_loop.hpp"
 #include "rcac/control/supervisor.hpp"
 #include "rcac/core/error.hpp"
+#include "rcac/core/macros.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/autopilot/attitude_control.hpp"
 #include "rcac/autopilot/mixer.hpp"
@@ -283,10 +284,7 @@ class Autopilot {
     const control::SupervisorAction a = supervisor_.update(alarm);
     if (a.checkpoint || a.restore || a.resume || a.share_changed) apply(a);
   }
-#if defined(__GNUC__) || defined(__clang__)
-  __attribute__((noinline))
-#endif
-  void apply(const control::SupervisorAction& a) noexcept {
+  RCAC_NOINLINE void apply(const control::SupervisorAction& a) noexcept {
     const Scalar w = supervisor_.share();
     const auto act = [&](auto& aug) {
       if (a.checkpoint) aug.checkpoint();
@@ -317,10 +315,7 @@ class Autopilot {
 
   // The cascade hold, level 0 G_q, 1 G_v, 2 G_r: a level holds while a loop inside it is degraded
   // (at its last step) and for hold_ticks_ ticks after.
-#if defined(__GNUC__) || defined(__clang__)
-  __attribute__((noinline, cold))
-#endif
-  void update_cascade_hold() noexcept {
+  RCAC_COLD void update_cascade_hold() noexcept {
     const bool rate_bad = attitude_.rate_loop().degraded();
     const bool attitude_bad = rate_bad || attitude_.attitude_loop().degraded();
     const bool velocity_bad = attitude_bad || position_.velocity_loop().degraded();

@@ -24,6 +24,7 @@
 #include <utility>
 
 #include "rcac/core/error.hpp"
+#include "rcac/core/macros.hpp"
 #include "rcac/core/numeric.hpp"
 
 namespace rcac::control {
@@ -38,15 +39,22 @@ namespace rcac::control {
 /// what the retrospective cost needs (docs/algorithm.md §1). The adaptive share of it, if wanted,
 /// is applied_prev - (alpha y_fixed + ff) of that step, available from AxisLoop::state().
 ///
-/// An augmentation may instead have
-///   Scalar step(Scalar error, Scalar setpoint, Scalar applied_prev, Scalar adaptive_applied_prev);
-/// and the loop then also hands it AxisLoopState::adaptive_applied of the previous step, the
-/// adaptive share of what was applied (what RCAC's retrospective cost needs,
-/// rcac_augmentation.hpp).
+/// The optional capabilities below are explicit: a type declares each one it has as a
+///   static constexpr bool <capability> = true;
+/// and must then have the member(s), or the loop does not compile (a misspelt member is an error,
+/// never a silently ignored one); a type with the member(s) but no declaration does not compile
+/// either. Absent declaration and members: the capability is not used.
 ///
-/// Optional, for the cascade's adaptation hold (AxisLoop::hold_adaptation, AxisLoop::degraded):
-///   void hold(bool on);              // keep adapting (false) or hold the adapted state (true)
-///   bool gate_frozen() const;        // its own plausibility gate distrusts the measurement
+///   takes_adaptive_share  Scalar step_adaptive(Scalar error, Scalar setpoint,
+///                                              Scalar adaptive_applied_prev);
+///                         used instead of step(): the loop hands it AxisLoopState::adaptive_applied
+///                         of the previous step, the adaptive share of what was applied (what
+///                         RCAC's retrospective cost needs, rcac_augmentation.hpp).
+///   holds_adaptation      void hold(bool on);   keep adapting (false) or hold the adapted state
+///                         (true); for the cascade's adaptation hold (AxisLoop::hold_adaptation).
+///   has_gate              bool gate_frozen() const;   its own plausibility gate distrusts the
+///                         measurement (AxisLoop::degraded).
+/// (supervisor.hpp adds `supervisable`, for the autopilot's AdaptationSupervisor.)
 template <class Scalar>
 struct NoAugmentation {
   constexpr Scalar step(Scalar, Scalar, Scalar) noexcept { return Scalar(0); }
@@ -85,21 +93,78 @@ struct AxisLoopState {
 };
 
 namespace detail {
+// A capability an augmentation declares: `static constexpr bool <name> = true` (see NoAugmentation).
+template <class A, class = void>
+struct declares_adaptive_share : std::false_type {};
+template <class A>
+struct declares_adaptive_share<A, std::void_t<decltype(A::takes_adaptive_share)>>
+    : std::bool_constant<bool(A::takes_adaptive_share)> {};
+template <class A, class = void>
+struct declares_hold : std::false_type {};
+template <class A>
+struct declares_hold<A, std::void_t<decltype(A::holds_adaptation)>>
+    : std::bool_constant<bool(A::holds_adaptation)> {};
+template <class A, class = void>
+struct declares_gate : std::false_type {};
+template <class A>
+struct declares_gate<A, std::void_t<decltype(A::has_gate)>> : std::bool_constant<bool(A::has_gate)> {};
+
+// The members themselves, found only to check a declaration against them.
 template <class A, class S, class = void>
-struct takes_adaptive_share : std::false_type {};
+struct has_step_adaptive : std::false_type {};
 template <class A, class S>
-struct takes_adaptive_share<A, S,
-                            std::void_t<decltype(std::declval<A&>().step(S(), S(), S(), S()))>>
+struct has_step_adaptive<
+    A, S,
+    std::enable_if_t<std::is_same<decltype(std::declval<A&>().step_adaptive(S(), S(), S())), S>::value>>
     : std::true_type {};
 template <class A, class = void>
-struct can_hold : std::false_type {};
+struct has_hold_member : std::false_type {};
 template <class A>
-struct can_hold<A, std::void_t<decltype(std::declval<A&>().hold(true))>> : std::true_type {};
+struct has_hold_member<A, std::void_t<decltype(std::declval<A&>().hold(true))>> : std::true_type {};
 template <class A, class = void>
-struct has_gate : std::false_type {};
+struct has_gate_member : std::false_type {};
 template <class A>
-struct has_gate<A, std::void_t<decltype(bool(std::declval<const A&>().gate_frozen()))>>
+struct has_gate_member<A, std::void_t<decltype(bool(std::declval<const A&>().gate_frozen()))>>
     : std::true_type {};
+
+/// The augmentation declares takes_adaptive_share (and has step_adaptive).
+template <class A, class S>
+struct takes_adaptive_share {
+  static_assert(!declares_adaptive_share<A>::value || has_step_adaptive<A, S>::value,
+                "the augmentation declares takes_adaptive_share = true but has no member "
+                "Scalar step_adaptive(Scalar error, Scalar setpoint, Scalar adaptive_applied_prev)");
+  static_assert(declares_adaptive_share<A>::value || !has_step_adaptive<A, S>::value,
+                "the augmentation has step_adaptive() but does not declare "
+                "static constexpr bool takes_adaptive_share = true");
+  static constexpr bool value = declares_adaptive_share<A>::value;
+};
+/// The augmentation declares holds_adaptation (and has hold(bool)).
+template <class A>
+struct can_hold {
+  static_assert(!declares_hold<A>::value || has_hold_member<A>::value,
+                "the augmentation declares holds_adaptation = true but has no member void hold(bool)");
+  static_assert(declares_hold<A>::value || !has_hold_member<A>::value,
+                "the augmentation has hold(bool) but does not declare "
+                "static constexpr bool holds_adaptation = true");
+  static constexpr bool value = declares_hold<A>::value;
+};
+/// The augmentation declares has_gate (and has bool gate_frozen() const).
+template <class A>
+struct has_gate {
+  static_assert(!declares_gate<A>::value || has_gate_member<A>::value,
+                "the augmentation declares has_gate = true but has no member bool gate_frozen() const");
+  static_assert(declares_gate<A>::value || !has_gate_member<A>::value,
+                "the augmentation has gate_frozen() but does not declare "
+                "static constexpr bool has_gate = true");
+  static constexpr bool value = declares_gate<A>::value;
+};
+/// Every capability of the loop's interface checked (instantiated by AxisLoop itself, so a
+/// mismatch is an error wherever the loop is used, not only where a capability is).
+template <class A, class S>
+constexpr bool augmentation_checked() noexcept {
+  return (takes_adaptive_share<A, S>::value || true) && (can_hold<A>::value || true) &&
+         (has_gate<A>::value || true);
+}
 }  // namespace detail
 
 /// Checks the rules of AxisLoopParams; names the field that fails.
@@ -130,6 +195,7 @@ ConfigError validate(const AxisLoopParams<Scalar>& p) noexcept {
 template <class Scalar, class Augmentation = NoAugmentation<Scalar>>
 class AxisLoop {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
+  static_assert(detail::augmentation_checked<Augmentation, Scalar>(), "augmentation interface");
 
  public:
   using Params = AxisLoopParams<Scalar>;
@@ -181,7 +247,7 @@ class AxisLoop {
     if (landed) {
       s.adaptive = Scalar(0);
     } else if constexpr (detail::takes_adaptive_share<Augmentation, Scalar>::value) {
-      s.adaptive = augmentation_.step(error, setpoint, s.applied, s.adaptive_applied);
+      s.adaptive = augmentation_.step_adaptive(error, setpoint, s.adaptive_applied);
     } else {
       s.adaptive = augmentation_.step(error, setpoint, s.applied);
     }
@@ -270,10 +336,7 @@ class AxisLoop {
   // adaptive terms of the last step are one noisy instant, which, held for the length of the
   // dropout, drives the axis open-loop (docs/robustness.md, the NaN pitch gyro). Kept out of
   // line: it is off the per-step path.
-#if defined(__GNUC__) || defined(__clang__)
-  __attribute__((noinline, cold))
-#endif
-  Scalar output_trim(Scalar feedforward) noexcept {
+  RCAC_COLD Scalar output_trim(Scalar feedforward) noexcept {
     State& s = state_;
     s.valid = false;
     const Scalar ff = all_finite(feedforward) ? feedforward : Scalar(0);

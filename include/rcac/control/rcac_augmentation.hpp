@@ -1,14 +1,23 @@
 // Layer 2: the RCAC augmentation of one loop axis (docs/algorithm.md §1–§6; the paper's
 // "adaptive G_r / G_v / G_q / G_omega"), to plug into the Augmentation slot of AxisLoop.
 //
-// Built only from the core: the updater (Rcac), a digital PID regressor (PidRegressor), the
-// run-time deadzone selector (Deadzone) and the run-time normalisation (Normalization). Per step,
-// with e_k = setpoint - measurement the loop's raw error:
+// A pipeline of five stages, each with its own Params and validate(), built only from the core:
+//
+//     plausibility gate   PlausibilityGate (below; Params::gate)         e_k, or the last plausible e
+//     error map           ErrorMap (below): the run-time deadzone N (Deadzone; Params::deadzone,
+//                         deadzone_in_cost, deadzone_in_regressor) and normalisation g
+//                         (Normalization; Params::normalization)
+//     regressor           PidRegressor (Params::regressor)
+//     updater             Rcac (Params::updater)
+//     protections         DriftProtections (core/protection.hpp; Params::protection)
+//
+// Per step, with e_k = setpoint - measurement the loop's raw error (after the gate):
 //
 //     e'_k  = N(e_k)            if the deadzone is placed in the regressor, else e_k
 //     phi_k = regressor(e'_k [, r_k])
 //     z_k   = g(N(e_k))         (deadzone in the cost; else g(e_k)); g: normalisation
 //     u_k   = Rcac.step(z_k, phi_k, v_{k-1})           the adaptive term, u_k = phi_k theta_k
+//     u_k   = phi_k theta_k with theta_k protected      (only when a protection is switched on)
 //
 // Which control enters the retrospective cost: the paper's loop output is alpha y_fixed + u_rcac,
 // and docs/algorithm.md §1 wants the control "actually applied". From the adaptive controller's
@@ -16,13 +25,13 @@
 // applied at k-1: u_{k-1} itself when nothing clipped, and (applied - alpha y_fixed - ff) when
 // this loop's limits or a later limiter (mixer, thrust limits, speed limit) cut the output (the
 // fixed part keeps priority). AxisLoop computes that share (AxisLoopState::adaptive_applied) and
-// hands it over through the four-argument step() below.
+// hands it over through step_adaptive() below (the augmentation declares takes_adaptive_share).
 //
 // Index convention: phi_k is built from the current error and u_k is applied at once, so the
 // response of z to u is delayed by one extra sample and the flown filter is N = (0, N) with
 // NF = 2 (docs/algorithm.md §2). The filter lives in Params::updater.filter.
 //
-// With `enabled == false` step() returns exactly 0 and touches nothing, so the loop is the
+// With `enabled == false` step_adaptive() returns exactly 0 and touches nothing, so the loop is the
 // fixed-gain loop bit for bit (the same arithmetic as NoAugmentation).
 //
 // Plausibility gate (Params::gate, off by default). A sensor outlier is a sample the loop's
@@ -47,8 +56,9 @@
 // restored state passes the same finiteness and definiteness test as any step). With w = 1 and no
 // checkpoint taken the step is the unsupervised one bit for bit (1 * u == u).
 //
-// Drift protections (core/protection.hpp), each switched on at run time in Params::protection and
-// all off by default: sigma-modification (Leakage), e-modification (EModification, driven by z_k
+// Drift protections (core/protection.hpp, DriftProtections: the core's one composition of
+// protections, ProtectionChain), each switched on at run time in Params::protection and all off by
+// default: sigma-modification (Leakage), e-modification (EModification, driven by z_k
 // as it entered the cost, so after the deadzone and the normalisation), box projection of theta
 // (BoxProjection) and a covariance bound (CovarianceBound). After every step that updated, the
 // ones switched on are applied in that order (the projection after the two leaks, so the gains
@@ -60,10 +70,10 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <cstring>
 
 #include "rcac/core/deadzone.hpp"
 #include "rcac/core/error.hpp"
+#include "rcac/core/macros.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/core/protection.hpp"
@@ -72,38 +82,185 @@
 
 namespace rcac::control {
 
-template <class Scalar, RegressorKind Kind, int NF = 2, bool Feedforward = false>
-class RcacAugmentation {
+/// Stage 1, the plausibility gate (see the header comment of this file): on an implausible
+/// measurement y_k = r_k - e_k it hands on the last plausible error instead of e_k and holds itself
+/// frozen for that sample and the next `hold` samples.
+template <class Scalar>
+class PlausibilityGate {
  public:
-  using Regressor = PidRegressor<Scalar, Kind, Feedforward>;
-  static constexpr int n_theta = Regressor::size;
-  static constexpr int n_filter = NF;
-  using Updater = Rcac<Scalar, n_theta, NF>;
-  using Vector = typename Updater::Vector;
-  using scalar_type = Scalar;
-
-  /// The plausibility gate (see the header comment). A bound of 0 is not tested.
-  struct GateParams {
+  /// A bound of 0 is not tested.
+  struct Params {
     bool enabled = false;
     Scalar max_measurement = Scalar(0);  ///< |y_k| above it is implausible (units of y), >= 0
     Scalar max_slew = Scalar(0);         ///< |y_k - y_{k-1}| / dt above it is implausible, >= 0
     int hold = 0;                        ///< samples kept frozen after the last implausible one
   };
 
-  /// The drift protections, each off unless its switch is set (then its Params are validated).
-  struct ProtectionParams {
-    bool sigma_mod = false;                                   ///< Leakage toward theta0
-    typename Leakage<Scalar>::Params leakage{};                ///< its sigma
-    bool e_mod = false;                                       ///< EModification, leak ~ |z_k|
-    typename EModification<Scalar>::Params e_modification{};  ///< its sigma
-    bool projection = false;                                  ///< BoxProjection of theta
-    typename BoxProjection<Scalar, n_theta>::Params box{};    ///< lower, upper
-    bool covariance_bound = false;                            ///< CovarianceBound on P
-    typename CovarianceBound<Scalar>::Params covariance{};    ///< max, min, measure, action
+  /// Bounds finite and >= 0, hold >= 0; a gate switched off is not checked. The error names the
+  /// parameter "gate.<field>".
+  static ConfigError validate(const Params& g) noexcept {
+    if (!g.enabled) return config_ok();
+    if (!all_finite(g.max_measurement))
+      return config_error(ErrorCode::non_finite, "gate.max_measurement", "must be finite");
+    if (!(g.max_measurement >= Scalar(0)))
+      return config_error(ErrorCode::negative, "gate.max_measurement", "must be >= 0");
+    if (!all_finite(g.max_slew))
+      return config_error(ErrorCode::non_finite, "gate.max_slew", "must be finite");
+    if (!(g.max_slew >= Scalar(0)))
+      return config_error(ErrorCode::negative, "gate.max_slew", "must be >= 0");
+    if (g.hold < 0) return config_error(ErrorCode::negative, "gate.hold", "must be >= 0");
+    return config_ok();
+  }
 
-    bool any() const noexcept { return sigma_mod || e_mod || projection || covariance_bound; }
+  /// validate(), then the gate takes p and dt (the loop's period, s: the slew bound's time base)
+  /// and resets; on error nothing changes.
+  ConfigError configure(const Params& p, Scalar dt) noexcept {
+    if (auto e = validate(p)) return e;
+    params_ = p;
+    dt_ = dt;
+    reset();
+    return config_ok();
+  }
+
+  /// No previous measurement, not frozen, nothing counted.
+  void reset() noexcept {
+    frozen_ = false;
+    hold_left_ = 0;
+    have_previous_ = false;
+    previous_ = Scalar(0);
+    plausible_error_ = Scalar(0);
+    gated_ = 0;
+  }
+
+  /// The error the stages after the gate use this step: `error`, or the last plausible one when the
+  /// measurement setpoint - error is implausible. on_change() is called right after frozen() has
+  /// changed (the augmentation's updater follows it).
+  template <class OnChange>
+  Scalar operator()(Scalar error, Scalar setpoint, OnChange&& on_change) noexcept {
+    const Params& g = params_;
+    const Scalar y = setpoint - error;
+    const bool finite = all_finite(y);
+    const bool big = g.max_measurement > Scalar(0) && !(std::abs(y) <= g.max_measurement);
+    const bool jump = g.max_slew > Scalar(0) && have_previous_ &&
+                      !(std::abs(y - previous_) <= g.max_slew * dt_);
+    if (finite) {
+      previous_ = y;
+      have_previous_ = true;
+    }
+    if (!finite || big || jump) {
+      ++gated_;
+      hold_left_ = g.hold;
+      if (!frozen_) {
+        frozen_ = true;
+        on_change();
+      }
+      return plausible_error_;
+    }
+    plausible_error_ = error;
+    if (hold_left_ > 0) {
+      --hold_left_;
+    } else if (frozen_) {
+      frozen_ = false;
+      on_change();
+    }
+    return error;
+  }
+
+  const Params& params() const noexcept { return params_; }
+  /// True while the gate holds adaptation frozen.
+  bool frozen() const noexcept { return frozen_; }
+  /// Samples found implausible since the last reset().
+  long gated() const noexcept { return gated_; }
+
+ private:
+  Params params_{};
+  Scalar dt_ = Scalar(0);
+  bool frozen_ = false;
+  bool have_previous_ = false;
+  int hold_left_ = 0;
+  Scalar previous_ = Scalar(0);         // y_{k-1}, the last finite measurement
+  Scalar plausible_error_ = Scalar(0);  // the last error that passed
+  long gated_ = 0;
+};
+
+/// Stage 2, the error map: the deadzone N and the normalisation g, giving the error the regressor
+/// is built from (N(e) or e) and the performance variable of the cost (g(N(e)) or g(e)).
+template <class Scalar>
+class ErrorMap {
+ public:
+  struct Params {
+    typename Deadzone<Scalar>::Params deadzone{};  ///< none / N1 (hard) / N2 (cubic) / N3 (smooth)
+    bool deadzone_in_cost = true;                  ///< z_k = g(N(e_k)) (docs/algorithm.md §6.1)
+    bool deadzone_in_regressor = true;             ///< phi_k from N(e_k) (Hammerstein)
+    typename Normalization<Scalar>::Params normalization{};  ///< g, in the cost only
+  };
+  /// The two errors of one step.
+  struct Mapped {
+    Scalar regressor;  ///< what the regressor is built from
+    Scalar cost;       ///< z_k
   };
 
+  /// The deadzone's and the normalisation's checks (their parameter names, e.g. "s1", "mu").
+  static ConfigError validate(const Params& p) noexcept {
+    ErrorMap m;
+    return m.configure(p);
+  }
+  /// validate(), then p is taken; on error nothing changes.
+  ConfigError configure(const Params& p) noexcept {
+    Deadzone<Scalar> deadzone;
+    Normalization<Scalar> normalization;
+    if (auto e = deadzone.configure(p.deadzone)) return e;
+    if (auto e = normalization.configure(p.normalization)) return e;
+    deadzone_ = deadzone;
+    normalization_ = normalization;
+    in_cost_ = p.deadzone_in_cost;
+    in_regressor_ = p.deadzone_in_regressor;
+    return config_ok();
+  }
+
+  Mapped operator()(Scalar error) const noexcept {
+    const Scalar dz = deadzone_(error);
+    return {in_regressor_ ? dz : error, normalization_(in_cost_ ? dz : error)};
+  }
+
+ private:
+  Deadzone<Scalar> deadzone_{};
+  Normalization<Scalar> normalization_{};
+  bool in_cost_ = true;
+  bool in_regressor_ = true;
+};
+
+/// The augmentation. K, the updater's kernel, is a template argument (defaulted as Rcac's) so that
+/// the augmentation's type, like the updater's, names the kernel its layout depends on: translation
+/// units built with different SIMD flags name different types rather than one type with two layouts
+/// (updater_types.hpp, default_kernel()).
+template <class Scalar, RegressorKind Kind, int NF = 2, bool Feedforward = false,
+          Kernel K = default_kernel<Scalar, PidRegressor<Scalar, Kind, Feedforward>::size>()>
+class RcacAugmentation {
+ public:
+  using Regressor = PidRegressor<Scalar, Kind, Feedforward>;
+  static constexpr int n_theta = Regressor::size;
+  static constexpr int n_filter = NF;
+  using Updater = Rcac<Scalar, n_theta, NF, K>;
+  using Vector = typename Updater::Vector;
+  using scalar_type = Scalar;
+  using Gate = PlausibilityGate<Scalar>;
+  using Protections = DriftProtections<Scalar, n_theta>;
+
+  /// The capabilities AxisLoop, the autopilot and its supervisor use (axis_loop.hpp,
+  /// supervisor.hpp): step_adaptive(), hold(), gate_frozen(), and checkpoint(),
+  /// restore_checkpoint(), suspend(), set_share().
+  static constexpr bool takes_adaptive_share = true;
+  static constexpr bool holds_adaptation = true;
+  static constexpr bool has_gate = true;
+  static constexpr bool supervisable = true;
+
+  /// The plausibility gate's Params (see the header comment). A bound of 0 is not tested.
+  using GateParams = typename Gate::Params;
+  /// The drift protections, each off unless its switch is set (then its Params are validated).
+  using ProtectionParams = typename Protections::Params;
+
+  /// Every stage's parameters, flat as the configuration files hold them.
   struct Params {
     bool enabled = true;                              ///< false: u = 0, the fixed-gain loop
     typename Updater::Config updater{};               ///< P0, theta0, R_z, R_u, lambda, N_i
@@ -114,31 +271,41 @@ class RcacAugmentation {
     typename Normalization<Scalar>::Params normalization{};  ///< g, in the cost only
     GateParams gate{};                                ///< plausibility gate (off)
     ProtectionParams protection{};                    ///< drift protections (all off)
+
+    /// The error map's part of these.
+    typename ErrorMap<Scalar>::Params error_map() const noexcept {
+      return {deadzone, deadzone_in_cost, deadzone_in_regressor, normalization};
+    }
   };
 
-  /// Validates every part; the error names the rejected parameter as the part calls it (e.g.
-  /// "filter", "p0", "dt", "s1", "mu"), a protection's as "protection.<switch>.<parameter>" (e.g.
+  /// Every stage's validate(), in pipeline order but the updater first: the error names the
+  /// rejected parameter as the stage calls it (e.g. "filter", "p0", "dt", "s1", "mu",
+  /// "gate.max_slew"), a protection's as "protection.<switch>.<parameter>" (e.g.
   /// "protection.sigma_mod.sigma", "protection.projection.upper"). Only the protections switched
-  /// on are validated. On error nothing changes. Resets the state.
+  /// on are validated.
+  static ConfigError validate(const Params& p) noexcept {
+    RcacAugmentation a;
+    return a.configure(p);
+  }
+
+  /// validate(), then every stage configured; on error nothing changes. Resets the state.
   ConfigError configure(const Params& p) noexcept {
     Updater updater;
     Regressor regressor;
-    Deadzone<Scalar> deadzone;
-    Normalization<Scalar> normalization;
-    Guards guards;
+    ErrorMap<Scalar> error_map;
+    Gate gate;
+    Protections protections;
     if (auto e = updater.configure(p.updater)) return e;
     if (auto e = regressor.configure(p.regressor)) return e;
-    if (auto e = deadzone.configure(p.deadzone)) return e;
-    if (auto e = normalization.configure(p.normalization)) return e;
-    if (auto e = validate_gate(p.gate)) return e;
-    if (auto e = guards.configure(p.protection)) return e;
+    if (auto e = error_map.configure(p.error_map())) return e;
+    if (auto e = gate.configure(p.gate, p.regressor.dt)) return e;
+    if (auto e = protections.configure(p.protection)) return e;
     params_ = p;
     updater_ = updater;
     regressor_ = regressor;
-    deadzone_ = deadzone;
-    normalization_ = normalization;
-    guards_ = guards;
-    protect_ = p.protection.any();
+    error_map_ = error_map;
+    gate_ = gate;
+    protections_ = protections;
     rejected_ = 0;
     reset();
     return config_ok();
@@ -152,7 +319,7 @@ class RcacAugmentation {
     z_ = Scalar(0);
     status_ = StepStatus::not_configured;
     const bool was_frozen = frozen_by_any();
-    gate_frozen_ = false;
+    gate_.reset();
     held_ = false;
     suspended_ = false;
     if (was_frozen) sync_freeze();
@@ -161,40 +328,32 @@ class RcacAugmentation {
       c.theta = updater_.theta();
       c.P = updater_.covariance();
     }
-    hold_left_ = 0;
-    have_previous_ = false;
-    previous_ = Scalar(0);
-    plausible_error_ = Scalar(0);
-    gated_ = 0;
   }
 
-  /// One step. error = e_k, setpoint = r_k (feedforward regressor entry only), applied_prev =
-  /// the loop's total output applied at k-1 (unused), adaptive_applied_prev = v_{k-1}, the
-  /// adaptive share of it (see the header comment). Returns u_k.
-  Scalar step(Scalar error, Scalar setpoint, Scalar /*applied_prev*/,
-              Scalar adaptive_applied_prev) noexcept {
-    return step_adaptive(error, setpoint, adaptive_applied_prev);
-  }
-
-  /// The same with v_{k-1} given directly (for use outside AxisLoop).
+  /// One step: error = e_k, setpoint = r_k (the gate's measurement r_k - e_k, and the feedforward
+  /// regressor entry), adaptive_applied_prev = v_{k-1}, the adaptive share of the control applied
+  /// at k-1 (see the header comment). Returns u_k.
   Scalar step_adaptive(Scalar error, Scalar setpoint, Scalar adaptive_applied_prev) noexcept {
     // Before a successful configure() the regressor must not advance either, so not only the
     // updater's own not_configured answer is needed here.
     if (!params_.enabled || !updater_.configured()) return Scalar(0);
-    if (params_.gate.enabled) error = gate(error, setpoint);
-    const Scalar dz = deadzone_(error);
-    const Scalar e_phi = params_.deadzone_in_regressor ? dz : error;
-    z_ = normalization_(params_.deadzone_in_cost ? dz : error);
+    // 1. Plausibility gate; the updater's freeze follows it.
+    if (params_.gate.enabled) error = gate_(error, setpoint, [this] { gate_changed(); });
+    // 2. Error map: deadzone and normalisation.
+    const typename ErrorMap<Scalar>::Mapped mapped = error_map_(error);
+    z_ = mapped.cost;
+    // 3. Regressor.
     typename Regressor::Row phi;
     if constexpr (Feedforward) {
-      phi = regressor_.step(e_phi, setpoint);
+      phi = regressor_.step(mapped.regressor, setpoint);
     } else {
-      static_cast<void>(setpoint);
-      phi = regressor_.step(e_phi);
+      phi = regressor_.step(mapped.regressor);
     }
+    // 4. Updater.
     const StepResult<Scalar> r = updater_.step(z_, phi, adaptive_applied_prev);
     status_ = r.status;
-    const Scalar u = RCAC_LIKELY(!protect_) ? r.u : protect(r, phi);
+    // 5. Protections (off the flown path unless one is switched on).
+    const Scalar u = RCAC_LIKELY(!protections_.any()) ? r.u : protect(r, phi);
     output_ = all_finite(u) ? share_ * u : Scalar(0);
     return output_;
   }
@@ -211,9 +370,9 @@ class RcacAugmentation {
   Updater& updater() noexcept { return updater_; }
   const Regressor& regressor() const noexcept { return regressor_; }
   /// Samples the gate found implausible since the last reset().
-  long gated() const noexcept { return gated_; }
+  long gated() const noexcept { return gate_.gated(); }
   /// True while the gate holds adaptation frozen.
-  bool gate_frozen() const noexcept { return gate_frozen_; }
+  bool gate_frozen() const noexcept { return gate_.frozen(); }
 
   /// Holds adaptation (Rcac::freeze) from outside, independently of the gate: adaptation resumes
   /// when neither holds it. The autopilot holds an outer loop's adaptation while an inner loop
@@ -260,132 +419,41 @@ class RcacAugmentation {
   /// The older saved theta (the one restore_checkpoint() would restore).
   const Vector& checkpoint_theta() const noexcept { return saved_[0].theta; }
 
-  static ConfigError validate_gate(const GateParams& g) noexcept {
-    if (!g.enabled) return config_ok();
-    if (!all_finite(g.max_measurement))
-      return config_error(ErrorCode::non_finite, "gate.max_measurement", "must be finite");
-    if (!(g.max_measurement >= Scalar(0)))
-      return config_error(ErrorCode::negative, "gate.max_measurement", "must be >= 0");
-    if (!all_finite(g.max_slew))
-      return config_error(ErrorCode::non_finite, "gate.max_slew", "must be finite");
-    if (!(g.max_slew >= Scalar(0)))
-      return config_error(ErrorCode::negative, "gate.max_slew", "must be >= 0");
-    if (g.hold < 0) return config_error(ErrorCode::negative, "gate.hold", "must be >= 0");
-    return config_ok();
-  }
+  /// PlausibilityGate::validate().
+  static ConfigError validate_gate(const GateParams& g) noexcept { return Gate::validate(g); }
 
   /// Protection applications Rcac::adjust() refused since configure() (each left theta, P as
   /// they were).
   long protections_rejected() const noexcept { return rejected_; }
 
  private:
-  // The error the adaptive part uses this step: `error`, or the last plausible one when the
-  // measurement r - e is implausible (then adaptation is frozen for this and `hold` more steps).
-  Scalar gate(Scalar error, Scalar setpoint) noexcept {
-    const GateParams& g = params_.gate;
-    const Scalar y = setpoint - error;
-    const bool finite = all_finite(y);
-    const bool big = g.max_measurement > Scalar(0) && !(std::abs(y) <= g.max_measurement);
-    const bool jump = g.max_slew > Scalar(0) && have_previous_ &&
-                      !(std::abs(y - previous_) <= g.max_slew * params_.regressor.dt);
-    if (finite) {
-      previous_ = y;
-      have_previous_ = true;
-    }
-    if (!finite || big || jump) {
-      ++gated_;
-      hold_left_ = g.hold;
-      const bool was_frozen = frozen_by_any();
-      gate_frozen_ = true;
-      if (!was_frozen) sync_freeze();
-      return plausible_error_;
-    }
-    plausible_error_ = error;
-    if (hold_left_ > 0) {
-      --hold_left_;
-    } else if (gate_frozen_) {
-      gate_frozen_ = false;
-      if (!frozen_by_any()) sync_freeze();
-    }
-    return error;
+  // Off the flown path (all protections off): the protections after an updating step, and u_k
+  // recomputed with the protected theta (ProtectionChain::apply()).
+  RCAC_COLD Scalar protect(StepResult<Scalar> r, const typename Regressor::Row& phi) noexcept {
+    rejected_ += protections_.apply(updater_, r, z_, phi);
+    return r.u;
   }
 
-  // The configured protections; only those switched on in `on` act.
-  struct Guards {
-    ProtectionParams on{};
-    Leakage<Scalar> leakage{};
-    EModification<Scalar> e_modification{};
-    BoxProjection<Scalar, n_theta> box{};
-    CovarianceBound<Scalar> covariance{};
-
-    ConfigError configure(const ProtectionParams& p) noexcept {
-      if (p.sigma_mod)
-        if (auto e = leakage.configure(p.leakage)) return named(e, "protection.sigma_mod.sigma");
-      if (p.e_mod)
-        if (auto e = e_modification.configure(p.e_modification))
-          return named(e, "protection.e_mod.sigma");
-      if (p.projection)
-        if (auto e = box.configure(p.box))
-          return named(e, std::strcmp(e.parameter, "lower") == 0 ? "protection.projection.lower"
-                                                                 : "protection.projection.upper");
-      if (p.covariance_bound)
-        if (auto e = covariance.configure(p.covariance)) {
-          static constexpr const char* names[4][2] = {{"max", "protection.covariance_bound.max"},
-                                                      {"min", "protection.covariance_bound.min"},
-                                                      {"measure", "protection.covariance_bound.measure"},
-                                                      {"action", "protection.covariance_bound.action"}};
-          for (const auto& n : names)
-            if (std::strcmp(e.parameter, n[0]) == 0) return named(e, n[1]);
-          return e;
-        }
-      on = p;
-      return config_ok();
-    }
-    static ConfigError named(const ConfigError& e, const char* name) noexcept {
-      return config_error(e.code, name, e.message);
-    }
-  };
-
-  // Off the flown path (all protections off): the protections after an updating step, and u_k
-  // recomputed with the protected theta.
-#if defined(__GNUC__) || defined(__clang__)
-  __attribute__((noinline, cold))
-#endif
-  Scalar protect(const StepResult<Scalar>& r, const typename Regressor::Row& phi) noexcept {
-    if (r.status != StepStatus::updated) return r.u;
-    const auto& c = updater_.config();
-    const auto apply = [&](const auto& protection) {
-      const bool ok = updater_.adjust([&](Vector& theta, typename Updater::Matrix& P) {
-        protection(theta, P, c.theta0, c.p0, z_);
-      });
-      if (!ok) ++rejected_;
-    };
-    if (guards_.on.sigma_mod) apply(guards_.leakage);
-    if (guards_.on.e_mod) apply(guards_.e_modification);
-    if (guards_.on.projection) apply(guards_.box);
-    if (guards_.on.covariance_bound) apply(guards_.covariance);
-    const Vector theta = updater_.theta();
-    Scalar u = Scalar(0);
-    for (int i = 0; i < n_theta; ++i) u += Scalar(phi(i)) * theta(i);
-    return u;
+  // Adaptation is frozen while any of the three reasons holds: the gate, hold() (the cascade hold)
+  // and suspend() (the supervisor); the updater's freeze follows them from this one place.
+  bool frozen_by_any() const noexcept { return gate_.frozen() || held_ || suspended_; }
+  void sync_freeze() noexcept { updater_.freeze(frozen_by_any()); }
+  // The gate's frozen() has just changed: the freeze changes with it unless another reason holds.
+  void gate_changed() noexcept {
+    if (!held_ && !suspended_) sync_freeze();
   }
 
   Params params_{};
+  // The stages (the gate last: its state is only read while it is switched on).
   Updater updater_{};
   Regressor regressor_{};
-  Deadzone<Scalar> deadzone_{};
-  Normalization<Scalar> normalization_{};
-  Guards guards_{};
-  bool protect_ = false;  // any protection switched on
+  ErrorMap<Scalar> error_map_{};
+  Protections protections_{};
   long rejected_ = 0;
   Scalar output_ = Scalar(0);
   Scalar z_ = Scalar(0);
   StepStatus status_ = StepStatus::not_configured;
-  // Adaptation is frozen while any of the three reasons holds: the gate, hold() (the cascade hold)
-  // and suspend() (the supervisor); the updater's freeze follows them from this one place.
-  bool frozen_by_any() const noexcept { return gate_frozen_ || held_ || suspended_; }
-  void sync_freeze() noexcept { updater_.freeze(frozen_by_any()); }
-  // Supervision (set_share, suspend, checkpoints).
+  // Supervision (set_share, suspend, checkpoints) and the cascade hold.
   struct Saved {
     Vector theta = Vector::Zero();
     typename Updater::Matrix P = Updater::Matrix::Zero();
@@ -393,14 +461,8 @@ class RcacAugmentation {
   Scalar share_ = Scalar(1);
   bool suspended_ = false;
   Saved saved_[2]{};
-  // The gate's state.
-  bool gate_frozen_ = false;
+  Gate gate_{};
   bool held_ = false;  // hold() from outside
-  bool have_previous_ = false;
-  int hold_left_ = 0;
-  Scalar previous_ = Scalar(0);         // y_{k-1}, the last finite measurement
-  Scalar plausible_error_ = Scalar(0);  // the last error that passed
-  long gated_ = 0;
 };
 
 }  // namespace rcac::control

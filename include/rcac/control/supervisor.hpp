@@ -167,16 +167,40 @@ class AdaptationSupervisor {
 };
 
 namespace detail {
-/// An augmentation the supervisor can act on: checkpoint(), restore_checkpoint(), suspend(bool)
-/// and set_share(Scalar) (RcacAugmentation has them).
+// The augmentation declares `static constexpr bool supervisable = true`.
 template <class A, class = void>
-struct can_supervise : std::false_type {};
+struct declares_supervisable : std::false_type {};
 template <class A>
-struct can_supervise<A, std::void_t<decltype(std::declval<A&>().checkpoint()),
-                                    decltype(bool(std::declval<A&>().restore_checkpoint())),
-                                    decltype(std::declval<A&>().suspend(true)),
-                                    decltype(std::declval<A&>().set_share(
-                                        typename A::scalar_type(1)))>> : std::true_type {};
+struct declares_supervisable<A, std::void_t<decltype(A::supervisable)>>
+    : std::bool_constant<bool(A::supervisable)> {};
+// Its members, found only to check the declaration against them.
+template <class A, class = void>
+struct has_supervision_members : std::false_type {};
+template <class A>
+struct has_supervision_members<A, std::void_t<decltype(std::declval<A&>().checkpoint()),
+                                              decltype(bool(std::declval<A&>().restore_checkpoint())),
+                                              decltype(std::declval<A&>().suspend(true)),
+                                              decltype(std::declval<A&>().set_share(
+                                                  typename A::scalar_type(1)))>> : std::true_type {};
+template <class A, class = void>
+struct has_checkpoint : std::false_type {};
+template <class A>
+struct has_checkpoint<A, std::void_t<decltype(std::declval<A&>().checkpoint())>> : std::true_type {};
+
+/// An augmentation the supervisor acts on: it declares `static constexpr bool supervisable = true`
+/// and has checkpoint(), bool restore_checkpoint(), suspend(bool) and set_share(scalar_type)
+/// (RcacAugmentation). A declaration without all four members, or a checkpoint() without the
+/// declaration, does not compile.
+template <class A>
+struct can_supervise {
+  static_assert(!declares_supervisable<A>::value || has_supervision_members<A>::value,
+                "the augmentation declares supervisable = true but lacks one of checkpoint(), "
+                "bool restore_checkpoint(), suspend(bool), set_share(scalar_type)");
+  static_assert(declares_supervisable<A>::value || !has_checkpoint<A>::value,
+                "the augmentation has checkpoint() but does not declare "
+                "static constexpr bool supervisable = true");
+  static constexpr bool value = declares_supervisable<A>::value;
+};
 }  // namespace detail
 
 }  // namespace rcac::control

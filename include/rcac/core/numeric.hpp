@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <type_traits>
 
+#include "rcac/core/macros.hpp"
+
 namespace rcac {
 
 /// True when every argument is finite. x*0 is 0 for a finite x and NaN for ±inf or NaN, and
@@ -28,14 +30,6 @@ template <class Scalar>
 constexpr Scalar clamp_abs(Scalar x, Scalar limit) noexcept {
   return x > limit ? limit : (x < -limit ? -limit : x);
 }
-
-// Cores whose FPU has IEEE 754-2008 minNum/maxNum as instructions in single and double precision,
-// which GCC emits for std::fmin/std::fmax: the Cortex-M7's FPv5-D16 (an M7 built for fpv5-sp-d16
-// looks like an M4F here and keeps the compares), 32-bit Armv8 with a double-precision FPU, AArch64.
-#if !defined(RCAC_HAVE_MINMAXNM) && defined(__ARM_FP) && (__ARM_FP & 8) &&                   \
-    (defined(__ARM_ARCH_7EM__) || (defined(__ARM_ARCH) && __ARM_ARCH >= 8))
-#define RCAC_HAVE_MINMAXNM 1
-#endif
 
 namespace detail {
 /// An array bound from a positive int size parameter (a plain int bound is a sign conversion).

@@ -10,17 +10,22 @@
 //
 // with a Params struct, configure() validation (a rejected Params changes nothing) and a valid default.
 // They are applied through the updater's adjust() (RcacCore::adjust(), every size), which works on copies
-// and commits only a finite θ and a symmetric P that passes the step's positive-definiteness test, so a
-// protection can never corrupt the updater. Protected<Updater, Protections...> does that after every
-// step that updated. z is the step's performance variable; for an updater of l_z > 1 performance
-// variables (MimoRcac) it is ‖z‖₂, the magnitude e-modification scales with.
+// and commits only a finite θ and a P that, symmetrised, passes the step's positive-definiteness test
+// (definiteness.hpp), so a protection can never corrupt the updater. ProtectionChain is the one place
+// that composes them: after a step that updated it applies those switched on, in order, and recomputes
+// the step's u with the protected θ. Protected<Updater, Protections...> is an updater with a chain of
+// fixed protections; DriftProtections is the chain of the four that RcacAugmentation switches at run
+// time. z is the step's performance variable; for an updater of l_z > 1 performance variables
+// (MimoRcac) it is ‖z‖₂, the magnitude e-modification scales with.
 //
 // Cost: each protection is O(lθ) (the covariance floor and reset O(lθ²)), with divisions only on the
 // rare branch where a bound is active.
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <tuple>
 #include <type_traits>
@@ -365,13 +370,197 @@ class CovarianceBound {
   Params params_{};
 };
 
-/// An updater with protections applied, in order, after every step that updated (StepStatus::updated).
-/// Each protection goes through Updater::adjust() separately, so one that would produce a non-finite or
-/// indefinite state is dropped (and counted) without blocking the others.
+/// The one composition of protections: a list of protections, each switched on or off at run time
+/// (all on after construction), applied after a step that updated (StepStatus::updated) in list order.
+/// Each goes through Updater::adjust() separately, so one that would produce a non-finite θ or an
+/// indefinite P is dropped (and counted) without blocking the others. The step's u is then recomputed
+/// as φ_k θ_k with the protected θ_k, so the control applied always uses gains that satisfy the
+/// protections (e.g. inside the box), not the unprotected update. Updater: any updater of the core
+/// (Rcac, MimoRcac); with l_z > 1 the protections see z as ‖z‖₂.
 ///
-/// The returned u is recomputed as φ_k θ_k with the protected θ_k, so the control applied always uses
-/// gains that satisfy the protections (e.g. inside the box), not the unprotected update. Updater: any
-/// updater of the core (Rcac, MimoRcac); with l_z > 1 the protections see z as ‖z‖₂.
+/// Protected<> applies one with every protection on; DriftProtections (below) is the chain of the four
+/// run-time protections RcacAugmentation switches from its Params.
+template <class... Protections>
+class ProtectionChain {
+ public:
+  /// The number of protections.
+  static constexpr std::size_t size = sizeof...(Protections);
+
+  /// Every protection default-constructed (its valid default) and switched on.
+  ProtectionChain() noexcept { on_.fill(true); }
+  /// Copies of already configured protections, in list order, each switched on.
+  explicit ProtectionChain(const Protections&... protections) noexcept : protections_(protections...) {
+    on_.fill(true);
+  }
+
+  /// The I-th protection (list order), e.g. to configure() it.
+  template <std::size_t I>
+  auto& get() noexcept {
+    return std::get<I>(protections_);
+  }
+  /// The I-th protection (list order).
+  template <std::size_t I>
+  const auto& get() const noexcept {
+    return std::get<I>(protections_);
+  }
+  /// Switches the I-th protection on or off.
+  template <std::size_t I>
+  void enable(bool on) noexcept {
+    std::get<I>(on_) = on;
+  }
+  /// True when the I-th protection is switched on.
+  template <std::size_t I>
+  bool enabled() const noexcept {
+    return std::get<I>(on_);
+  }
+  /// True when some protection is switched on.
+  bool any() const noexcept {
+    for (const bool on : on_)
+      if (on) return true;
+    return false;
+  }
+
+  /// After `result = updater.step(z, phi, …)`: when the step updated, applies the protections switched
+  /// on, in order, each through adjust(), and recomputes result.u with the protected θ; any other
+  /// status changes nothing. Returns how many applications adjust() refused.
+  template <class Updater, class Derived>
+  long apply(Updater& updater, typename Updater::Result& result, typename Updater::ZArg z,
+             const Eigen::MatrixBase<Derived>& phi) const noexcept {
+    using S = typename Updater::scalar_type;
+    if (result.status != StepStatus::updated) return 0;
+    S zm;
+    if constexpr (std::is_floating_point<std::decay_t<typename Updater::ZArg>>::value) {
+      zm = z;
+    } else {
+      zm = z.norm();
+    }
+    long refused = 0;
+    apply_each(updater, zm, refused, std::index_sequence_for<Protections...>{});
+    const typename Updater::Vector theta = updater.theta();
+    if constexpr (std::is_floating_point<decltype(result.u)>::value) {
+      // Summed in index order from 0, the order the flown loops' control has always used.
+      S u = S(0);
+      for (int i = 0; i < Updater::n_theta; ++i) u += S(phi(0, i)) * theta(i);
+      result.u = u;
+    } else {
+      const typename Updater::Regressor rows = phi.template cast<S>();
+      result.u = rows * theta;
+    }
+    return refused;
+  }
+
+ private:
+  template <class Updater, std::size_t... I>
+  void apply_each(Updater& updater, typename Updater::scalar_type z, long& refused,
+                  std::index_sequence<I...>) const noexcept {
+    const auto& c = updater.config();
+    const auto one = [&](bool on, const auto& protection) {
+      if (!on) return;
+      const bool ok = updater.adjust([&](typename Updater::Vector& theta, typename Updater::Matrix& P) {
+        protection(theta, P, c.theta0, c.p0, z);
+      });
+      if (!ok) ++refused;
+    };
+    (one(std::get<I>(on_), std::get<I>(protections_)), ...);
+  }
+
+  std::tuple<Protections...> protections_{};
+  std::array<bool, sizeof...(Protections)> on_{};
+};
+
+/// The drift protections switched on at run time, in the order they are applied: σ-modification
+/// (Leakage), e-modification (EModification), box projection (BoxProjection; after the two leaks, so
+/// the gains flown satisfy the box) and the covariance bound (CovarianceBound, on P only). N = lθ.
+template <class Scalar, int N>
+class DriftProtections {
+ public:
+  /// The chain the switches and parameters configure.
+  using Chain = ProtectionChain<Leakage<Scalar>, EModification<Scalar>, BoxProjection<Scalar, N>,
+                                CovarianceBound<Scalar>>;
+
+  /// Each protection off unless its switch is set; only those switched on are validated.
+  struct Params {
+    bool sigma_mod = false;                                   ///< Leakage toward theta0
+    typename Leakage<Scalar>::Params leakage{};                ///< its sigma
+    bool e_mod = false;                                       ///< EModification, leak ~ |z_k|
+    typename EModification<Scalar>::Params e_modification{};  ///< its sigma
+    bool projection = false;                                  ///< BoxProjection of theta
+    typename BoxProjection<Scalar, N>::Params box{};          ///< lower, upper
+    bool covariance_bound = false;                            ///< CovarianceBound on P
+    typename CovarianceBound<Scalar>::Params covariance{};    ///< max, min, measure, action
+
+    /// True when some protection is switched on.
+    bool any() const noexcept { return sigma_mod || e_mod || projection || covariance_bound; }
+  };
+
+  /// Every protection off.
+  DriftProtections() noexcept { switch_on(Params{}); }
+
+  /// Validates the parameters of the protections switched on. The error names the parameter as
+  /// "protection.<switch>.<parameter>" (e.g. "protection.sigma_mod.sigma",
+  /// "protection.projection.upper"): its place under a Params member called `protection`.
+  static ConfigError validate(const Params& p) noexcept {
+    DriftProtections d;
+    return d.configure(p);
+  }
+
+  /// validate(), then the protections configured and switched as p says; on error nothing changes.
+  ConfigError configure(const Params& p) noexcept {
+    Chain chain;
+    if (p.sigma_mod)
+      if (auto e = chain.template get<0>().configure(p.leakage)) return named(e, "protection.sigma_mod.sigma");
+    if (p.e_mod)
+      if (auto e = chain.template get<1>().configure(p.e_modification))
+        return named(e, "protection.e_mod.sigma");
+    if (p.projection)
+      if (auto e = chain.template get<2>().configure(p.box))
+        return named(e, std::strcmp(e.parameter, "lower") == 0 ? "protection.projection.lower"
+                                                               : "protection.projection.upper");
+    if (p.covariance_bound)
+      if (auto e = chain.template get<3>().configure(p.covariance)) {
+        static constexpr const char* names[4][2] = {{"max", "protection.covariance_bound.max"},
+                                                    {"min", "protection.covariance_bound.min"},
+                                                    {"measure", "protection.covariance_bound.measure"},
+                                                    {"action", "protection.covariance_bound.action"}};
+        for (const auto& n : names)
+          if (std::strcmp(e.parameter, n[0]) == 0) return named(e, n[1]);
+        return e;
+      }
+    chain_ = chain;
+    switch_on(p);
+    return config_ok();
+  }
+
+  /// True when some protection is switched on.
+  bool any() const noexcept { return any_; }
+  /// The configured chain.
+  const Chain& chain() const noexcept { return chain_; }
+
+  /// ProtectionChain::apply() with the protections switched on.
+  template <class Updater, class Derived>
+  long apply(Updater& updater, typename Updater::Result& result, typename Updater::ZArg z,
+             const Eigen::MatrixBase<Derived>& phi) const noexcept {
+    return chain_.apply(updater, result, z, phi);
+  }
+
+ private:
+  void switch_on(const Params& p) noexcept {
+    chain_.template enable<0>(p.sigma_mod);
+    chain_.template enable<1>(p.e_mod);
+    chain_.template enable<2>(p.projection);
+    chain_.template enable<3>(p.covariance_bound);
+    any_ = p.any();
+  }
+  static ConfigError named(const ConfigError& e, const char* name) noexcept {
+    return config_error(e.code, name, e.message);
+  }
+
+  Chain chain_{};
+  bool any_ = false;
+};
+
+/// An updater with protections applied, in order, after every step that updated: the updater and a
+/// ProtectionChain with every protection on (see there for what is applied and how u is recomputed).
 ///
 ///     Protected<Rcac<float, 2>, BoxProjection<float, 2>, CovarianceBound<float>> rcac;
 ///     rcac.configure(cfg);  rcac.protection<0>().configure(box);  rcac.protection<1>().configure(bound);
@@ -399,34 +588,18 @@ class Protected {
   /// Updater and protections default-constructed (not configured; every protection in its valid default).
   Protected() = default;
   /// Copies of already configured protections, in the order of the template arguments.
-  explicit Protected(const Protections&... protections) noexcept : protections_(protections...) {}
+  explicit Protected(const Protections&... protections) noexcept : chain_(protections...) {}
 
   /// Configures the updater (Updater::configure(); on error it keeps its previous configuration).
   /// The protections are configured separately, through protection<I>().
   ConfigError configure(const Config& config) noexcept { return updater_.configure(config); }
 
-  /// Updater::step(), then, if the step updated, every protection in order through adjust(), and u
-  /// recomputed as φ_k θ_k with the protected θ_k. The status is the updater's.
+  /// Updater::step(), then ProtectionChain::apply(): if the step updated, every protection in order
+  /// through adjust(), and u recomputed as φ_k θ_k with the protected θ_k. The status is the updater's.
   template <class Derived>
   Result step(ZArg z, const Eigen::MatrixBase<Derived>& phi, UArg u_prev) noexcept {
     Result result = updater_.step(z, phi, u_prev);
-    if (result.status == StepStatus::updated) {
-      scalar_type zm;
-      if constexpr (std::is_floating_point<std::decay_t<ZArg>>::value) {
-        zm = z;
-      } else {
-        zm = z.norm();
-      }
-      std::apply([&](const auto&... p) { (apply(p, zm), ...); }, protections_);
-      if constexpr (std::is_floating_point<decltype(result.u)>::value) {
-        const Eigen::Matrix<scalar_type, 1, Updater::n_theta> row =
-            phi.transpose().template cast<scalar_type>().transpose();
-        result.u = row.dot(updater_.theta().transpose());
-      } else {
-        const typename Updater::Regressor rows = phi.template cast<scalar_type>();
-        result.u = rows * updater_.theta();
-      }
-    }
+    rejected_ += chain_.apply(updater_, result, z, phi);
     return result;
   }
 
@@ -457,25 +630,17 @@ class Protected {
   /// The I-th protection (template order), e.g. to configure() it.
   template <std::size_t I>
   auto& protection() noexcept {
-    return std::get<I>(protections_);
+    return chain_.template get<I>();
   }
   /// The I-th protection (template order).
   template <std::size_t I>
   const auto& protection() const noexcept {
-    return std::get<I>(protections_);
+    return chain_.template get<I>();
   }
 
  private:
-  template <class Protection>
-  void apply(const Protection& protection, scalar_type z) noexcept {
-    const Config& c = updater_.config();
-    const bool ok =
-        updater_.adjust([&](Vector& theta, Matrix& P) { protection(theta, P, c.theta0, c.p0, z); });
-    if (!ok) ++rejected_;
-  }
-
   Updater updater_{};
-  std::tuple<Protections...> protections_{};
+  ProtectionChain<Protections...> chain_{};
   long rejected_ = 0;
 };
 

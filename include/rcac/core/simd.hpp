@@ -1,13 +1,14 @@
 // Four-lane float helpers for the packed updater kernel (updater.hpp, Kernel::sse).
 //
 // x86-64 only (SSE2 is part of its baseline; FMA is used when the build enables it), detected by
-// GCC's and Clang's __SSE2__. On other targets or compilers, or with RCAC_NO_SIMD defined, nothing
-// here is compiled and every updater uses the scalar kernel. Lanes at and beyond a vector's length n
+// GCC's and Clang's __SSE2__ (RCAC_HAVE_SSE, macros.hpp). On other targets or compilers, or with
+// RCAC_NO_SIMD defined, nothing here is compiled and every updater uses the scalar kernel. Lanes at and beyond a vector's length n
 // are kept at zero by every helper that loads, so a product over four lanes equals the product over n.
 #pragma once
 
-#if defined(__SSE2__) && !defined(RCAC_NO_SIMD)
-#define RCAC_HAVE_SSE 1
+#include "rcac/core/macros.hpp"
+
+#if defined(RCAC_HAVE_SSE)
 #include <emmintrin.h>
 #if defined(__FMA__)
 #include <immintrin.h>
