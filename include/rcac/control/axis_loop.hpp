@@ -34,7 +34,7 @@ namespace rcac::control {
 /// An Augmentation is any type with
 ///   Scalar step(Scalar error, Scalar setpoint, Scalar applied_prev);  // returns u_adaptive
 ///   void reset();
-/// where applied_prev is the loop's total output actually applied at the previous step (after
+/// (or step_adaptive() instead of step(), see takes_adaptive_share below), where applied_prev is the loop's total output actually applied at the previous step (after
 /// this loop's limits and any later limiting reported through AxisLoop::report_applied), which is
 /// what the retrospective cost needs (docs/algorithm.md §1). The adaptive share of it, if wanted,
 /// is applied_prev - (alpha y_fixed + ff) of that step, available from AxisLoop::state().
@@ -211,8 +211,8 @@ class AxisLoop {
 
   /// Zeroes integrator and history and resets the augmentation (call at take-off).
   void reset() noexcept {
-    // Field by field: GCC 12 flags a whole-struct `state_ = State{}` inside std::array with a
-    // false -Wstringop-overflow at -O2.
+    // Field by field: a whole-struct `state_ = State{}` inside std::array draws a false
+    // -Wstringop-overflow from GCC at -O2 (an error under the project's -Werror).
     state_.error = state_.fixed = state_.adaptive = state_.feedforward = Scalar(0);
     state_.output = state_.applied = state_.integrator = Scalar(0);
     state_.adaptive_applied = Scalar(0);

@@ -1,5 +1,5 @@
 // The two-row kernel on four SSE lanes (Kernel::sse): float, 2 ≤ lθ ≤ 4, x86-64 builds with SSE2 and
-// without RCAC_NO_SIMD (RCAC_HAVE_SSE, simd.hpp). On x86-64 scalar SSE code spends more instructions
+// without RCAC_NO_SIMD (RCAC_HAVE_SSE, macros.hpp). On x86-64 scalar SSE code spends more instructions
 // on register copies than on arithmetic; here a vector of lθ ≤ 4 entries is one register (lanes ≥ lθ
 // are zero), P is held as lθ column registers, P a and P b are column sums, the dot products are lane
 // sums, and all of P's columns are updated at once. The results agree with Kernel::scalar to rounding

@@ -29,7 +29,7 @@ enum class Kernel : std::uint8_t { scalar, sse, block };
 /// \var Kernel::block
 /// The general l_z × l_u recursion (LDLᵀ of S): any sizes.
 
-/// True when this translation unit can use Kernel::sse: RCAC_HAVE_SSE (simd.hpp) is defined exactly
+/// True when this translation unit can use Kernel::sse: RCAC_HAVE_SSE (macros.hpp) is defined exactly
 /// when the compiler targets SSE2 (__SSE2__, every x86-64 build) and RCAC_NO_SIMD is not defined.
 constexpr bool sse_kernel_available() noexcept {
 #if defined(RCAC_HAVE_SSE)
@@ -43,9 +43,10 @@ constexpr bool sse_kernel_available() noexcept {
 /// sse_kernel_available(), else `scalar`. The choice depends on the build flags (-msse2 is implied by
 /// x86-64, RCAC_NO_SIMD turns it off), and so does the type `Rcac<float, 3>` names: two translation
 /// units built with different flags name two different types (different layouts, different mangled
-/// names), never one type with two layouts. A class that holds a default-kernel updater as a member is
-/// one type in both, so every translation unit that uses such a class must be built with the same
-/// flags (RCAC_NO_SIMD defined in all or none), or the class must name its kernel explicitly.
+/// names), never one type with two layouts. A class that holds a default-kernel updater as a member
+/// must therefore carry the kernel in its own template arguments (RcacAugmentation does, defaulted
+/// the same way, and so do AxisLoop and the autopilot, which take the augmentation as an argument):
+/// otherwise it would be one type with two layouts, an ODR violation no linker reports.
 template <class Scalar, int NTheta>
 constexpr Kernel default_kernel() noexcept {
   return sse_kernel_available() && std::is_same<Scalar, float>::value && NTheta >= 2 && NTheta <= 4
