@@ -218,7 +218,9 @@ class ErrorMap {
     return config_ok();
   }
 
-  Mapped operator()(Scalar error) const noexcept {
+  // Inlined into the step as the deadzone and normalisation calls it is made of would be: the
+  // loops of one autopilot share it, and out of line it costs a call per loop step.
+  RCAC_ALWAYS_INLINE Mapped operator()(Scalar error) const noexcept {
     const Scalar dz = deadzone_(error);
     return {in_regressor_ ? dz : error, normalization_(in_cost_ ? dz : error)};
   }
@@ -278,7 +280,8 @@ class RcacAugmentation {
     }
   };
 
-  /// Every stage's validate(), in pipeline order but the updater first: the error names the
+  /// Every stage's checks, in the order updater, regressor, error map, gate, protections (the
+  /// first error is returned): the error names the
   /// rejected parameter as the stage calls it (e.g. "filter", "p0", "dt", "s1", "mu",
   /// "gate.max_slew"), a protection's as "protection.<switch>.<parameter>" (e.g.
   /// "protection.sigma_mod.sigma", "protection.projection.upper"). Only the protections switched
