@@ -133,10 +133,12 @@ class PlausibilityGate {
   }
 
   /// The error the stages after the gate use this step: `error`, or the last plausible one when the
-  /// measurement setpoint - error is implausible. on_change() is called right after frozen() has
-  /// changed (the augmentation's updater follows it).
-  template <class OnChange>
-  Scalar operator()(Scalar error, Scalar setpoint, OnChange&& on_change) noexcept {
+  /// measurement setpoint - error is implausible. The gate's freeze is one of several reasons to
+  /// freeze the owner's updater: frozen_by_any() tells whether any reason (frozen() included)
+  /// holds, and sync_freeze() is called when the gate's change of frozen() changes that.
+  template <class FrozenByAny, class SyncFreeze>
+  Scalar operator()(Scalar error, Scalar setpoint, FrozenByAny&& frozen_by_any,
+                    SyncFreeze&& sync_freeze) noexcept {
     const Params& g = params_;
     const Scalar y = setpoint - error;
     const bool finite = all_finite(y);
@@ -150,10 +152,9 @@ class PlausibilityGate {
     if (!finite || big || jump) {
       ++gated_;
       hold_left_ = g.hold;
-      if (!frozen_) {
-        frozen_ = true;
-        on_change();
-      }
+      const bool was_frozen = frozen_by_any();
+      frozen_ = true;
+      if (!was_frozen) sync_freeze();
       return plausible_error_;
     }
     plausible_error_ = error;
@@ -161,7 +162,7 @@ class PlausibilityGate {
       --hold_left_;
     } else if (frozen_) {
       frozen_ = false;
-      on_change();
+      if (!frozen_by_any()) sync_freeze();
     }
     return error;
   }
@@ -341,7 +342,9 @@ class RcacAugmentation {
     // updater's own not_configured answer is needed here.
     if (!params_.enabled || !updater_.configured()) return Scalar(0);
     // 1. Plausibility gate; the updater's freeze follows it.
-    if (params_.gate.enabled) error = gate_(error, setpoint, [this] { gate_changed(); });
+    if (params_.gate.enabled)
+      error = gate_(
+          error, setpoint, [this] { return frozen_by_any(); }, [this] { sync_freeze(); });
     // 2. Error map: deadzone and normalisation.
     const typename ErrorMap<Scalar>::Mapped mapped = error_map_(error);
     z_ = mapped.cost;
@@ -432,19 +435,16 @@ class RcacAugmentation {
  private:
   // Off the flown path (all protections off): the protections after an updating step, and u_k
   // recomputed with the protected theta (ProtectionChain::apply()).
-  RCAC_COLD Scalar protect(StepResult<Scalar> r, const typename Regressor::Row& phi) noexcept {
-    rejected_ += protections_.apply(updater_, r, z_, phi);
-    return r.u;
+  RCAC_COLD Scalar protect(const StepResult<Scalar>& r, const typename Regressor::Row& phi) noexcept {
+    StepResult<Scalar> result = r;
+    rejected_ += protections_.apply(updater_, result, z_, phi);
+    return result.u;
   }
 
   // Adaptation is frozen while any of the three reasons holds: the gate, hold() (the cascade hold)
   // and suspend() (the supervisor); the updater's freeze follows them from this one place.
   bool frozen_by_any() const noexcept { return gate_.frozen() || held_ || suspended_; }
   void sync_freeze() noexcept { updater_.freeze(frozen_by_any()); }
-  // The gate's frozen() has just changed: the freeze changes with it unless another reason holds.
-  void gate_changed() noexcept {
-    if (!held_ && !suspended_) sync_freeze();
-  }
 
   Params params_{};
   // The stages (the gate last: its state is only read while it is switched on).
