@@ -4,9 +4,11 @@
 // parsed; a number the reader accepted re-parses to the same value.
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 
 #include "fuzz_common.hpp"
 #include "replay/replay_core.hpp"
@@ -19,9 +21,22 @@ struct Refused : std::runtime_error {
 
 [[noreturn]] void refuse(const std::string& msg) { throw Refused(msg); }
 
+// The reader takes a path, so each input goes through one file per process in the temp folder;
+// the file is removed when the process exits (the corpus driver and libFuzzer both return from
+// main or call exit(), which runs this static object's destructor).
+struct ScratchFile {
+  std::string path = (std::filesystem::temp_directory_path() /
+                      ("rcac_fuzz_replay_" + std::to_string(getpid()) + ".csv"))
+                         .string();
+  ~ScratchFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+};
+
 const std::string& path() {
-  static const std::string p = "/tmp/rcac_fuzz_replay_" + std::to_string(getpid()) + ".csv";
-  return p;
+  static const ScratchFile file;
+  return file.path;
 }
 
 }  // namespace
