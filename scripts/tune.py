@@ -30,10 +30,14 @@ Uses Debian's python3 (python3-optuna, python3-cmaes, python3-matplotlib; script
 """
 
 import argparse
+import atexit
 import copy
 import json
+import logging
 import math
 import os
+import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -47,6 +51,98 @@ STUDY = "rcac"              # fixed study name: the same command resumes the sam
 HEARTBEAT_S = 2             # a RUNNING trial whose worker stopped beating for GRACE_S is stale
 GRACE_S = 6
 FAILED_PENALTY = 10.0       # objective of a flight that diverged or stayed far off its path
+DEFAULT_PROGRAM = os.path.join(ROOT, "build", "examples", "quadcopter", "quadcopter")
+SCRATCH_PREFIX = "rcac-tune-"   # per-process temporary folder: rcac-tune-<pid>-XXXXXX
+
+
+# --------------------------------------------------------------------------------------------
+# Stopping on SIGINT / SIGTERM, and temporary files
+
+class Interrupted(Exception):
+    """Raised in a process that received SIGINT (Ctrl-C) or SIGTERM, at the next point where it
+    can stop: inside a flight (the flight's process is killed), or between flights and trials."""
+
+
+# signal: the stop signal received (None: none yet); in_flight: a flight's subprocess is running,
+# so the handler may raise at once (subprocess.run kills its child on the way out).
+STOP = {"signal": None, "in_flight": False}
+
+
+def on_stop_signal(signum, frame):
+    first = STOP["signal"] is None
+    STOP["signal"] = signum
+    if first and STOP["in_flight"]:
+        raise Interrupted()
+
+
+def check_stop():
+    if STOP["signal"] is not None:
+        raise Interrupted()
+
+
+class QuietStop(logging.Filter):
+    """Drops Optuna's "Trial N failed ..." warnings (one with a traceback) for the trial that a
+    stop signal ended: the worker prints its own line instead."""
+
+    def filter(self, record):
+        return not (STOP["signal"] is not None and "failed with" in record.getMessage())
+
+
+_scratch = []
+
+
+def scratch_dir():
+    """This process's temporary folder, made on first use and removed at exit. Folders of
+    processes that no longer exist (a worker killed by SIGKILL cannot clean up) are removed
+    first, so the next run on this machine sweeps them; a parent removes its workers' at once."""
+    if not _scratch:
+        root = tempfile.gettempdir()
+        for name in os.listdir(root):
+            pid = name[len(SCRATCH_PREFIX):].split("-")[0]
+            if name.startswith(SCRATCH_PREFIX) and pid.isdigit() and not pid_alive(int(pid)):
+                shutil.rmtree(os.path.join(root, name), ignore_errors=True)
+        _scratch.append(tempfile.mkdtemp(prefix="%s%d-" % (SCRATCH_PREFIX, os.getpid())))
+        atexit.register(shutil.rmtree, _scratch[0], True)
+    return _scratch[0]
+
+
+def remove_scratch_of(pid):
+    root = tempfile.gettempdir()
+    for name in os.listdir(root):
+        if name.startswith("%s%d-" % (SCRATCH_PREFIX, pid)):
+            shutil.rmtree(os.path.join(root, name), ignore_errors=True)
+
+
+def pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:   # another user's process
+        return True
+    return True
+
+
+def write_atomic(path, write):
+    """Writes a file through write(temporary path), then renames it into place: a reader (or a
+    second writer) sees the old file or the new one, never a half-written one."""
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_text_atomic(path, text):
+    def write(tmp):
+        with open(tmp, "w") as f:
+            f.write(text)
+    write_atomic(path, write)
 
 
 # --------------------------------------------------------------------------------------------
@@ -107,7 +203,7 @@ def config_text(doc):
 # Flights
 
 def program_path(args):
-    q = args.program or os.path.join(ROOT, "build", "examples", "quadcopter", "quadcopter")
+    q = args.program or DEFAULT_PROGRAM
     if not os.path.exists(q):
         sys.exit("tune.py: the quadcopter program is not at %s (build it: scripts/run.sh, or "
                  "give --program)" % q)
@@ -133,7 +229,14 @@ def flight_command(args, config_file, alpha, seed):
 
 def fly(args, config_file, alpha, seed):
     cmd = flight_command(args, config_file, alpha, seed)
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    check_stop()
+    STOP["in_flight"] = True
+    try:
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    finally:
+        STOP["in_flight"] = False
+    # Ctrl-C reaches the flight too (one process group): a flight killed by it is a stop, not an error.
+    check_stop()
     if r.returncode != 0:
         raise RuntimeError("%s: %s" % (" ".join(cmd), r.stderr.strip()))
     return json.loads(r.stdout)
@@ -181,7 +284,7 @@ def flight_score(summary, args):
 def evaluate(args, doc, report=None):
     """Flies doc over the search set. report(step, running mean) may raise to stop early.
     Returns (objective, flights) with one record per flight."""
-    fd, path = tempfile.mkstemp(prefix="rcac-trial-", suffix=".json")
+    fd, path = tempfile.mkstemp(prefix="rcac-trial-", suffix=".json", dir=scratch_dir())
     flights = []
     try:
         with os.fdopen(fd, "w") as f:
@@ -213,6 +316,7 @@ def load_optuna():
     except ImportError:
         sys.exit("tune.py: needs Optuna (scripts/deps.sh tune; run with Debian's /usr/bin/python3)")
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    logging.getLogger("optuna.study._optimize").addFilter(QuietStop())
     # Heartbeats, stale-trial retry and the CMA-ES fallback are marked experimental in Optuna 3.1.
     import warnings
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
@@ -327,13 +431,17 @@ def work(args, worker):
     study = open_study(optuna, args, worker)
     base = base_config(args)
 
+    current = []   # the trial being flown, for the message and re-queue after a stop
+
     def objective(trial):
+        current[:] = [trial]
         p = suggest(trial, args.space)
         doc = config_for(base, p)
         trial.set_user_attr("rcac_config", config_text(doc))
         trial.set_user_attr("worker", "%s:%d:%d" % (socket.gethostname(), os.getpid(), worker))
 
         def report(step, value, failed, flights):
+            check_stop()
             trial.report(value, step)
             if failed or trial.should_prune():
                 trial.set_user_attr("flights", flights)
@@ -343,7 +451,7 @@ def work(args, worker):
         trial.set_user_attr("flights", flights)
         return value
 
-    label = "[worker %d] " % worker if args.workers > 1 or worker > 0 else ""
+    label = "[worker %d] " % worker
     callbacks = [progress(optuna, label)]
     W = optuna.trial.TrialState.WAITING
     R = optuna.trial.TrialState.RUNNING
@@ -358,36 +466,100 @@ def work(args, worker):
             return study
         optuna.storages.fail_stale_trials(study)
         running = study.get_trials(deepcopy=False, states=(R,))
+        check_stop()
         if (study.get_trials(deepcopy=False, states=(W,))
                 or len(finished(optuna, study)) + len(running) < args.trials):
-            study.optimize(objective, callbacks=callbacks, n_trials=1)
+            try:
+                study.optimize(objective, callbacks=callbacks, n_trials=1)
+            except Interrupted:
+                # Optuna marked the trial FAIL; its parameters wait for the next run, which flies
+                # them first (as a killed worker's trial is retried).
+                if current and current[0].params:
+                    study.enqueue_trial(current[0].params,
+                                        user_attrs={"interrupted_trial": current[0].number})
+                if args.spawned:
+                    print("%sinterrupted in trial %d (its parameters re-queued)" %
+                          (label, current[0].number) if current else label + "interrupted",
+                          flush=True)
+                raise
             own += 1
             continue
         if not running:
             return study
-        time.sleep(HEARTBEAT_S)
+        for _ in range(10 * HEARTBEAT_S):
+            check_stop()
+            time.sleep(0.1)
+
+
+def count_line(optuna, study, args):
+    """(line, finished): how many trials the study has finished of the --trials asked, and how
+    many are left RUNNING (a killed worker's, retried by the next run once their heartbeat is
+    stale)."""
+    n = len(finished(optuna, study))
+    running = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)))
+    line = "%d of %d trials finished" % (n, args.trials)
+    if running:
+        line += ", %d left running" % running
+    return line, n
+
+
+def describe_exit(rc):
+    if rc < 0:
+        try:
+            return "killed by " + signal.Signals(-rc).name
+        except ValueError:
+            return "killed by signal %d" % -rc
+    return "exit status %d" % rc
 
 
 def run(args):
+    """Runs the study (this process as the one worker, or --workers N worker processes), then
+    prints how many trials finished and, only in this process and only when the study is
+    complete, writes the results. Exit status: 0 with the study complete (or, with
+    --max-own-trials, this worker's budget spent), 1 when a worker failed or died by a signal or
+    the study fell short of --trials, 128 + signal number after SIGINT / SIGTERM."""
     os.makedirs(args.out, exist_ok=True)
+    optuna = load_optuna()
     if args.workers <= 1:
         study = work(args, args.worker_index)
+        line, n = count_line(optuna, study, args)
+        if args.spawned:
+            return
+        print("tune.py: " + line, flush=True)
+        if n < args.trials:
+            if args.max_own_trials > 0:   # this worker's share is done; others carry on
+                return
+            sys.exit(1)
     else:
         # N local workers: this script again, one process each (each one its own sampler seed).
-        base = [sys.executable, os.path.abspath(__file__), "run"] + strip_workers(sys.argv[1:])
+        # They only fly; this process reports and exports, once. The study is opened here first:
+        # a settings mismatch is reported once, and the workers find its tables made.
+        open_study(optuna, args)
+        base = ([sys.executable, os.path.abspath(__file__), "run"] + strip_workers(sys.argv[1:])
+                + ["--no-export", "--spawned"])
         procs = [subprocess.Popen(base + ["--workers", "1", "--worker-index", str(i)])
                  for i in range(args.workers)]
-        rc = 0
-        try:
-            for p in procs:
-                rc = max(rc, p.wait())
-        except KeyboardInterrupt:
-            for p in procs:
-                p.terminate()
-            raise
-        if rc != 0:
-            sys.exit("tune.py: a worker failed (exit %d)" % rc)
-        study = open_study(load_optuna(), args)
+        forwarded = False
+        while any(p.poll() is None for p in procs):
+            if STOP["signal"] is not None and not forwarded:
+                # Ctrl-C in a terminal reaches the workers too; a signal sent to this process
+                # alone is passed on, so that they stop at their next flight.
+                for p in procs:
+                    if p.poll() is None:
+                        p.send_signal(STOP["signal"])
+                forwarded = True
+            time.sleep(0.2)
+        for p in procs:   # a killed worker could not remove its temporary folder
+            remove_scratch_of(p.pid)
+        check_stop()
+        study = open_study(optuna, args)
+        line, n = count_line(optuna, study, args)
+        bad = ["worker %d %s" % (i, describe_exit(p.returncode))
+               for i, p in enumerate(procs) if p.returncode != 0]
+        if bad or n < args.trials:
+            sys.exit("tune.py: %s%s; rerun the same command to continue the study" %
+                     (line, "".join("; " + b for b in bad)))
+        print("tune.py: " + line, flush=True)
     if not args.no_export:
         export(args, study)
 
@@ -422,11 +594,10 @@ def export(args, study=None):
         sys.exit("tune.py: the study has no complete trial yet")
     os.makedirs(args.out, exist_ok=True)
     best_json = os.path.join(args.out, "best.json")
-    with open(best_json, "w") as f:
-        f.write(best.user_attrs["rcac_config"])
+    write_text_atomic(best_json, best.user_attrs["rcac_config"])
     px4 = os.path.join(args.out, "best.px4.params")
-    subprocess.run([program_path(args), "--rcac-config", best_json, "--write-px4-params", px4],
-                   check=True)
+    write_atomic(px4, lambda tmp: subprocess.run(
+        [program_path(args), "--rcac-config", best_json, "--write-px4-params", tmp], check=True))
     trials = study.get_trials(deepcopy=False)
     counts = {}
     for t in trials:
@@ -435,9 +606,7 @@ def export(args, study=None):
               "best": {"number": best.number, "value": best.value, "params": best.params,
                        "flights": best.user_attrs.get("flights")},
               "trials": counts}
-    with open(os.path.join(args.out, "best.trial.json"), "w") as f:
-        json.dump(record, f, indent=2)
-        f.write("\n")
+    write_text_atomic(os.path.join(args.out, "best.trial.json"), json.dumps(record, indent=2) + "\n")
     lines = ["# RCAC hyperparameter search (scripts/tune.py)", "",
              "Study `%s`, storage `%s`; trials by state: %s." % (
                  STUDY, storage_text(args), ", ".join("%s %d" % kv for kv in sorted(counts.items()))),
@@ -451,8 +620,7 @@ def export(args, study=None):
         lines.append("| %g | %d | %.6g | %.6g | %.6g |" % (fl["alpha"], fl["seed"], fl["J_r"],
                                                          fl["J_omega"], fl["score"]))
     lines += ["", "Files: best.json (quadcopter --rcac-config), best.px4.params (PX4 parameters).", ""]
-    with open(os.path.join(args.out, "report.md"), "w") as f:
-        f.write("\n".join(lines))
+    write_text_atomic(os.path.join(args.out, "report.md"), "\n".join(lines))
     if args.figures:
         figures(optuna, study, args.out)
     print("tune.py: best trial %d, objective %.6g -> %s" % (best.number, best.value, best_json))
@@ -466,7 +634,7 @@ def figures(optuna, study, out):
     ax = vm.plot_optimization_history(study)
     ax.figure.set_size_inches(7, 4)
     ax.figure.tight_layout()
-    ax.figure.savefig(os.path.join(out, "optimization_history.png"), dpi=110)
+    save_png(ax.figure, os.path.join(out, "optimization_history.png"))
     plt.close("all")
     try:
         # fANOVA fits a random forest: a fixed seed makes the figure reproducible from the study.
@@ -474,10 +642,14 @@ def figures(optuna, study, out):
             study, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=0))
         ax.figure.set_size_inches(7, 4)
         ax.figure.tight_layout()
-        ax.figure.savefig(os.path.join(out, "param_importances.png"), dpi=110)
+        save_png(ax.figure, os.path.join(out, "param_importances.png"))
     except (ImportError, RuntimeError, ValueError) as e:
         print("tune.py: no parameter importances (%s)" % e, file=sys.stderr)
     plt.close("all")
+
+
+def save_png(fig, path):
+    write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
 
 
 def score(args):
@@ -501,26 +673,48 @@ def ints(text):
     return [int(x) for x in text.split(",") if x]
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The description as written, and every option's default in its help (but an empty one:
+    those options say in their help what empty means)."""
+
+    def _get_help_string(self, action):
+        if action.default in (None, "", False):
+            return action.help
+        return super()._get_help_string(action)
+
+
 def parser():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("command", nargs="?", default="run", choices=["run", "export", "score"])
+                                 formatter_class=HelpFormatter)
+    ap.add_argument("command", nargs="?", default="run", choices=["run", "export", "score"],
+                    help="run: run or continue the study, then export; export: write best.json, "
+                    "best.px4.params, report.md and figures of the study as it stands; score: fly "
+                    "one hyperparameter file over the search set and print its objective")
     ap.add_argument("config", nargs="?", help="score: the hyperparameter file to fly")
     ap.add_argument("--out", default="tune-out", help="results folder (and the default SQLite study)")
-    ap.add_argument("--storage", default="", help="Optuna storage URL (default sqlite:///OUT/study.db; "
-                    "postgresql://user@host/db shares one study between machines)")
+    ap.add_argument("--storage", default="", help="Optuna storage URL (empty: sqlite:///OUT/study.db; "
+                    "postgresql://user:password@host:port/db shares one study between machines, "
+                    "docs/tuning.md)")
     ap.add_argument("--trials", type=int, default=60, help="finished trials the study should have")
     ap.add_argument("--workers", type=int, default=1, help="local worker processes")
     ap.add_argument("--max-own-trials", type=int, default=0,
-                    help="this worker starts at most N trials, then leaves (0: no limit)")
+                    help="this worker starts at most N trials, then leaves with exit status 0 "
+                    "even though the study may be short of --trials (0: no limit)")
     ap.add_argument("--worker-index", type=int, default=0,
                     help="this worker's index (sampler seed offset; one per task of a job array)")
-    ap.add_argument("--sampler", default="tpe", choices=["tpe", "cmaes", "random"])
+    ap.add_argument("--spawned", action="store_true", help=argparse.SUPPRESS)   # a --workers child
+    ap.add_argument("--sampler", default="tpe", choices=["tpe", "cmaes", "random"],
+                    help="Optuna sampler")
     ap.add_argument("--seed", type=int, default=1, help="sampler seed")
     ap.add_argument("--startup", type=int, default=8, help="random trials before TPE/CMA-ES and pruning")
-    ap.add_argument("--space", default="rate", choices=["rate", "all"])
-    ap.add_argument("--alphas", type=floats, default=[1.0, 0.5])
-    ap.add_argument("--seeds", type=ints, default=[101, 102, 103], help="noise seeds of the search")
+    ap.add_argument("--space", default="rate", choices=["rate", "all"],
+                    help="rate: the rate loop and the pitch-rate deadzone; all: also P0 and R_u "
+                    "of the three outer loops")
+    # String defaults: argparse converts them with `type`, and the help shows them as typed.
+    ap.add_argument("--alphas", type=floats, default="1,0.5",
+                    help="comma-separated alphas of the search (each flight's --alpha)")
+    ap.add_argument("--seeds", type=ints, default="101,102,103",
+                    help="comma-separated noise seeds of the search")
     ap.add_argument("--duration", type=float, default=400.0,
                     help="s per flight: the mission (~87 s), then a hover at its last waypoint up "
                     "to this time, as docs/results.md's experiment (0: the mission only, landing)")
@@ -532,15 +726,18 @@ def parser():
     ap.add_argument("--w-omega", type=float, default=1.0, help="weight w of J_omega")
     ap.add_argument("--drift-weight", type=float, default=1.0,
                     help="penalty per unit of |pitch_gain_growth| above the allowance")
-    ap.add_argument("--drift-allowance", type=float, default=0.02)
-    ap.add_argument("--oscillation-penalty", type=float, default=1.0)
+    ap.add_argument("--drift-allowance", type=float, default=0.02,
+                    help="|pitch_gain_growth| allowed without penalty")
+    ap.add_argument("--oscillation-penalty", type=float, default=1.0,
+                    help="added to a flight's score when the program detects a sustained oscillation")
     ap.add_argument("--max-position-error", type=float, default=3.0,
                     help="m: a flight farther than this from its path failed")
     ap.add_argument("--flight-args", default="", type=lambda s: s.split(),
                     help="extra quadcopter flags for every flight (one string)")
-    ap.add_argument("--program", default="", help="the quadcopter program (default build/...)")
+    ap.add_argument("--program", default=DEFAULT_PROGRAM, help="the quadcopter program")
     ap.add_argument("--no-export", action="store_true", help="run: do not write the results")
-    ap.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True)
+    ap.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True,
+                    help="export: also write optimization_history.png and param_importances.png")
     return ap
 
 
@@ -555,20 +752,35 @@ def check_args(args):
 
 
 def main():
+    # Ctrl-C (SIGINT) and SIGTERM stop the run at its next flight, with one line, no traceback.
+    signal.signal(signal.SIGINT, on_stop_signal)
+    signal.signal(signal.SIGTERM, on_stop_signal)
     args = parser().parse_args()
     check_args(args)
-    if args.command == "score":
-        if not args.config:
-            sys.exit("tune.py score: give the hyperparameter file")
-        score(args)
-    elif args.command == "export":
-        export(args)
-    else:
-        if args.trials < 1 or args.workers < 1:
-            sys.exit("tune.py: --trials and --workers must be >= 1")
-        if args.max_own_trials < 0:
-            sys.exit("tune.py: --max-own-trials must be >= 0")
-        run(args)
+    try:
+        if args.command == "score":
+            if not args.config:
+                sys.exit("tune.py score: give the hyperparameter file")
+            score(args)
+        elif args.command == "export":
+            export(args)
+        else:
+            if args.trials < 1 or args.workers < 1:
+                sys.exit("tune.py: --trials and --workers must be >= 1")
+            if args.max_own_trials < 0:
+                sys.exit("tune.py: --max-own-trials must be >= 0")
+            run(args)
+    except Interrupted:
+        # Further signals while this reports are noted, not raised.
+        STOP["in_flight"] = False
+        if args.command == "run" and not args.spawned:
+            optuna = load_optuna()
+            n = len(finished(optuna, open_study(optuna, args)))
+            print("tune.py: interrupted: %d of %d trials finished; rerun the same command to resume"
+                  % (n, args.trials), file=sys.stderr, flush=True)
+        elif not args.spawned:
+            print("tune.py: interrupted", file=sys.stderr, flush=True)
+        sys.exit(128 + STOP["signal"])
 
 
 if __name__ == "__main__":

@@ -7,7 +7,13 @@
           the killed trial's parameters flown exactly once more, none duplicated
   refly   the exported best.json flown by the quadcopter program gives exactly the recorded
           J_r, J_omega of every flight of the best trial, and their objective its value
-  workers --workers 2 on one SQLite study: the trial count as asked, both workers contributed
+  workers --workers 2 on one SQLite study: the trial count as asked, both workers contributed,
+          every progress line labelled by its worker, the results exported once (by the parent)
+  killworkers  --workers 2 with both workers SIGKILLed mid-study: a non-zero exit status, one
+          line with the trials finished of those asked, no export, the workers' temporary folders
+          removed; the same command then completes the study
+  interrupt    Ctrl-C (SIGINT to the process group) during --workers 2: exit status 130, no
+          traceback, one "interrupted: N of M trials finished" line; the rerun completes the study
   crash   a flight that crashes (a rotor lost in flight) scores as failed, and so does a whole
           mission that did not complete; a resume with another --gyro-noise is refused
 
@@ -159,13 +165,112 @@ def case_refly(program, out):
 
 
 def case_workers(program, out):
-    subprocess.run(command(program, out, 8, ["--workers", "2"]), check=True)
+    r = subprocess.run(command(program, out, 8, ["--workers", "2"]), check=True,
+                       stdout=subprocess.PIPE, text=True)
+    print(r.stdout)
+    lines = r.stdout.splitlines()
+    trial_lines = [l for l in lines if " trial " in l and "finished |" in l]
+    check(trial_lines and all(l.startswith("[worker 0] ") or l.startswith("[worker 1] ")
+                              for l in trial_lines), "every progress line names its worker")
+    check(sum("best trial" in l for l in lines) == 1, "the results exported once")
+    check(any(l.startswith("tune.py: ") and " of 8 trials finished" in l for l in lines),
+          "the count of finished trials printed")
     s = load(out)
     done = s.get_trials(deepcopy=False, states=FINISHED)
     check(8 <= len(done) <= 9, "8 finished trials (a second worker may start one more): %d" % len(done))
     workers = {t.user_attrs["worker"].split(":")[-1] for t in done}
     check(workers == {"0", "1"}, "both workers contributed trials: %s" % sorted(workers))
     no_duplicates(s)
+
+
+def children(pid):
+    """Process ids whose parent is pid (from /proc)."""
+    kids = []
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            try:
+                with open("/proc/%s/stat" % name) as f:
+                    stat = f.read()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                kids.append(int(name))
+    return kids
+
+
+def wait_running(out, p, finished_at_least):
+    """Waits until the study has finished_at_least trials and one RUNNING with all its
+    parameters (inside its flights); False if p ended first or two minutes passed."""
+    deadline = time.time() + 120
+    while time.time() < deadline and p.poll() is None:
+        time.sleep(0.05)
+        if not os.path.exists(os.path.join(out, "study.db")):
+            continue
+        try:
+            s = load(out)
+            done = snapshot(s)
+            running = s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+        except Exception:  # the study is being created
+            continue
+        if len(done) >= finished_at_least and running and len(running[0].params) == 5:
+            return True
+    return False
+
+
+def scratch_left(pids):
+    root = tempfile.gettempdir()
+    return [n for n in os.listdir(root) for pid in pids if n.startswith("rcac-tune-%d-" % pid)]
+
+
+def case_killworkers(program, out):
+    trials = 12
+    cmd = command(program, out, trials, ["--workers", "2", "--duration", "40"])
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    check(wait_running(out, p, 2), "a trial running after 2 finished")
+    workers = children(p.pid)
+    check(len(workers) == 2, "two worker processes: %s" % workers)
+    for w in workers:
+        os.kill(w, signal.SIGKILL)
+    stdout, stderr = p.communicate()
+    print(stdout + stderr)
+    check(p.returncode != 0, "the killed search exits with status %d" % p.returncode)
+    check("best trial" not in stdout + stderr, "nothing exported")
+    check(" of %d trials finished" % trials in stderr and "SIGKILL" in stderr,
+          "one line: trials finished of those asked, the workers killed")
+    check(not scratch_left(workers), "the killed workers' temporary folders removed")
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
+    print(r.stdout)
+    check(r.returncode == 0 and "best trial" in r.stdout, "the rerun completes and exports")
+    s = load(out)
+    check(trials <= len(s.get_trials(deepcopy=False, states=FINISHED)) <= trials + 1,
+          "the rerun reaches %d finished trials" % trials)
+
+
+def case_interrupt(program, out):
+    trials = 12
+    cmd = command(program, out, trials, ["--workers", "2", "--duration", "40"])
+    # A session of its own, so that the SIGINT reaches the whole group as Ctrl-C in a terminal.
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    check(wait_running(out, p, 2), "a trial running after 2 finished")
+    os.killpg(p.pid, signal.SIGINT)
+    stdout, stderr = p.communicate()
+    print(stdout + stderr)
+    check(p.returncode == 130, "exit status 130 after Ctrl-C (%d)" % p.returncode)
+    check("Traceback" not in stdout + stderr, "no traceback")
+    check(sum("interrupted" in l for l in (stdout + stderr).splitlines()) <= 3,
+          "one line each at most from the parent and the two workers")
+    check(" of %d trials finished; rerun the same command to resume" % trials in stderr,
+          "the parent's line counts the finished trials")
+    check("best trial" not in stdout, "nothing exported")
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
+    check(r.returncode == 0, "the rerun completes")
+    s = load(out)
+    check(trials <= len(s.get_trials(deepcopy=False, states=FINISHED)) <= trials + 1,
+          "the rerun reaches %d finished trials" % trials)
+    check(not s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,
+                                                   optuna.trial.TrialState.WAITING)),
+          "nothing left running or waiting (the interrupted trials' parameters flown)")
 
 
 def case_crash(program, out):
@@ -208,7 +313,8 @@ def main():
     if len(sys.argv) != 4 or sys.argv[2] != "--program":
         sys.exit(__doc__)
     case = {"resume": case_resume, "kill": case_kill, "refly": case_refly,
-            "workers": case_workers, "crash": case_crash}[sys.argv[1]]
+            "workers": case_workers, "crash": case_crash, "killworkers": case_killworkers,
+            "interrupt": case_interrupt}[sys.argv[1]]
     out = tempfile.mkdtemp(prefix="rcac_tune_test_")
     try:
         case(os.path.abspath(sys.argv[3]), out)
