@@ -176,7 +176,9 @@ def main():
                     if g["config"] == c and abs(g["alpha"] - alpha) < 1e-9:
                         xs.append(j + (i - (len(all_alphas) - 1) / 2) * width)
                         ms.append(g[metric]["mean"])
-                        sds.append(g[metric]["sd"])
+                        # null with one seed (no sample standard deviation): no error bar
+                        sd = g[metric]["sd"]
+                        sds.append(0.0 if sd is None else sd)
             ax.bar(xs, ms, width, yerr=sds, capsize=2, label="alpha = %.2f" % alpha)
         ax.set_xticks(range(len(CONFIGS)))
         ax.set_xticklabels([LABELS[c] for c in CONFIGS], rotation=20, fontsize=8)

@@ -267,12 +267,13 @@ void write_spectrum(const std::string& path, const FlightResult& r) {
 }
 
 // Progress of the runs on stderr: on a terminal one line rewritten in place (done/total, elapsed,
-// ETA); otherwise (a log file, CI) one line per finished run.
+// ETA); otherwise (a log file, CI) one line per finished run, numbered by its place in the run
+// list (runs finish out of order on several threads; the number names the run, not the count).
 class Progress {
  public:
   explicit Progress(std::size_t total)
       : total_(total), tty_(::isatty(STDERR_FILENO) != 0), t0_(Clock::now()) {}
-  void run_done(const std::string& name, const FlightResult& r) {
+  void run_done(std::size_t index, const std::string& name, const FlightResult& r) {
     ++done_;
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0_).count();
     const double eta = elapsed / double(done_) * double(total_ - done_);
@@ -282,7 +283,7 @@ class Progress {
       if (done_ == total_) std::fputc('\n', stderr);
     } else {
       std::fprintf(stderr, "experiment: run %zu/%zu %s: J_r %.4g m, J_omega %.4g rad/s%s (%s elapsed, ETA %s)\n",
-                   done_, total_, name.c_str(), r.J_r, r.J_omega, r.finite ? "" : ", NOT FINITE",
+                   index + 1, total_, name.c_str(), r.J_r, r.J_omega, r.finite ? "" : ", NOT FINITE",
                    clock_text(elapsed).c_str(), clock_text(eta).c_str());
     }
     std::fflush(stderr);
@@ -303,10 +304,12 @@ class Progress {
 
 struct Stat {
   double mean = 0, sd = 0, min = 0, max = 0;
+  std::size_t n = 0;  // values; the sample standard deviation is defined for n >= 2 only
 };
 
 Stat stat(const std::vector<double>& v) {
   Stat s;
+  s.n = v.size();
   if (v.empty()) return s;
   s.min = s.max = v[0];
   for (double x : v) {
@@ -380,7 +383,7 @@ std::vector<RunRecord> run_experiment(const ExperimentOptions& o, std::string* e
       fr.spectrum_mag.shrink_to_fit();
       if (progress) {
         std::lock_guard<std::mutex> lock(mu);
-        progress->run_done(run_name(rr.config, rr.alpha, rr.seed), fr);
+        progress->run_done(i, run_name(rr.config, rr.alpha, rr.seed), fr);
       }
       rr.result = std::move(fr);
     }
@@ -437,11 +440,11 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
   settings["hf_cutoff_hz"] = o.hf_cutoff_hz;
   settings["rate_p0"] = o.rate_p0;
   const auto& dz = o.deadzone.dz;
-  settings["deadzone"] = {{"n1_s", double(dz.hard.s)},
-                          {"n2_s1", double(dz.cubic.s1)},
-                          {"n2_a", double(dz.cubic.a)},
-                          {"n3_s1", double(dz.smooth.s1)},
-                          {"n3_s2", double(dz.smooth.s2)}};
+  settings["deadzone"] = {{"n1_s", shortest_double(dz.hard.s)},
+                          {"n2_s1", shortest_double(dz.cubic.s1)},
+                          {"n2_a", shortest_double(dz.cubic.a)},
+                          {"n3_s1", shortest_double(dz.smooth.s1)},
+                          {"n3_s2", shortest_double(dz.smooth.s2)}};
   settings["protection"] = {{"sigma", o.protection.sigma},
                             {"e_sigma", o.protection.e_sigma},
                             {"box", o.protection.box},
@@ -485,7 +488,8 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
   }
   const auto stats = [](const std::vector<double>& v) {
     const Stat s = stat(v);
-    return Json{{"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}};
+    // null: no sample standard deviation of fewer than two values (one seed).
+    return Json{{"mean", s.mean}, {"sd", s.n > 1 ? Json(s.sd) : Json(nullptr)}, {"min", s.min}, {"max", s.max}};
   };
   Json aggregates = Json::array();
   for (double a : o.alphas)
@@ -527,7 +531,11 @@ std::string summary_md(const std::vector<RunRecord>& runs, const ExperimentOptio
                             column(g, [](const FlightResult& r) { return r.pitch_gain_drift; }),
                             column(g, [](const FlightResult& r) { return r.pitch_gain_growth; })}) {
         const Stat s = stat(v);
-        m << " | " << std::setprecision(4) << s.mean << " ± " << s.sd;
+        m << " | " << std::setprecision(4) << s.mean << " ± ";
+        if (s.n > 1)
+          m << s.sd;
+        else
+          m << "–";  // one value: no sample standard deviation
       }
       const auto f = oscillating(g, false), t = oscillating(g, true);
       m << " | " << f.size() << "/" << g.size();

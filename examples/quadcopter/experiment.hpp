@@ -20,8 +20,10 @@
 #pragma once
 
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +42,14 @@ using rcac::ConfigError;
 using rcac::Deadzone;
 using rcac::DeadzoneKind;
 using Scalar = float;
+
+/// The double nearest the shortest decimal that reads back as x (0.02f -> 0.02, not
+/// 0.0199999996): how a float setting is written in summary.json and shown in the help.
+inline double shortest_double(Scalar x) {
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof buf, x).ptr;
+  return std::strtod(std::string(buf, end).c_str(), nullptr);
+}
 
 /// Drift protections of G_omega (every axis) other than the deadzones (core/protection.hpp).
 enum class RateProtection { none, sigma_mod, e_mod, projection, covariance_bound };

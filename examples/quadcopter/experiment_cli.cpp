@@ -41,11 +41,11 @@ struct ExperimentFlags {
   explicit ExperimentFlags(CLI::App& app) {
     o.progress = true;
     const auto& dz = o.deadzone.dz;
-    n1_s = double(dz.hard.s);
-    n2_s1 = double(dz.cubic.s1);
-    n2_a = double(dz.cubic.a);
-    n3_s1 = double(dz.smooth.s1);
-    n3_s2 = double(dz.smooth.s2);
+    n1_s = shortest_double(dz.hard.s);
+    n2_s1 = shortest_double(dz.cubic.s1);
+    n2_a = shortest_double(dz.cubic.a);
+    n3_s1 = shortest_double(dz.smooth.s1);
+    n3_s2 = shortest_double(dz.smooth.s2);
     app.add_option("--out", o.out,
                    "results folder, created if missing (must not be a file): one CSV log and one "
                    "spectrum per run, summary.json, summary.md, runs.json")

@@ -205,7 +205,8 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
           [](const std::string& v) {
             return v.find('-') == std::string::npos ? std::string() : std::string("must be >= 0, got " + v);
           },
-          "UINT", "non-negative"))
+          // No description: CLI11 would append it to the type name ("UINT:UINT").
+          "", "non-negative"))
       ->capture_default_str();
   c.opt["--float"] =
       app.add_flag("--float", o.single_precision, "run the autopilot in single precision (default double)");

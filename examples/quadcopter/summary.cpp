@@ -141,10 +141,17 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightO
   if (s.oscillation.detected)
     std::fprintf(out, "  pitch-rate oscillation at %.2f Hz from %.1f s (peak/floor %.0f)\n",
                  s.oscillation.frequency_hz, s.oscillation.onset_s, s.oscillation.peak_to_floor);
-  std::fprintf(out, "  flew %.2f s of %.2f s (%s), max position error %.3f m\n", s.duration_s,
-               s.mission_duration_s,
-               outcome.status == "truncated" ? "truncated by --duration" : outcome.status.c_str(),
-               s.max_position_error_m);
+  const char* status = outcome.status == "truncated" ? "truncated by --duration" : outcome.status.c_str();
+  if (s.duration_s > s.mission_duration_s + 0.5 * s.period_s)
+    // --duration past the mission: the vehicle holds its end (hovers at the last waypoint, or
+    // stays down after a landing) for the rest of the flight.
+    std::fprintf(out, "  mission %.2f s (%s), then %s until %.2f s; max position error %.3f m\n",
+                 s.mission_duration_s, status,
+                 s.lands ? "stayed on the ground" : "hovered at the last waypoint", s.duration_s,
+                 s.max_position_error_m);
+  else
+    std::fprintf(out, "  flew %.2f s of the %.2f s mission (%s), max position error %.3f m\n",
+                 s.duration_s, s.mission_duration_s, status, s.max_position_error_m);
   if (outcome.failed) std::fprintf(out, "  MISSION FAILED: %s\n", outcome.reason.c_str());
   if (s.unplanned_touchdowns > 0)
     std::fprintf(out,
@@ -154,8 +161,6 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightO
   else if (s.touchdowns > 0)
     std::fprintf(out, "  landed (%ld touchdown(s), max impact speed %.2f m/s)\n", s.touchdowns,
                  s.max_impact_speed_mps);
-  else if (!s.lands && s.mission_duration_s < s.duration_s)
-    std::fprintf(out, "  hovered at the last waypoint after the mission (no landing)\n");
   std::fprintf(out, "  wall time %.3f s, %.0fx real time\n", s.wall_time_s, s.realtime_factor);
 }
 
