@@ -14,7 +14,10 @@ the per-run logs <config>_a<alpha>_s<seed>.csv and their .spectrum.csv, and writ
   protections_a<alpha>.png       the drift protections compared: K_p and K_i over time (adaptive without
                                  deadzone, N1, and each protection), and per configuration the number of
                                  runs (all seeds) whose pitch-rate error oscillates
-  costs.png                      bar chart of J_r and J_omega (mean, +- sd over seeds) per config and alpha
+  costs.png                      bar chart of J_r and J_omega (mean, +- sd over seeds) per config and
+                                 alpha, on log scales
+A crash (the vehicle on the ground with its set-point in the air; the program then restarts RCAC)
+is marked by a dotted vertical line in the time histories.
 The time-history figures show the paper's five configurations; costs.png all of them.
 """
 import argparse
@@ -52,6 +55,35 @@ def run_name(config, alpha, seed):
     return "%s_a%.2f_s%d" % (config, alpha, seed)
 
 
+def crashes(d):
+    """Times at which the vehicle reached the ground while its set-point was in the air (an
+    unplanned touchdown: the crash after which the program restarts RCAC), one per episode.
+    NED: z = 0 is the ground, the mission flies at negative z."""
+    times, down = [], False
+    for t, z, z_sp in zip(d["t"], d["z"], d["z_sp"]):
+        now = z > -0.05 and z_sp < -1.0
+        if now and not down:
+            times.append(t)
+        down = now
+    return times
+
+
+def mark_crashes(ax, d, label=True):
+    """A vertical line at each crash of run d, labelled on the axes."""
+    for t in crashes(d):
+        ax.axvline(t, color="0.3", ls=":", lw=1)
+        if label:
+            ax.annotate("crash, RCAC restarted", (t, 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(-3, -3), textcoords="offset points", ha="right", va="top",
+                        fontsize=6, color="0.3")
+
+
+def panel_label(ax, text):
+    """The configuration's name inside its panel (the y-axis carries the quantity and unit)."""
+    ax.text(0.005, 0.95, text, transform=ax.transAxes, ha="left", va="top", fontsize=7,
+            bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=1))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("results")
@@ -65,7 +97,7 @@ def main():
     with open(os.path.join(a.results, "summary.json")) as f:
         summary = json.load(f)
     alphas = a.alpha or summary["settings"]["alphas"]
-    cols = ["t", "x", "y", "x_sp", "y_sp", "e_w_pitch_true", "tau_y", "th_rate_pitch_p", "th_rate_pitch_i"]
+    cols = ["t", "x", "y", "z", "x_sp", "y_sp", "z_sp", "e_w_pitch_true", "tau_y", "th_rate_pitch_p", "th_rate_pitch_i"]
 
     for alpha in alphas:
         all_logs = {}
@@ -93,15 +125,19 @@ def main():
         plt.close(fig)
 
         for key, name, ylabel, fn in [
-            ("e_w_pitch_true", "pitch-rate error", "omega_sp - omega [rad/s]", "pitch_rate_error"),
-            ("tau_y", "applied pitching moment", "M [N m]", "pitching_moment"),
+            ("e_w_pitch_true", "pitch-rate error omega_sp - omega", "[rad/s]", "pitch_rate_error"),
+            ("tau_y", "applied pitching moment M", "M [N m]", "pitching_moment"),
         ]:
             fig, axes = plt.subplots(len(logs), 1, figsize=(8, 1.6 * len(logs)), sharex=True, sharey=True)
+            if len(logs) == 1:
+                axes = [axes]
             for axx, (c, d) in zip(axes, logs.items()):
                 axx.plot(d["t"], d[key], color=COLORS[c], lw=0.4)
-                axx.set_ylabel(LABELS[c], fontsize=7)
+                axx.set_ylabel(ylabel, fontsize=7)
+                panel_label(axx, LABELS[c])
+                mark_crashes(axx, d)
             axes[-1].set_xlabel("t [s]")
-            fig.suptitle("%s (%s), alpha = %.2f" % (name, ylabel, alpha), fontsize=9)
+            fig.suptitle("%s, alpha = %.2f (dotted: a crash)" % (name, alpha), fontsize=9)
             fig.tight_layout()
             fig.savefig(os.path.join(out, "%s_%s.png" % (fn, tag)), dpi=120)
             plt.close(fig)
@@ -130,10 +166,15 @@ def main():
             d = logs[c]
             axx.plot(d["t"], d["th_rate_pitch_p"], color=COLORS[c], lw=1, label="K_p")
             axx.plot(d["t"], d["th_rate_pitch_i"], color=COLORS[c], lw=1, ls="--", label="K_i")
-            axx.set_ylabel(LABELS[c], fontsize=7)
-            axx.legend(fontsize=7, loc="upper left")
+            axx.set_ylabel("theta", fontsize=7)
+            panel_label(axx, LABELS[c])
+            mark_crashes(axx, d)
+            axx.legend(fontsize=7, loc="lower left")
         axes[-1].set_xlabel("t [s]")
-        fig.suptitle("adapted pitch-rate gains theta, alpha = %.2f" % alpha, fontsize=9)
+        # G_omega's output is the normalised moment (+-1 = the vehicle's maximum): K_p multiplies
+        # the rate error (rad/s), K_i its integral (rad).
+        fig.suptitle("adapted pitch-rate gains theta, alpha = %.2f: K_p [normalised moment per rad/s], "
+                     "K_i [normalised moment per rad] (dotted: a crash)" % alpha, fontsize=9)
         fig.tight_layout()
         fig.savefig(os.path.join(out, "pitch_gains_%s.png" % tag), dpi=120)
         plt.close(fig)
@@ -144,8 +185,11 @@ def main():
             for k, (col, name) in enumerate([("th_rate_pitch_p", "K_p"), ("th_rate_pitch_i", "K_i")]):
                 for c in compared:
                     axes[k].plot(all_logs[c]["t"], all_logs[c][col], color=COLORS[c], lw=0.9, label=LABELS[c])
-                axes[k].set_xlabel("t [s]")
+                    mark_crashes(axes[k], all_logs[c], label=False)
+                axes[k].set_xlabel("t [s] (dotted: a crash)")
                 axes[k].set_ylabel("adapted pitch-rate %s" % name)
+                axes[k].set_title("%s [%s]" % (name, "normalised moment per rad/s" if name == "K_p"
+                                              else "normalised moment per rad"), fontsize=8)
             axes[0].legend(fontsize=7)
             counts, totals = [], []
             for c in compared:
@@ -182,9 +226,12 @@ def main():
             ax.bar(xs, ms, width, yerr=sds, capsize=2, label="alpha = %.2f" % alpha)
         ax.set_xticks(range(len(CONFIGS)))
         ax.set_xticklabels([LABELS[c] for c in CONFIGS], rotation=20, fontsize=8)
-        ax.set_ylabel(ylabel)
+        # Log scale: a configuration with a crashed run (J_r near 1 m) would flatten the others
+        # (a few cm) to the axis.
+        ax.set_yscale("log")
+        ax.set_ylabel(ylabel + " (log scale)")
         ax.legend(fontsize=8)
-    fig.suptitle("cost per configuration (mean +- sd over seeds)", fontsize=9)
+    fig.suptitle("cost per configuration (mean +- sample sd over seeds)", fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "costs.png"), dpi=120)
     plt.close(fig)

@@ -40,6 +40,22 @@ def read(path):
     return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
 
 
+def align_zeros(a, b):
+    """Sets the limits of twin axes a and b so that their zeros are at the same height (one
+    zero line serves both): each range is widened to include 0, then the one with the smaller
+    share below zero is extended downwards to the other's share."""
+    ranges = []
+    for ax in (a, b):
+        lo, hi = ax.get_ylim()
+        ranges.append((min(lo, 0.0), max(hi, 0.0)))
+    below = max(-lo / (hi - lo) for lo, hi in ranges if hi > lo)
+    below = min(below, 0.9)   # keep some room above zero when a range is all negative
+    for ax, (lo, hi) in zip((a, b), ranges):
+        if hi <= 0.0:
+            hi = -lo * (1.0 - below) / below
+        ax.set_ylim(min(lo, -below * hi / (1.0 - below)), hi)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("quadcopter")
@@ -69,6 +85,16 @@ def main():
                        check=True, stdout=subprocess.DEVNULL)
         d = read(out)
         ax1.plot(d["t"], d["kp_total"], color=COLORS[cfg], label=LABELS[cfg])
+        # A crash (on the ground with the set-point in the air, NED z = 0 the ground): the
+        # program restarts RCAC there, which is the drop of the gain.
+        flight, down = read(run), False
+        for t, z, z_sp in zip(flight["t"], flight["z"], flight["z_sp"]):
+            if z > -0.05 and z_sp < -1.0 and not down:
+                ax1.axvline(t, color=COLORS[cfg], ls=":", lw=1)
+                ax1.annotate("crash, RCAC restarted", (t, 0.75), xycoords=("data", "axes fraction"),
+                             xytext=(-3, 0), textcoords="offset points", ha="right", fontsize=7,
+                             color=COLORS[cfg])
+            down = z > -0.05 and z_sp < -1.0
         if cfg == "adaptive":
             ax1.plot(d["t"], d["kp_limit"], "k--", label="stability limit (along RCAC)")
         drawn = True
@@ -95,6 +121,9 @@ def main():
     ax3 = ax2.twinx()
     ax3.plot(kp, pm, "s-", color="tab:brown", label="phase margin [deg]")
     ax3.set_ylabel("phase margin [deg]", color="tab:brown")
+    align_zeros(ax2, ax3)
+    ax2.set_title("Margins of the linearised pitch-rate loop against the total K_p "
+                  "(theta_i = 0; the loop is unstable below 0)", fontsize=10)
     ax2.grid(alpha=0.3)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)

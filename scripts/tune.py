@@ -631,10 +631,38 @@ def figures(optuna, study, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from optuna.visualization import matplotlib as vm
-    ax = vm.plot_optimization_history(study)
-    ax.figure.set_size_inches(7, 4)
-    ax.figure.tight_layout()
-    save_png(ax.figure, os.path.join(out, "optimization_history.png"))
+    # The history drawn here rather than by Optuna's plot_optimization_history, which leaves out
+    # pruned trials and puts its legend over a third of the plot: complete trials (their
+    # objective), pruned ones (the running mean they were stopped at), the best so far, and the
+    # legend above the axes.
+    T = optuna.trial.TrialState
+    fig, ax = plt.subplots(figsize=(7, 4))
+    done = [t for t in study.get_trials(deepcopy=False, states=(T.COMPLETE,))]
+    pruned = [t for t in study.get_trials(deepcopy=False, states=(T.PRUNED,))
+              if t.intermediate_values]
+    ax.plot([t.number for t in done], [t.value for t in done], "o", ms=3, color="tab:blue",
+            label="complete (objective)")
+    ax.plot([t.number for t in pruned],
+            [t.intermediate_values[max(t.intermediate_values)] for t in pruned], "x", ms=4,
+            color="tab:gray", label="pruned (running mean when stopped)")
+    best, xs, ys = float("inf"), [], []
+    for t in sorted(done, key=lambda t: t.number):
+        best = min(best, t.value)
+        xs.append(t.number)
+        ys.append(best)
+    ax.step(xs, ys, where="post", color="tab:red", label="best so far")
+    values = [t.value for t in done] + [t.intermediate_values[max(t.intermediate_values)]
+                                        for t in pruned]
+    # A log scale when the values span more than a decade (failed flights score 10, good ones
+    # a few hundredths), else the linear scale reads better.
+    log = values and min(values) > 0 and max(values) > 10 * min(values)
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("objective (log scale)" if log else "objective")
+    ax.legend(fontsize=7, ncol=3, loc="lower left", bbox_to_anchor=(0, 1.01), frameon=False)
+    fig.tight_layout()
+    save_png(fig, os.path.join(out, "optimization_history.png"))
     plt.close("all")
     try:
         # fANOVA fits a random forest: a fixed seed makes the figure reproducible from the study.
