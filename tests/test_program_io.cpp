@@ -236,7 +236,7 @@ TEST_CASE("siso: --help is help, a non-finite alpha is refused", "[program_io]")
 TEST_CASE("rcac-replay: status column, rejected-row count, n1..n3 names, bad --warmup and a folder",
           "[program_io]") {
   const fs::path d = fresh("replay");
-  std::ofstream(d / "log.csv") << "z,p,u\n0.5,1,0\n0.4,1,0.1\nnan,1,0.2\n0.2,1,0.1\n0.3,1,0.1\n";
+  std::ofstream(d / "log.csv") << "z,phi_0,u_prev\n0.5,1,0\n0.4,1,0.1\nnan,1,0.2\n0.2,1,0.1\n0.3,1,0.1\n";
   const Result r = run_in(d, RCAC_REPLAY_PATH, "--filter=-1 log.csv");
   REQUIRE(r.status == 0);
   std::istringstream out(r.out);
@@ -267,7 +267,7 @@ TEST_CASE("rcac-replay: status column, rejected-row count, n1..n3 names, bad --w
   CHECK(f.status == 2);
   CHECK(f.err.find("folder") != std::string::npos);
   // A replay that fails on a bad row leaves an existing --output as it was.
-  std::ofstream(d / "bad.csv") << "z,p,u\n1,1,0\n1,abc,0\n";
+  std::ofstream(d / "bad.csv") << "z,phi_0,u_prev\n1,1,0\n1,abc,0\n";
   std::ofstream(d / "keep.csv") << "precious\n";
   const Result b = run_in(d, RCAC_REPLAY_PATH, "--filter=-1 -o keep.csv bad.csv");
   CHECK(b.status == 2);
@@ -281,7 +281,7 @@ TEST_CASE("rcac-replay streams: a log far larger than its memory limit replays",
   // 2.5 million rows (~50 MB of text, ~200 MB as the per-row vectors of a tool that loads the
   // whole log) from stdin, under a 64 MB address-space limit: only a streaming replay fits.
   const fs::path d = fresh("stream");
-  const std::string cmd = "cd '" + d.string() + "' && { echo z,p,q,u; yes 0.25,1,-0.5,0.1 | "
+  const std::string cmd = "cd '" + d.string() + "' && { echo z,phi_0,phi_1,u_prev; yes 0.25,1,-0.5,0.1 | "
                           "head -n 2500000; } | (ulimit -v 65536; '" + RCAC_REPLAY_PATH +
                           "' --filter=-1 --output out.csv - 2>err.txt)";
   const int raw = std::system(cmd.c_str());

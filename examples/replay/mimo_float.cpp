@@ -2,5 +2,7 @@
 #include "mimo_format.hpp"
 
 namespace rcac_replay {
-void replay_mimo_float(const Options& o, const MimoOptions& m, std::ostream& out) { replay_mimo_any<float>(o, m, out); }
+Counts replay_mimo_float(const Options& o, const MimoOptions& m, const MimoFormat& f, LineReader& in, RowWriter& out) {
+  return replay_mimo_any<float>(o, m, f, in, out);
+}
 }  // namespace rcac_replay

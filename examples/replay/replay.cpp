@@ -13,15 +13,37 @@ int main(int argc, char** argv) {
                "theta and the step's status after every step. The log is streamed (constant memory)."};
   app.name("rcac-replay");
   app.footer(
-      "INPUT columns: a header line (names are not read), then per row z (the performance "
-      "variable), phi_0 .. phi_{n-1} (the regressor, n = 1 to 12: columns - 2), u_prev (the "
-      "control applied at the previous step). nan/inf are a sensor dropout (the gains are held).\n"
-      "OUTPUT columns: u (the control phi_k theta), theta_0 .. theta_{n-1} (the gains after the "
-      "step), status (updated, warming_up, frozen, non_finite_input, numerical_guard).\n"
+      "INPUT columns: a header line naming the columns, matched by name in any order, then one row per "
+      "step: z (the performance variable), phi_0 .. phi_{n-1} (the regressor; n = 1 to 12, the number of "
+      "phi_<i> columns), u_prev (the adaptive share of the control applied at the previous step: what "
+      "the flown loop feeds back to the updater and the retrospective cost uses, not the total "
+      "control). Other columns are refused unless named by --pass. nan/inf are a sensor dropout (the "
+      "gains are held). A row that cannot be read (ragged, an empty or non-numeric field, or a last "
+      "line without an end of line: a cut log) is named by file:line and refused (exit 2, nothing "
+      "written) or, with --bad-rows skip, skipped and counted.\n"
+      "OUTPUT columns: the --pass columns, u (the control phi_k theta), theta_0 .. theta_{n-1} (the "
+      "gains after the step), status (updated, warming_up, frozen, non_finite_input, "
+      "numerical_guard). Written only when the whole replay succeeds.\n"
+      "MIMO (--lz, --lu): z_0.., phi_<row>_<col>.. (LU x ltheta), u_prev_0.. in, u_0.., theta_0.., "
+      "status out; any sizes (" +
+      mimo_sizes_text() + " with up to 4 taps are compiled, others run on a run-time-size updater).\n"
       "stderr: one line with the number of rows and of rejected rows (non_finite_input, "
-      "numerical_guard) and the rows per status. Exit status 2 on bad input or options.");
-  app.add_option("input", o.input, "CSV log (- for stdin): header, then z, phi_0 .. phi_{n-1}, u_prev per row")
+      "numerical_guard), the rows per status and, with --bad-rows skip, the rows skipped. Exit status "
+      "2 on bad input or options.");
+  app.add_option("input", o.input,
+                 "CSV log (- for stdin): header naming z, phi_0 .. phi_{n-1}, u_prev (any order), then one row "
+                 "per step")
       ->required();
+  app.add_option("--pass", o.pass,
+                 "an input column to pass through (e.g. a time stamp): copied, as text, to the front of each "
+                 "output row; repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--bad-rows", o.bad_rows,
+                 "a row that cannot be read: refuse (exit 2 naming file:line, nothing written) or skip (skip "
+                 "and count it)")
+      ->check(CLI::IsMember({"refuse", "skip"}))
+      ->capture_default_str();
   app.add_option("-o,--output", o.output,
                  "write the output CSV here instead of stdout (replaced only when the replay succeeds)");
   app.add_option("--p0", o.p0, "P0: one value (p0*I), n values (diagonal) or n*n (row-major), comma-separated")
@@ -41,12 +63,12 @@ int main(int argc, char** argv) {
   app.add_option("--lz", m.lz,
                  "MIMO format: number of performance variables; the log is z_0.., phi_<row>_<col>.. (row-major, "
                  "LU x ltheta), u_prev_0..; output u_0.., theta_0.., status")
-      ->check(CLI::Range(1, 3));
-  app.add_option("--lu", m.lu, "MIMO format: number of controls (with --lz)")->check(CLI::Range(1, 3));
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--lu", m.lu, "MIMO format: number of controls (with --lz)")->check(CLI::Range(1, 1000));
   app.add_option("--lambda", o.lambda, "forgetting factor in (0, 1]")->capture_default_str();
   app.add_option("--filter", o.filter,
-                 "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10; with --lz/--lu n_f*LZ*LU values, tap by tap, "
-                 "each row-major")
+                 "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10; with --lz/--lu n_f*LZ*LU values (any n_f), "
+                 "tap by tap, each row-major")
       ->delimiter(',')
       ->required();
   app.add_option("--warmup", o.warmup, "steps without update after start, >= 0 (default: n_f)")
@@ -89,33 +111,19 @@ int main(int argc, char** argv) {
     o.ru = m.ru[0];
   }
 
-  if (mimo) {
-    // The MIMO format (mimo_format.hpp) writes to a std::ostream: the same all-or-nothing
-    // output file, through a stream over its FILE*.
-    std::unique_ptr<rcac_examples::OutputFile> file;
-    try {
-      if (!o.output.empty()) file = std::make_unique<rcac_examples::OutputFile>(o.output);
-    } catch (const std::exception& ex) {
-      fail(std::string("--output: ") + ex.what());
-    }
-    rcac_examples::FileStreamBuf buf(file ? file->get() : stdout);
-    std::ostream out(&buf);
-    if (o.single) replay_mimo_float(o, m, out);
-    else replay_mimo_double(o, m, out);
-    out.flush();
-    if (!out) fail("write error");
-    try {
-      if (file) file->commit();
-    } catch (const std::exception& ex) {
-      fail(std::string("--output: ") + ex.what());
-    }
-    return 0;
-  }
   LineReader in(o.input);
-  const SisoFormat format = SisoFormat::from_header(in);
-  RowWriter out(o.output);
-  const Counts counts = o.single ? replay_float(o, format, in, out) : replay_double(o, format, in, out);
-  out.finish();
+  Counts counts;
+  if (mimo) {
+    const MimoFormat format = MimoFormat::from_header(in, m.lz, m.lu, o.pass);
+    RowWriter out(o.output);
+    counts = o.single ? replay_mimo_float(o, m, format, in, out) : replay_mimo_double(o, m, format, in, out);
+    out.finish();
+  } else {
+    const SisoFormat format = SisoFormat::from_header(in, o.pass);
+    RowWriter out(o.output);
+    counts = o.single ? replay_float(o, format, in, out) : replay_double(o, format, in, out);
+    out.finish();
+  }
   std::cerr << "rcac-replay: " << counts.text() << "\n";
   return 0;
 }

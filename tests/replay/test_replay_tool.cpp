@@ -116,20 +116,34 @@ TEST_CASE("rcac-replay refuses bad input with one line naming the problem, exit 
     std::string expect;
   };
   const Case cases[] = {
-      {"ragged row", "z,p,u\n1,2,3\n1,2\n", "--filter=-1", ":3: 2 fields, expected 3"},
-      {"non-numeric", "z,p,u\n1,abc,3\n", "--filter=-1", ":2: column 2 ('abc') is not a number"},
-      {"no data", "z,p,u\n", "--filter=-1", "no data rows"},
-      {"too many columns", "z,a,b,c,d,e,f,g,h,i,j,k,l,m,u\n", "--filter=-1", "columns"},
-      {"unknown flag", "z,p,u\n1,2,3\n", "--filter=-1 --bogus", "--bogus"},
-      {"bad number", "z,p,u\n1,2,3\n", "--filter=-1 --rz abc", "--rz"},
-      {"rejected R_z", "z,p,u\n1,2,3\n", "--filter=-1 --rz 0", "--rz: R_z must be > 0"},
-      {"rejected lambda", "z,p,u\n1,2,3\n", "--filter=-1 --lambda 1.5", "--lambda"},
-      {"zero filter", "z,p,u\n1,2,3\n", "--filter=0,0", "--filter"},
-      {"too many taps", "z,p,u\n1,2,3\n", "--filter=1,1,1,1,1", "--filter"},
-      {"bad p0 size", "z,p,q,u\n1,2,3,4\n", "--filter=-1 --p0=1,2,3", "--p0"},
-      {"indefinite p0", "z,p,q,u\n1,2,3,4\n", "--filter=-1 --p0=1,2,2,1", "--p0"},
-      {"bad deadzone", "z,p,u\n1,2,3\n", "--filter=-1 --deadzone wide", "--deadzone"},
-      {"bad deadzone width", "z,p,u\n1,2,3\n", "--filter=-1 --deadzone hard --dz-s=-1", "--dz-s"},
+      {"ragged row", "z,phi_0,u_prev\n1,2,3\n1,2\n", "--filter=-1", ":3: 2 fields, expected 3"},
+      {"non-numeric", "z,phi_0,u_prev\n1,abc,3\n", "--filter=-1", ":2: column 2 (phi_0) is not a number: 'abc'"},
+      {"empty field", "z,phi_0,u_prev\n1,2,3\n1,,3\n", "--filter=-1", ":3: column 2 (phi_0) is empty"},
+      {"cut last line", "z,phi_0,u_prev\n1,2,3\n1,2,3.1", "--filter=-1", ":3: the file ends inside this line"},
+      {"no data", "z,phi_0,u_prev\n", "--filter=-1", "no data rows"},
+      {"too many columns",
+       "z,phi_0,phi_1,phi_2,phi_3,phi_4,phi_5,phi_6,phi_7,phi_8,phi_9,phi_10,phi_11,phi_12,u_prev\n", "--filter=-1",
+       ":1: header has 13 phi_<i> columns"},
+      {"no phi column", "z,u_prev\n1,2\n", "--filter=-1", ":1: header has 0 phi_<i> columns"},
+      {"unknown column", "timestamp,z,phi_0,u_prev\n0,1,2,3\n", "--filter=-1",
+       ":1: unknown column 'timestamp'; the columns are z, phi_0, u_prev"},
+      {"old unnamed header", "z,p,u\n1,2,3\n", "--filter=-1", ":1: header has 0 phi_<i> columns"},
+      {"missing column", "z,phi_0,phi_2,u_prev\n1,2,3,4\n", "--filter=-1",
+       ":1: unknown column 'phi_2'; the columns are z, phi_0, phi_1, u_prev"},
+      {"repeated column", "z,phi_0,z,u_prev\n1,2,3,4\n", "--filter=-1", ":1: column 'z' appears twice"},
+      {"pass of an input column", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --pass z", "--pass: 'z' is an input column"},
+      {"pass of an absent column", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --pass t", "--pass: no column 't'"},
+      {"bad --bad-rows", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --bad-rows drop", "--bad-rows"},
+      {"unknown flag", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --bogus", "--bogus"},
+      {"bad number", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --rz abc", "--rz"},
+      {"rejected R_z", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --rz 0", "--rz: R_z must be > 0"},
+      {"rejected lambda", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --lambda 1.5", "--lambda"},
+      {"zero filter", "z,phi_0,u_prev\n1,2,3\n", "--filter=0,0", "--filter"},
+      {"too many taps", "z,phi_0,u_prev\n1,2,3\n", "--filter=1,1,1,1,1", "--filter"},
+      {"bad p0 size", "z,phi_0,phi_1,u_prev\n1,2,3,4\n", "--filter=-1 --p0=1,2,3", "--p0"},
+      {"indefinite p0", "z,phi_0,phi_1,u_prev\n1,2,3,4\n", "--filter=-1 --p0=1,2,2,1", "--p0"},
+      {"bad deadzone", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --deadzone wide", "--deadzone"},
+      {"bad deadzone width", "z,phi_0,u_prev\n1,2,3\n", "--filter=-1 --deadzone hard --dz-s=-1", "--dz-s"},
   };
   for (const Case& c : cases) {
     INFO(c.what);
@@ -149,7 +163,7 @@ TEST_CASE("rcac-replay refuses bad input with one line naming the problem, exit 
 
 TEST_CASE("rcac-replay passes a sensor dropout to the updater, which holds the gains", "[replay]") {
   const std::string path = temp_path("nan.csv");
-  std::ofstream(path) << "z,p,u\n0.5,1,0\n0.4,1,0.1\n0.3,1,0.2\nnan,1,0.2\n0.2,1,0.1\n0.2,1,0.1\n";
+  std::ofstream(path) << "z,phi_0,u_prev\n0.5,1,0\n0.4,1,0.1\n0.3,1,0.2\nnan,1,0.2\n0.2,1,0.1\n0.2,1,0.1\n";
   const auto r = run("--filter=-1 --warmup 0 " + path);
   REQUIRE(r.status == 0);
   std::string header;
@@ -165,7 +179,7 @@ TEST_CASE("rcac-replay passes a sensor dropout to the updater, which holds the g
 
 TEST_CASE("rcac-replay: subnormal data are numbers, configurations that cannot work are refused", "[replay]") {
   const std::string path = temp_path("ranges.csv");
-  std::ofstream(path) << "z,p,u\n1e-310,1,0\n0.4,4.9e-324,0.1\n0.3,1,0.2\n";
+  std::ofstream(path) << "z,phi_0,u_prev\n1e-310,1,0\n0.4,4.9e-324,0.1\n0.3,1,0.2\n";
   CHECK(run("--filter=-1 " + path).status == 0);  // was "is not a number"
   struct Bad {
     const char* args;
@@ -183,4 +197,84 @@ TEST_CASE("rcac-replay: subnormal data are numbers, configurations that cannot w
     CHECK(r.err.rfind(std::string("rcac-replay: ") + b.flag, 0) == 0);
   }
   std::remove(path.c_str());
+}
+
+TEST_CASE("rcac-replay reads columns by name: any order, pass-through columns lead the output", "[replay]") {
+  const std::string canon = temp_path("canon.csv"), shuffled = temp_path("shuffled.csv");
+  std::ofstream(canon) << "z,phi_0,phi_1,u_prev\n0.5,1,0.2,0\n0.4,1,0.3,0.1\n0.3,0.9,0.35,0.2\n0.1,0.8,0.4,0.1\n";
+  // The same log with a time column first, a flight-mode word, and the other columns permuted.
+  std::ofstream(shuffled) << "timestamp,u_prev,phi_1,mode,z,phi_0\n"
+                             "10.0,0,0.2,manual,0.5,1\n10.5,0.1,0.3,manual,0.4,1\n"
+                             "11.0,0.2,0.35,auto,0.3,0.9\n11.5,0.1,0.4,auto,0.1,0.8\n";
+  const std::string args = "--filter=-1 --warmup 0 --ru 0.1 ";
+  const auto a = run(args + canon);
+  REQUIRE(a.status == 0);
+  // Without --pass the extra columns are refused, naming the expected ones.
+  const auto refused = run(args + shuffled);
+  CHECK(refused.status == 2);
+  CHECK(refused.out.empty());
+  CHECK(refused.err.find("unknown column 'timestamp'; the columns are z, phi_0, phi_1, u_prev") != std::string::npos);
+  const auto b = run(args + "--pass timestamp --pass mode " + shuffled);
+  REQUIRE(b.status == 0);
+  // Each output row is the pass-through fields (file order), then the canonical row.
+  std::istringstream ia(a.out), ib(b.out);
+  std::string la, lb;
+  std::getline(ia, la);
+  std::getline(ib, lb);
+  CHECK(la == "u,theta_0,theta_1,status");
+  CHECK(lb == "timestamp,mode," + la);
+  const char* lead[] = {"10.0,manual,", "10.5,manual,", "11.0,auto,", "11.5,auto,"};
+  int n = 0;
+  while (std::getline(ia, la)) {
+    REQUIRE(std::getline(ib, lb));
+    CHECK(lb == lead[n] + la);
+    ++n;
+  }
+  CHECK(n == 4);
+  CHECK(a.err == b.err);
+  std::remove(canon.c_str());
+  std::remove(shuffled.c_str());
+}
+
+TEST_CASE("rcac-replay: a bad row is refused having written nothing, or skipped and counted", "[replay]") {
+  const std::string path = temp_path("rows.csv"), good = temp_path("good.csv"), out = temp_path("kept.csv");
+  // Rows 2-3 and 6-7 are good, 4 has an empty field, 5 a word, and the file is cut inside its last line.
+  const std::string body = "0.5,1,0\n0.4,1,0.1\n0.3,,0.2\n0.3,x,0.2\n0.2,1,0.1\n0.2,1,0.05\n0.1,1,0.1";
+  std::ofstream(path) << "z,phi_0,u_prev\n" << body;
+  std::ofstream(out) << "precious\n";
+  const auto r = run("--filter=-1 --warmup 0 " + path);
+  CHECK(r.status == 2);
+  CHECK(r.out.empty());  // the good rows before the bad one are not written either
+  CHECK(r.err.find(path + ":4: column 2 (phi_0) is empty") != std::string::npos);
+  const auto ro = run("--filter=-1 --warmup 0 -o " + out + " " + path);
+  CHECK(ro.status == 2);
+  std::ifstream kept(out);
+  std::string k;
+  std::getline(kept, k);
+  CHECK(k == "precious");
+
+  const auto s = run("--filter=-1 --warmup 0 --bad-rows skip " + path);
+  REQUIRE(s.status == 0);
+  CHECK(s.err.find(path + ":4: column 2 (phi_0) is empty") != std::string::npos);
+  CHECK(s.err.find(path + ":5: column 2 (phi_0) is not a number: 'x'") != std::string::npos);
+  CHECK(s.err.find(path + ":8: the file ends inside this line") != std::string::npos);
+  CHECK(s.err.find("4 rows, 0 rejected (updated 4), 3 bad rows skipped") != std::string::npos);
+  std::string header;
+  const auto rows = parse_csv(s.out, header);
+  REQUIRE(rows.size() == 4);
+  // The skipped rows are a gap: the updater restarts its history there as for a dropout, so the
+  // replay equals that of the two good stretches with a NaN row between them, less that row.
+  std::ofstream(good) << "z,phi_0,u_prev\n0.5,1,0\n0.4,1,0.1\nnan,1,0.2\n0.2,1,0.1\n0.2,1,0.05\n";
+  const auto g = run("--filter=-1 --warmup 0 " + good);
+  REQUIRE(g.status == 0);
+  const auto grows = parse_csv(g.out, header);
+  REQUIRE(grows.size() == 5);
+  for (size_t i = 0; i < 4; ++i) {
+    const auto& want = grows[i < 2 ? i : i + 1];
+    INFO("row " << i);
+    CHECK(std::memcmp(rows[i].data(), want.data(), want.size() * sizeof(double)) == 0);
+  }
+  std::remove(path.c_str());
+  std::remove(good.c_str());
+  std::remove(out.c_str());
 }
