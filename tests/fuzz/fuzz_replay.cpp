@@ -1,7 +1,8 @@
 // Fuzz target: the CSV reader of rcac-replay (examples/replay/replay_core.hpp, read_log). The input
-// is the file. Properties: the reader either refuses the file (through fail(), with a message) or
-// returns a log whose every row has the header's column count (3 … 14) and whose every field
-// parsed; a number the reader accepted re-parses to the same value.
+// is the file. Properties: the reader either refuses the file (through fail(), with a message: an
+// unknown or missing column name, a bad row) or returns a log whose every row has the header's
+// column count (3 … 14, the columns matched by name) and whose every field parsed; a number the
+// reader accepted re-parses to the same value.
 #include <unistd.h>
 
 #include <fstream>

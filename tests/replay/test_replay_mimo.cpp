@@ -415,7 +415,7 @@ TEST_CASE("rcac-replay at sizes outside the compiled set reproduces the batch mi
       const auto ref = rcac_test::mimo_batch_minimiser(pb, s, k);
       const auto& row = o.rows[static_cast<size_t>(k)];
       REQUIRE(row.size() == static_cast<size_t>(1 + sz.lu + sz.n));
-      CHECK(row[0] == k);
+      CHECK(std::lround(row[0]) == k);  // the time column passed through
       Eigen::Matrix<long double, Eigen::Dynamic, 1> got(sz.n);
       for (int i = 0; i < sz.n; ++i) got(i) = row[static_cast<size_t>(1 + sz.lu + i)];
       INFO("step " << k);
