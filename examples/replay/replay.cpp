@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
       "control). Other columns are refused unless named by --pass. nan/inf are a sensor dropout (the "
       "gains are held). A row that cannot be read (ragged, an empty or non-numeric field, or a last "
       "line without an end of line: a cut log) is named by file:line and refused (exit 2, nothing "
-      "written) or, with --bad-rows skip, skipped and counted.\n"
+      "written) or, with --bad-rows skip, skipped and counted (the updater is told of the gap as of a "
+      "dropout: its history restarts there).\n"
       "OUTPUT columns: the --pass columns, u (the control phi_k theta), theta_0 .. theta_{n-1} (the "
       "gains after the step), status (updated, warming_up, frozen, non_finite_input, "
       "numerical_guard). Written only when the whole replay succeeds.\n"
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--bad-rows", o.bad_rows,
                  "a row that cannot be read: refuse (exit 2 naming file:line, nothing written) or skip (skip "
-                 "and count it)")
+                 "and count it; a gap restarts the updater's history, as a dropout does)")
       ->check(CLI::IsMember({"refuse", "skip"}))
       ->capture_default_str();
   app.add_option("-o,--output", o.output,
