@@ -15,8 +15,9 @@
 //                the update is kept only if θ_k and diag P_k are finite and P_k passes the step's
 //                positive-definiteness test (the root-free Cholesky of definiteness.hpp), else
 //                numerical_guard and nothing is written.
-// It allocates (at configure(), and Eigen temporaries of the step are preallocated members), throws
-// nothing, and is for the offline tool only: flight code uses the fixed-size updaters.
+// It allocates (its state and work space at configure(), the returned u each step), and is for the
+// offline tool only: flight code uses the fixed-size updaters. At the compiled sizes the tool keeps
+// using MimoRcac (the fast path); this class serves every other size.
 #pragma once
 
 #include <Eigen/Core>
