@@ -425,3 +425,35 @@ TEST_CASE("rcac-replay at sizes outside the compiled set reproduces the batch mi
     std::remove(path.c_str());
   }
 }
+
+TEST_CASE("rcac-replay's MIMO format skips and counts bad rows with --bad-rows skip", "[replay][mimo]") {
+  // A compiled size (2,2,4) and a run-time one (1,2,1): the same reader for both.
+  const std::string path = temp_path("skip.csv");
+  for (const bool compiled : {true, false}) {
+    INFO((compiled ? "compiled size" : "run-time size"));
+    std::string header, row, args;
+    if (compiled) {
+      header = "z_0,z_1,phi_0_0,phi_0_1,phi_0_2,phi_0_3,phi_1_0,phi_1_1,phi_1_2,phi_1_3,u_prev_0,u_prev_1\n";
+      row = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1,0.01,0.02\n";
+      args = "--lz 2 --lu 2 --filter=1,0,0,1 --bad-rows skip ";
+    } else {
+      header = "u_prev_1,z_0,phi_1_0,phi_0_0,u_prev_0\n";
+      row = "0.02,0.1,0.3,0.4,0.01\n";
+      args = "--lz 1 --lu 2 --filter=1,0.5 --bad-rows skip ";
+    }
+    std::ofstream(path) << header << row << row << "1,2\n" << row << row.substr(0, row.size() - 2);
+    const auto r = run(args + path);
+    REQUIRE(r.status == 0);
+    CHECK(r.err.find(path + ":4: 2 fields") != std::string::npos);
+    CHECK(r.err.find(path + ":6: the file ends inside this line") != std::string::npos);
+    CHECK(r.err.find("3 rows, 0 rejected") != std::string::npos);
+    CHECK(r.err.find("2 bad rows skipped") != std::string::npos);
+    CHECK(parse(r.out).rows.size() == 3);
+    // The default refuses the same log at its first bad row, having written nothing.
+    const auto refused = run(args.substr(0, args.find("--bad-rows")) + path);
+    CHECK(refused.status == 2);
+    CHECK(refused.out.empty());
+    CHECK(refused.err.find(path + ":4: 2 fields") != std::string::npos);
+  }
+  std::remove(path.c_str());
+}
