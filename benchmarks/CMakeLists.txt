@@ -1,4 +1,4 @@
-# Host benchmarks (issue 5): Google Benchmark timings and callgrind instruction counts of the per-step
+# Host benchmarks: Google Benchmark timings and callgrind instruction counts of the per-step
 # kernels. The Cortex-M builds are a separate CMake project under embedded/ (cross toolchain files).
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)

@@ -1,4 +1,4 @@
-# Bare-metal Cortex-M images of the benchmark kernels (issue 5). Configure with a toolchain file:
+# Bare-metal Cortex-M images of the benchmark kernels. Configure with a toolchain file:
 #   cmake -S benchmarks/embedded -B build-m7 -DCMAKE_TOOLCHAIN_FILE=benchmarks/embedded/cortex-m7.cmake
 #   cmake --build build-m7 -j2
 # run_embedded.sh does this for both cores and runs the images under qemu-system-arm.

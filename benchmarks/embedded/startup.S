@@ -1,4 +1,4 @@
-/* Minimal Cortex-M start-up for the QEMU mps2 boards (issue 5): vector table, reset handler that
+/* Minimal Cortex-M start-up for the QEMU mps2 boards: vector table, reset handler that
  * enables the FPU before any floating-point instruction, copies .data, zeroes .bss, runs the static
  * constructors, calls main and reports its status through semihosting SYS_EXIT. No C library start-up
  * (no heap, no stdio): the harness prints through semihost_call (SYS_WRITE0). */
