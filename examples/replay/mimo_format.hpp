@@ -138,26 +138,28 @@ typename rcac::MimoRcac<Scalar, LZ, LU, L, NF>::Config make_mimo_config(const Op
   return c;
 }
 
-/// Replays the rows after the header with the compiled MimoRcac; the missing taps up to kMaxFilter
-/// are zero (as in the SISO format: the result is that of the shorter filter).
-template <class Scalar, int LZ, int LU, int L>
-Counts replay_mimo(const Options& o, const MimoOptions& m, const MimoFormat& f, LineReader& in, RowWriter& out) {
-  using R = rcac::MimoRcac<Scalar, LZ, LU, L, kMaxFilter>;
-  R updater;
-  check(updater.configure(make_mimo_config<Scalar, LZ, LU, L, kMaxFilter>(o, m)));
+/// The rows after the header through `updater` (the compiled MimoRcac or the run-time-size
+/// DynamicRcac), with z, phi and u_prev of the updater's sizes as the buffers: a gap left by a
+/// skipped bad row is one step of NaN inputs (the library's dropout), each row's u, theta and
+/// status are written after the passed-through columns, and the statuses counted.
+template <class Scalar, class Updater, class ZVec, class PhiMat, class UVec>
+Counts replay_mimo_rows(const Options& o, const MimoFormat& f, LineReader& in, RowWriter& out,
+                        Updater& updater, ZVec& z, PhiMat& phi, UVec& u_prev) {
+  const int LZ = static_cast<int>(z.size()), LU = static_cast<int>(u_prev.size());
+  const int L = static_cast<int>(phi.cols());
   const auto error_map = make_error_map<Scalar>(o);
   write_header(out, f.columns, mimo_output_names(LU, L));
   Counts counts;
   RowReader rows(in, f.columns, o.bad_rows == "skip" ? BadRows::skip : BadRows::refuse);
   while (rows.next()) {
     const double* row = rows.values();
-    typename R::ZVector z;
-    typename R::Regressor phi;
-    typename R::UVector u_prev;
     constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-    if (rows.gap())
-      gap_step(updater, R::ZVector::Constant(nan).eval(), R::Regressor::Constant(nan).eval(),
-               R::UVector::Constant(nan).eval());
+    if (rows.gap()) {
+      z.setConstant(nan);
+      phi.setConstant(nan);
+      u_prev.setConstant(nan);
+      gap_step(updater, z, phi, u_prev);
+    }
     for (int i = 0; i < LZ; ++i) z(i) = error_map(to_scalar<Scalar>(row[i]));
     for (int r = 0; r < LU; ++r)
       for (int c = 0; c < L; ++c) phi(r, c) = to_scalar<Scalar>(row[LZ + r * L + c]);
@@ -180,6 +182,19 @@ Counts replay_mimo(const Options& o, const MimoOptions& m, const MimoFormat& f, 
   if (o.bad_rows == "skip") counts.skipped = rows.skipped();
   if (counts.rows == 0) fail(in.name() + ": no data rows after the header");
   return counts;
+}
+
+/// Replays the rows after the header with the compiled MimoRcac; the missing taps up to kMaxFilter
+/// are zero (as in the SISO format: the result is that of the shorter filter).
+template <class Scalar, int LZ, int LU, int L>
+Counts replay_mimo(const Options& o, const MimoOptions& m, const MimoFormat& f, LineReader& in, RowWriter& out) {
+  using R = rcac::MimoRcac<Scalar, LZ, LU, L, kMaxFilter>;
+  R updater;
+  check(updater.configure(make_mimo_config<Scalar, LZ, LU, L, kMaxFilter>(o, m)));
+  typename R::ZVector z;
+  typename R::Regressor phi;
+  typename R::UVector u_prev;
+  return replay_mimo_rows<Scalar>(o, f, in, out, updater, z, phi, u_prev);
 }
 
 /// The run-time-size updater's configuration from the flags, as make_mimo_config() reads them
@@ -237,40 +252,9 @@ Counts replay_mimo_dynamic(const Options& o, const MimoOptions& m, const MimoFor
   const int LZ = m.lz, LU = m.lu, L = f.n_theta;
   D updater;
   check(updater.configure(make_dynamic_config<Scalar>(o, m, L)));
-  const auto error_map = make_error_map<Scalar>(o);
-  write_header(out, f.columns, mimo_output_names(LU, L));
-  Counts counts;
   typename D::Vector z(LZ), u_prev(LU);
   typename D::Matrix phi(LU, L);
-  RowReader rows(in, f.columns, o.bad_rows == "skip" ? BadRows::skip : BadRows::refuse);
-  while (rows.next()) {
-    const double* row = rows.values();
-    constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-    if (rows.gap())
-      gap_step(updater, D::Vector::Constant(LZ, nan).eval(), D::Matrix::Constant(LU, L, nan).eval(),
-               D::Vector::Constant(LU, nan).eval());
-    for (int i = 0; i < LZ; ++i) z(i) = error_map(to_scalar<Scalar>(row[i]));
-    for (int r = 0; r < LU; ++r)
-      for (int c = 0; c < L; ++c) phi(r, c) = to_scalar<Scalar>(row[LZ + r * L + c]);
-    for (int i = 0; i < LU; ++i) u_prev(i) = to_scalar<Scalar>(row[LZ + LU * L + i]);
-    const auto res = updater.step(z, phi, u_prev);
-    counts.add(res.status);
-    write_pass(out, rows);
-    for (int i = 0; i < LU; ++i) {
-      if (i > 0) out.text(",");
-      out.number_digits(res.u(i));
-    }
-    for (int i = 0; i < L; ++i) {
-      out.text(",");
-      out.number_digits(updater.theta()(i));
-    }
-    out.text(",");
-    out.text(rcac::to_string(res.status));
-    out.end_row();
-  }
-  if (o.bad_rows == "skip") counts.skipped = rows.skipped();
-  if (counts.rows == 0) fail(in.name() + ": no data rows after the header");
-  return counts;
+  return replay_mimo_rows<Scalar>(o, f, in, out, updater, z, phi, u_prev);
 }
 
 Counts replay_mimo_float(const Options& o, const MimoOptions& m, const MimoFormat& f, LineReader& in, RowWriter& out);
