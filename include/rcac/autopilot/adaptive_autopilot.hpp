@@ -207,7 +207,7 @@ void long_flight_protections(AdaptiveParams<Scalar>& p) noexcept {
 }
 
 /// The supervisor of the adaptation with the gyro consistency alarm, as the quadcopter program
-/// flies it (AutopilotParams::supervisor, ::consistency; docs/robustness.md "The supervisor"):
+/// flies it (AutopilotParams::supervisor and AutopilotParams::consistency; docs/robustness.md "The supervisor"):
 /// checkpoints every 0.5 s, the fixed gains within 0.05 s of an alarm, the adapted gains back
 /// over 1 s after 1 s without one; a gyro axis is suspect when it repeats its reading 20 times,
 /// is not finite, or disagrees with the attitude estimate by more than 0.5 rad/s, and the rate

@@ -44,7 +44,7 @@ namespace rcac::control {
 /// is applied_prev - (alpha y_fixed + ff) of that step, available from AxisLoop::state().
 ///
 /// The optional capabilities below are explicit: a type declares each one it has as a
-///   static constexpr bool <capability> = true;
+///   static constexpr bool NAME = true;   (NAME: one of the capabilities listed below)
 /// and must then have the member(s), or the loop does not compile (a misspelt member is an error,
 /// never a silently ignored one); a type with the member(s) but no declaration does not compile
 /// either. Absent declaration and members: the capability is not used.

@@ -78,7 +78,7 @@ constexpr void describe(V& v, P& p) {
   v.field("backoff_s", p.backoff_s, Field{"s", schema::nonnegative(), "an alarm within it after a resume doubles clear_s"});
 }
 
-/// The plausibility gate (RcacAugmentation<…>::GateParams; a named function, as the struct is only
+/// The plausibility gate (`RcacAugmentation<…>::GateParams`; a named function, as the struct is only
 /// reached through an augmentation's Params).
 template <class V, class P>
 constexpr void describe_gate(V& v, P& p) {
@@ -89,7 +89,7 @@ constexpr void describe_gate(V& v, P& p) {
   v.field("hold", p.hold, Field{"samples", schema::nonnegative(), "samples kept frozen after the last implausible one"});
 }
 
-/// The drift protections (RcacAugmentation<…>::ProtectionParams): one group per protection, its
+/// The drift protections (`RcacAugmentation<…>::ProtectionParams`): one group per protection, its
 /// switch "on" and its parameters.
 template <class V, class P>
 constexpr void describe_protection(V& v, P& p) {
@@ -113,7 +113,7 @@ constexpr void describe_protection(V& v, P& p) {
   });
 }
 
-/// One augmentation (RcacAugmentation<…>::Params).
+/// One augmentation (`RcacAugmentation<…>::Params`).
 template <class V, class P, std::enable_if_t<detail::is_augmentation_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;

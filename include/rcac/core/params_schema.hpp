@@ -110,7 +110,7 @@ struct Field {
   const char* unit;   ///< "" for a dimensionless value, else its unit ("s", "Hz", "rad/s", ...)
   Bounds bounds;      ///< each entry's interval (unused for bool and enumerations)
   const char* doc;    ///< one line
-  Shape shape = Shape::plain;
+  Shape shape = Shape::plain;  ///< what a matrix-valued field may hold (Shape)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -399,7 +399,7 @@ inline constexpr bool is_pid_params =
     schema::is_params_of<P, PidRegressor<S, RegressorKind::PID, true>>;
 }  // namespace detail
 
-/// The PID regressor (PidRegressor<…>::Params, any kind).
+/// The PID regressor (`PidRegressor<…>::Params`, any kind).
 template <class V, class P, std::enable_if_t<detail::is_pid_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
@@ -407,13 +407,13 @@ constexpr void describe(V& v, P& p) {
   v.field("integrator_limit", p.integrator_limit, Field{"units of e s", schema::positive(), "gamma_max: the integrator entry is clamped to +-gamma_max"});
 }
 
-/// 𝒩₁ (HardDeadzone<…>::Params).
+/// 𝒩₁ (`HardDeadzone<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, HardDeadzone<schema::member_t<decltype(std::declval<P&>().s)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   v.field("s", p.s, schema::Field{"units of e", schema::positive(), "half-width of the zero band"});
 }
 
-/// 𝒩₂ (CubicDeadzone<…>::Params).
+/// 𝒩₂ (`CubicDeadzone<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, CubicDeadzone<schema::member_t<decltype(std::declval<P&>().s1)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
@@ -421,7 +421,7 @@ constexpr void describe(V& v, P& p) {
   v.field("a", p.a, Field{"1/units of e^2", schema::positive(), "curvature of the transition (its width is 1/sqrt(3a))"});
 }
 
-/// 𝒩₃ (SmoothDeadzone<…>::Params).
+/// 𝒩₃ (`SmoothDeadzone<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, SmoothDeadzone<schema::member_t<decltype(std::declval<P&>().s1)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
@@ -429,7 +429,7 @@ constexpr void describe(V& v, P& p) {
   v.field("s2", p.s2, Field{"units of e", schema::finite(), "end of the transition, > s1"});
 }
 
-/// The run-time deadzone (Deadzone<…>::Params): the kind and each map's parameters, grouped by the
+/// The run-time deadzone (`Deadzone<…>::Params`): the kind and each map's parameters, grouped by the
 /// paper's names of the maps.
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, Deadzone<schema::member_t<decltype(std::declval<P&>().hard.s)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
@@ -439,32 +439,34 @@ constexpr void describe(V& v, P& p) {
   schema::nested(v, "n3", p.smooth);
 }
 
-/// mu and nu of a normalisation (NormalizationParams, or the mu, nu of Normalization<…>::Params).
+/// mu and nu of a normalisation (NormalizationParams, or the mu, nu of `Normalization<…>::Params`).
 template <class V, class P>
 constexpr void describe_mu_nu(V& v, P& p) {
   using schema::Field;
   v.field("mu", p.mu, Field{"", schema::positive(), "the bound: |g(z)| < mu"});
   v.field("nu", p.nu, Field{"", schema::positive(), "the slope at 0: g'(0) = nu"});
 }
+/// The normalisation's mu and nu (NormalizationParams).
 template <class V, class S>
 constexpr void describe(V& v, NormalizationParams<S>& p) { describe_mu_nu(v, p); }
+/// The same, read-only.
 template <class V, class S>
 constexpr void describe(V& v, const NormalizationParams<S>& p) { describe_mu_nu(v, p); }
 
-/// The run-time normalisation (Normalization<…>::Params).
+/// The run-time normalisation (`Normalization<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, Normalization<schema::member_t<decltype(std::declval<P&>().mu)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   v.field("kind", p.kind, schema::Field{"", schema::finite(), "the saturating map g of the cost: none, rational, arctangent, algebraic, tanh or erf"});
   describe_mu_nu(v, p);
 }
 
-/// sigma-modification (Leakage<…>::Params).
+/// sigma-modification (`Leakage<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, Leakage<schema::member_t<decltype(std::declval<P&>().sigma)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   v.field("sigma", p.sigma, schema::Field{"", schema::interval(0.0, true, 1.0, false, "must lie in (0, 1] (larger overshoots theta0)"), "fraction of theta - theta0 removed per updating step"});
 }
 
-/// e-modification (EModification<…>::Params).
+/// e-modification (`EModification<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, EModification<schema::member_t<decltype(std::declval<P&>().sigma)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   v.field("sigma", p.sigma, schema::Field{"1/units of z", schema::positive(), "leak per unit |z| per updating step"});
@@ -479,7 +481,7 @@ inline constexpr bool is_ellipsoid_params =
     schema::is_params_of<P, EllipsoidProjection<typename Vec::Scalar, Vec::RowsAtCompileTime>>;
 }  // namespace detail
 
-/// Box projection (BoxProjection<…>::Params).
+/// Box projection (`BoxProjection<…>::Params`).
 template <class V, class P, std::enable_if_t<detail::is_box_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
@@ -487,7 +489,7 @@ constexpr void describe(V& v, P& p) {
   v.field("upper", p.upper, Field{"units of theta", schema::interval(-schema::kInf, true, schema::kInf, false, "must be > -inf"), "per-gain upper bound, >= lower (+inf: none)"});
 }
 
-/// Ellipsoid projection (EllipsoidProjection<…>::Params).
+/// Ellipsoid projection (`EllipsoidProjection<…>::Params`).
 template <class V, class P, std::enable_if_t<detail::is_ellipsoid_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
@@ -496,7 +498,7 @@ constexpr void describe(V& v, P& p) {
   v.field("radius", p.radius, Field{"", schema::positive_or_infinite(), "r: (theta - c)' W (theta - c) <= r^2 (+inf: none)"});
 }
 
-/// Covariance bound (CovarianceBound<…>::Params).
+/// Covariance bound (`CovarianceBound<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, CovarianceBound<schema::member_t<decltype(std::declval<P&>().max)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
@@ -512,7 +514,7 @@ inline constexpr bool is_biquad_params =
     schema::is_params_of<P, Biquad<S, 1>> || schema::is_params_of<P, Biquad<S, 3>>;
 }  // namespace detail
 
-/// A biquad (Biquad<…, 1 or 3 channels>::Params).
+/// A biquad (`Biquad<…, 1 or 3 channels>::Params`).
 template <class V, class P, std::enable_if_t<detail::is_biquad_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
