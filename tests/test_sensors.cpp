@@ -334,3 +334,37 @@ TEST_CASE("rotor fault caps that rotor's thrust at beta * max from its start tim
   CHECK(plant.rotor_thrusts()[2] == Approx(0.4 * t_max).epsilon(1e-9));
   CHECK(plant.rotor_thrusts()[1] == Approx(t_max).epsilon(1e-9));
 }
+
+TEST_CASE("rotor fault on a plant whose thrust is quadratic in the command caps the thrust, not "
+          "the command") {
+  // x500-gz: omega = 150 + 850 u, T = k_f omega^2. The cap's command is the inverse of that map
+  // at beta T_max; the command beta itself would give (150 + 850 beta)^2 / 1000^2 of T_max.
+  const PlantParams pp = x500_gz();
+  for (double beta : {0.3, 0.6, 0.9}) {
+    const double u = command_for_thrust_fraction(pp, beta);
+    const double w = pp.min_rotor_speed + (pp.max_rotor_speed - pp.min_rotor_speed) * u;
+    CHECK(pp.thrust_coefficient * w * w == Approx(beta * max_rotor_thrust(pp)).epsilon(1e-12));
+  }
+  CHECK(command_for_thrust_fraction(pp, 0.0) == Approx(0.0).margin(0.0));  // idle is above it
+  CHECK(command_for_thrust_fraction(x500(), 0.4) == Approx(0.4).margin(0.0));
+  SimulationParams sp;
+  sp.plant = pp;
+  sp.faults.rotor_fault.rotor = 2;
+  sp.faults.rotor_fault.beta = 0.5;  // below hover: the cap's command 0.655 < hover's 0.729
+  sp.faults.rotor_fault.start_time = 0.0;
+  Simulation<Autopilot<double>> sim;
+  REQUIRE(sim.configure(sp, AutopilotParams<double>{}).ok());
+  PlantState s0;
+  s0.position = Vec3<double>(0, 0, -100);
+  sim.reset(s0);
+  TrajectorySetpoint<double> hold;  // hover: rotor 2 is asked for more than the cap
+  hold.position = s0.position;
+  double worst = 0.0;
+  for (int i = 0; i < 400; ++i) {  // 1 s at 400 Hz
+    sim.step(hold);
+    if (i > 200) worst = std::max(worst, sim.plant().rotor_thrusts()[2]);
+  }
+  // The command cap beta (0.5) itself would hold the thrust at 0.33 T_max.
+  CHECK(worst <= 0.5 * max_rotor_thrust(pp) * (1.0 + 1e-6));
+  CHECK(worst >= 0.5 * max_rotor_thrust(pp) * (1.0 - 1e-3));
+}

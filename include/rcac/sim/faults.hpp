@@ -1,7 +1,9 @@
 // Faults the experiment can switch on (docs/quadcopter.md "Faults"):
 //   * rotor fault: from start_time on, rotor `rotor` is capped at beta * max thrust (the
-//     normalised command is limited to beta before the plant, so with the lag the thrust decays
-//     to the cap with the motor's down time constant);
+//     normalised command is limited, before the plant, to the command of that steady thrust:
+//     beta where thrust is linear in the command; Simulation sets it from the plant's command
+//     map with set_rotor_cap_command(); with the lag the thrust decays to the cap with the
+//     motor's down time constant);
 //   * sensor dropout: during [start_time, end_time) every numeric field of the estimate is NaN
 //     (the `landed` flag, a bool, is passed through). The autopilot must ride this out;
 //   * gyro burst: during [start_time, end_time) extra white noise of sigma (rad/s, per axis) on
@@ -232,6 +234,7 @@ class Faults {
   ConfigError configure(const FaultParams& params) noexcept {
     if (auto e = validate(params)) return e;
     p_ = params;
+    rotor_cap_command_ = p_.rotor_fault.beta;
     reset();
     return config_ok();
   }
@@ -251,6 +254,11 @@ class Faults {
     lag_head_ = 0;
   }
 
+  /// The command the rotor fault caps at: the command whose steady thrust is beta * max thrust on
+  /// the flown plant (plant_params.hpp command_for_thrust_fraction()). configure() sets it to
+  /// beta, right where thrust is linear in the command.
+  void set_rotor_cap_command(double u) noexcept { rotor_cap_command_ = u; }
+
   bool rotor_fault_active(double t) const noexcept {
     return p_.rotor_fault.rotor >= 0 && t >= p_.rotor_fault.start_time;
   }
@@ -264,7 +272,7 @@ class Faults {
     RotorCommand<double> out = u;
     if (rotor_fault_active(t)) {
       double& c = out[p_.rotor_fault.rotor];
-      if (c > p_.rotor_fault.beta) c = p_.rotor_fault.beta;
+      if (c > rotor_cap_command_) c = rotor_cap_command_;
     }
     return out;
   }
@@ -349,6 +357,7 @@ class Faults {
   }
 
   FaultParams p_;
+  double rotor_cap_command_ = 1.0;  // the command of beta * max thrust (set_rotor_cap_command)
   Rng rng_{};
   bool bias_step_ = false;
   int spike_left_ = 1;

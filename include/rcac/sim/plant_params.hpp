@@ -138,6 +138,19 @@ inline double commanded_rotor_speed(const PlantParams& p, double u) noexcept {
              : p.max_rotor_speed * std::sqrt(u);
 }
 
+/// The normalised command whose steady thrust is the fraction f in [0, 1] of T_max: f where thrust
+/// is linear in the command (linear model, or quadratic with the sqrt map); with the linear_speed
+/// map the command of speed omega_max sqrt(f), (omega_max sqrt(f) - omega_min) / (omega_max -
+/// omega_min), and 0 when even idle gives more than f.
+inline double command_for_thrust_fraction(const PlantParams& p, double f) noexcept {
+  if (p.thrust_model == ThrustModel::quadratic && p.rotor_command_map == RotorCommandMap::linear_speed) {
+    const double u = (p.max_rotor_speed * std::sqrt(f) - p.min_rotor_speed) /
+                     (p.max_rotor_speed - p.min_rotor_speed);
+    return u > 0.0 ? u : 0.0;
+  }
+  return f;
+}
+
 /// Normalised per-rotor command whose steady thrust carries a quarter of the weight, m g / 4.
 /// sqrt map and linear thrust model: m g / (4 T_max). linear_speed map: the command whose speed
 /// omega_h = sqrt(m g / (4 k_f)) gives that thrust, (omega_h - omega_min) / (omega_max - omega_min).

@@ -75,6 +75,7 @@ class Simulation {
     if (auto e = sensors_.configure(p.sensors)) return e;
     if (auto e = wind_.configure(p.wind)) return e;
     if (auto e = faults_.configure(p.faults)) return e;
+    faults_.set_rotor_cap_command(command_for_thrust_fraction(pp, p.faults.rotor_fault.beta));
     if (p.command_latency < 0)
       return config_error(ErrorCode::negative, "command_latency", "must be >= 0");
     if (p.command_latency > kMaxCommandLatency)
