@@ -61,8 +61,8 @@ FAULTS = [
     ("gyro bias step 0.1 rad/s pitch", ["--gyro-bias-step", "0,0.1,0,30"]),
     ("gyro scale factor +20 %, all axes", ["--gyro-scale", "0.2,0.2,0.2,30"]),
     ("gyro scale factor -30 %, roll and pitch", ["--gyro-scale", "-0.3,-0.3,0,30"]),
-    ("gyro lag 12 periods (30 ms), pitch, 10 s", ["--gyro-lag", "pitch,12,30,40"]),
-    ("gyro lag 8 periods (20 ms), all axes, 10 s", ["--gyro-lag", "all,8,30,40"]),
+    ("gyro lag 24 periods (30 ms), pitch, 10 s", ["--gyro-lag", "pitch,24,30,40"]),
+    ("gyro lag 16 periods (20 ms), all axes, 10 s", ["--gyro-lag", "all,16,30,40"]),
     ("attitude estimate bias 0.05 rad roll and pitch", ["--attitude-bias", "0.05,0.05,0,30"]),
 ]
 # Rows: the vehicle is not the one the gains (and the mixer, the hover thrust) were set up for.
@@ -165,7 +165,8 @@ def faults(program, out_dir):
     for fname, _, _ in rows:
         for c in names:
             per[(fname, c)] = summary3([res[(fname, c, s)] for s in SEEDS])
-    md = ["Order-2 Hilbert mission (X500 preset unless the row says otherwise, double, gyro sigma",
+    md = ["Order-2 Hilbert mission (the default loop: PX4 v1.15 at 800 Hz, x500-gz preset unless the row",
+          "says otherwise; double, gyro sigma",
           "0.01 rad/s unless the row says otherwise), seeds %s. Cell: mean J_r (m) / mean max"
           % ", ".join(str(s) for s in SEEDS),
           "position error (m) over the seeds, and the crashes (unplanned touchdowns) among them.",
@@ -239,7 +240,7 @@ def performance_monitor_view(program, out_dir):
         rows = [(float(r["t"]), float(r["e_w_roll"]), float(r["wx_sp"]) - float(r["wx"]))
                 for r in csv.DictReader(open(log))]
         os.remove(log)
-        w = 200  # 0.5 s at 400 Hz
+        w = max(1, round(0.5 / (rows[1][0] - rows[0][0])))  # 0.5 s of steps (400 at 800 Hz)
         wins = []
         for i in range(0, len(rows) - w + 1, w):
             seg = rows[i:i + w]
@@ -342,7 +343,7 @@ def soak(program, out_dir, duration):
                 jobs[(fname, cname)] = ex.submit(soak_one, program, cargs + fargs, log, duration)
     res = {k: v.result() for k, v in jobs.items()}
     attribution = long_mission_attribution(program, out_dir, min(duration, 1200.0))
-    md = attribution["md"] + ["", "%g s, gyro sigma 0.05 rad/s, X500, double, seed 1. Values at the end of each sixth of the"
+    md = attribution["md"] + ["", "%g s, gyro sigma 0.05 rad/s, the default loop (PX4 v1.15 at 800 Hz, x500-gz), double, seed 1. Values at the end of each sixth of the"
           " flight; pitch-rate error RMS over that sixth (true rates, rad/s, from every 37th step of the"
           " log: a period prime to the mission's and the log's whole seconds). After an unplanned touchdown the vehicle takes off again and RCAC restarts"
           " from theta0." % duration, ""]

@@ -352,6 +352,51 @@ TEST_CASE("quadcopter program: --preset x500-gz (PX4 Gazebo's X500, linear speed
   CHECK(sum / n == Approx(0.7287).margin(0.01));  // the rotors fly at the hover command
 }
 
+TEST_CASE("quadcopter program: --loop px4 is the default loop, --loop paper the paper era's, a flag given "
+          "overrides it",
+          "[quadcopter_program]") {
+  // Each loop is its four settings (flight.hpp LoopDefaults): the same flight flown through --loop
+  // and through the four flags writes the same log bit for bit, and the summary names them.
+  const auto fly = [](const std::string& flags, const std::string& tag) {
+    REQUIRE(run(flags + " --controller adaptive --duration 3 --log-every 5 --log '" + path(tag + ".csv") +
+                    "' --summary '" + path(tag + ".json") + "' -q",
+                tag)
+                .status == 0);
+    return read_json(path(tag + ".json"));
+  };
+  const nlohmann::json d = fly("", "lp_default");
+  fly("--loop px4", "lp_px4");
+  fly("--preset x500-gz --rate 800 --gyro-cutoff 40 --rate-control px4", "lp_px4_flags");
+  const nlohmann::json p = fly("--loop paper", "lp_paper");
+  fly("--preset x500 --rate 400 --gyro-cutoff 30 --rate-control paper", "lp_paper_flags");
+  CHECK(d.at("preset") == "x500-gz");
+  CHECK(d.at("rate_hz").get<double>() == Approx(800.0).margin(0));
+  CHECK(d.at("signal_path").at("gyro_cutoff_hz").get<double>() == Approx(40.0).margin(0));
+  CHECK(d.at("signal_path").at("rate_control") == "px4");
+  CHECK(p.at("preset") == "x500");
+  CHECK(p.at("rate_hz").get<double>() == Approx(400.0).margin(0));
+  CHECK(p.at("signal_path").at("gyro_cutoff_hz").get<double>() == Approx(30.0).margin(0));
+  CHECK(p.at("signal_path").at("rate_control") == "paper");
+  CHECK(slurp(path("lp_default.csv")) == slurp(path("lp_px4.csv")));
+  CHECK(slurp(path("lp_px4.csv")) == slurp(path("lp_px4_flags.csv")));
+  CHECK(slurp(path("lp_paper.csv")) == slurp(path("lp_paper_flags.csv")));
+  CHECK(slurp(path("lp_paper.csv")) != slurp(path("lp_px4.csv")));
+  // A flag given wins over the loop's; the cut-off follows a --rate-control given.
+  const nlohmann::json o = fly("--loop paper --rate 800 --preset x500-gz", "lp_override");
+  CHECK(o.at("rate_hz").get<double>() == Approx(800.0).margin(0));
+  CHECK(o.at("preset") == "x500-gz");
+  CHECK(o.at("signal_path").at("rate_control") == "paper");
+  const nlohmann::json r = fly("--rate-control paper", "lp_rc");
+  CHECK(r.at("signal_path").at("gyro_cutoff_hz").get<double>() == Approx(30.0).margin(0));
+  CHECK(r.at("rate_hz").get<double>() == Approx(800.0).margin(0));
+  const nlohmann::json c = fly("--loop paper --rate-control px4", "lp_rc2");
+  CHECK(c.at("signal_path").at("gyro_cutoff_hz").get<double>() == Approx(40.0).margin(0));
+  CHECK(c.at("rate_hz").get<double>() == Approx(400.0).margin(0));
+  const Result bad = run("--loop px5 --duration 1 -q", "lp_bad");
+  CHECK(bad.status == 2);
+  CHECK(bad.err.find("--loop") != std::string::npos);
+}
+
 TEST_CASE("quadcopter program: step flights settle on the stepped setpoint",
           "[quadcopter_program]") {
   {  // Attitude step, outer loops open: pitch 0.2 rad (see test_closed_loop's 0.3 rad analysis,

@@ -99,8 +99,10 @@ struct Hover {
   double rms_early = 0, rms_late = 0, peak_hz = 0;
 };
 
-Hover hover_with_pitch_gain(double kp, bool px4 = false) {
+Hover hover_with_pitch_gain(double kp, bool px4 = false, const PlantParams& plant = x500(),
+                            double rate_hz = 400.0) {
   SimulationParams sp;
+  sp.plant = plant;
   sp.sensors.gyro_noise = 0.0;
   sp.sensors.attitude_noise = 0.0;
   sp.sensors.position_noise = 0.0;
@@ -108,6 +110,7 @@ Hover hover_with_pitch_gain(double kp, bool px4 = false) {
   sp.sensors.acceleration_noise = 0.0;
   AutopilotParams<double> ap;
   if (px4) follow_px4_rate_control(ap.attitude);
+  ap.step_rate_hz = ap.attitude_rate_hz = ap.rate_rate_hz = rate_hz;
   ap.attitude.rate_p[1] = kp;
   auto sim = std::make_unique<Simulation<Autopilot<double>>>();
   REQUIRE(sim->configure(sp, ap).ok());
@@ -118,7 +121,7 @@ Hover hover_with_pitch_gain(double kp, bool px4 = false) {
   TrajectorySetpoint<double> set;
   set.position = s0.position;
   std::vector<double> q;
-  const int n = 4000;  // 10 s at 400 Hz
+  const int per_s = int(rate_hz), n = 10 * per_s;  // 10 s
   for (int k = 0; k < n; ++k) q.push_back(sim->step(set).truth.rates[1]);
   const auto rms = [&](int a, int b) {
     double m = 0, v = 0;
@@ -128,15 +131,15 @@ Hover hover_with_pitch_gain(double kp, bool px4 = false) {
     return std::sqrt(v / double(b - a));
   };
   Hover h;
-  h.rms_early = rms(200, 800);
-  h.rms_late = rms(3200, 4000);
+  h.rms_early = rms(per_s / 2, 2 * per_s);  // 0.5-2 s
+  h.rms_late = rms(8 * per_s, n);           // 8-10 s
   double best = 0;
-  for (int bin = 1; bin < 400; ++bin) {  // 0.5 Hz bins over the last 2 s
+  for (int bin = 1; bin < 400; ++bin) {  // 0.5 Hz bins over the last 2 s, up to 200 Hz
     const double f = 0.5 * bin;
     if (f < 2.0) continue;
     std::complex<double> acc = 0;
-    for (int k = 3200; k < 4000; ++k)
-      acc += q[std::size_t(k)] * std::polar(1.0, -2 * kPi * f * double(k) / 400.0);
+    for (int k = 8 * per_s; k < n; ++k)
+      acc += q[std::size_t(k)] * std::polar(1.0, -2 * kPi * f * double(k) / rate_hz);
     if (std::abs(acc) > best) {
       best = std::abs(acc);
       h.peak_hz = f;
@@ -195,6 +198,41 @@ TEST_CASE("rate margin: on PX4's D path too the prediction holds in the simulati
                               << " peak " << above.peak_hz << " Hz; below: " << below.rms_early
                               << " -> " << below.rms_late);
   CHECK(above.rms_late > 10.0 * above.rms_early);
+  CHECK(above.peak_hz == Approx(l.frequency_hz).epsilon(0.1));
+  CHECK(below.rms_late < 0.5 * below.rms_early);
+}
+
+TEST_CASE("rate margin: on the default reference loop (PX4 v1.15 at 800 Hz, x500-gz) the prediction "
+          "holds in the simulation",
+          "[rate_margin]") {
+  // The programs' default loop: PX4's rate controller at 800 Hz on PX4's Gazebo X500, whose
+  // thrust is quadratic in the command (the model takes the local thrust gain at hover).
+  const PlantParams plant = x500_gz();
+  AttitudeControlParams<double> ap;
+  follow_px4_rate_control(ap);
+  RateLoopModel m = rate_loop_model(plant, ap, 1, 800.0, 2);
+  RateKpLimit l = rate_kp_limit(m);
+  REQUIRE(l.found);
+  m = rate_loop_model(plant, ap, 1, 800.0, 2, 1.0, 0.0, l.frequency_hz);
+  l = rate_kp_limit(m);
+  REQUIRE(l.found);
+  // Not the x500's limit at the same rate: the thrust gain enters the model.
+  RateLoopModel mx = rate_loop_model(x500(), ap, 1, 800.0, 2, 1.0, 0.0, l.frequency_hz);
+  const RateKpLimit lx = rate_kp_limit(mx);
+  REQUIRE(lx.found);
+  CHECK(lx.kp > 1.1 * l.kp);
+  const Hover above = hover_with_pitch_gain(1.08 * l.kp, true, plant, 800.0);
+  const Hover below = hover_with_pitch_gain(0.92 * l.kp, true, plant, 800.0);
+  INFO("default loop: limit K_p " << l.kp << " at " << l.frequency_hz << " Hz (x500 at 800 Hz: " << lx.kp
+                                  << "); above: " << above.rms_early << " -> " << above.rms_late << " peak "
+                                  << above.peak_hz << " Hz; below: " << below.rms_early << " -> "
+                                  << below.rms_late);
+  // At 13 Hz the growth 8 % above the limit is fast enough that the mixer's saturation bounds the
+  // oscillation (a limit cycle near 0.7 rad/s) before the early window ends, so the growth is
+  // measured against the 0.005 rad/s kick the hover starts with: a loop at or below its limit
+  // cannot exceed it.
+  CHECK(above.rms_late > 10.0 * 0.005);
+  CHECK(above.rms_late > above.rms_early);
   CHECK(above.peak_hz == Approx(l.frequency_hz).epsilon(0.1));
   CHECK(below.rms_late < 0.5 * below.rms_early);
 }

@@ -75,6 +75,8 @@ quadcopter::FlightOptions flight_options(const FlightSpec& spec) {
   o.gyro_notch_bw_hz = spec.signal.notch_bw_hz;
   o.latency = spec.signal.latency;
   o.rate_control = spec.signal.rate_control;
+  o.preset = spec.signal.preset;
+  o.rate_hz = spec.signal.rate_hz;
   if (!spec.adaptive) return o;
   // The paper's augmentations: no attitude deadzone, no box projections but the configuration's,
   // no leakage on G_v, no supervisor.
@@ -113,7 +115,9 @@ std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string
                                 "--gyro-cutoff", exact(o.gyro_cutoff_hz),
                                 "--gyro-notch",  exact(o.gyro_notch_hz) + "," + exact(o.gyro_notch_bw_hz),
                                 "--latency",     std::to_string(o.latency),
-                                "--rate-control", o.rate_control};
+                                "--rate-control", o.rate_control,
+                                "--preset",      o.preset,
+                                "--rate",        exact(o.rate_hz)};
   if (!spec.adaptive) return a;
   if (spec.rcac) {
     // The file gives the widths and protections; the configuration the deadzone's kind.
@@ -443,7 +447,10 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
                             {"e_sigma", o.protection.e_sigma},
                             {"box", o.protection.box},
                             {"cov_max_of_trace_p0", o.protection.cov_max}};
-  settings["signal"] = {{"gyro_cutoff_hz", o.signal.gyro_cutoff_hz},
+  settings["signal"] = {{"loop", o.signal.loop},
+                        {"preset", o.signal.preset},
+                        {"rate_hz", o.signal.rate_hz},
+                        {"gyro_cutoff_hz", o.signal.gyro_cutoff_hz},
                         {"notch_hz", o.signal.notch_hz},
                         {"notch_bw_hz", o.signal.notch_bw_hz},
                         {"latency", o.signal.latency},

@@ -3,11 +3,12 @@
 //
 // One run is one flight of the program's one flight runner (flight.hpp, quadcopter::fly()): the
 // FlightOptions of flight_options(spec), which `quadcopter fly` flies with the same numbers from
-// the flags fly_arguments(spec) gives. X500 preset, default sensor noise except the gyro's (a
+// the flags fly_arguments(spec) gives. The reference loop's plant (SignalPath: x500-gz, or x500
+// with --loop paper), default sensor noise except the gyro's (a
 // parameter), take-off from the origin, the 16 Hilbert waypoints (5 m grid, 10 m up, 2 m/s
 // cruise), then hover at the last waypoint until `duration` (no landing, so RCAC is not restarted
-// mid-run). The autopilot runs in float at 400 Hz (rate and attitude loops 400 Hz, position and
-// velocity 100 Hz). The adaptive configurations fly the paper's augmentations
+// mid-run). The autopilot runs in float at the loop's step rate (800 Hz, or 400 Hz with --loop
+// paper: rate and attitude loops at it, position and velocity 100 Hz). The adaptive configurations fly the paper's augmentations
 // (default_adaptive_params, no attitude deadzone and no box projections unless a configuration
 // names one, no leakage on G_v, no supervisor); the fixed-gain one the fixed-gain autopilot (which the adaptive autopilot with
 // every augmentation disabled is bit for bit, tests/test_rcac_augmentation.cpp).
@@ -62,14 +63,20 @@ struct ProtectionSettings {
   double cov_max = 0.1;       ///< covariance bound: tr P <= cov_max * tr P0 (rescale)
 };
 
-/// The gyro signal path of G_omega and the command latency (docs/signal_path.md); 0 turns each
-/// off. The defaults are PX4's (IMU_GYRO_CUTOFF 30 Hz, no notch) and 2 periods of latency.
+/// The reference loop of the runs: the plant, the step rate, G_omega's rate controller and gyro
+/// path, and the command latency (docs/signal_path.md); 0 turns a filter off. The defaults are
+/// FlightOptions' (the "px4" loop, flight.hpp kPx4Loop: x500-gz, 800 Hz, PX4 v1.15's rate
+/// controller, IMU_GYRO_CUTOFF 40 Hz, no notch) and 2 periods of latency; `--loop paper` flies
+/// the paper era's (x500, 400 Hz, paper, 30 Hz).
 struct SignalPath {
-  double gyro_cutoff_hz = 30.0;  ///< gyro low-pass (biquad) cutoff, Hz
+  std::string preset = kPx4Loop.preset;            ///< FlightOptions::preset
+  double rate_hz = kPx4Loop.rate_hz;               ///< FlightOptions::rate_hz, Hz
+  double gyro_cutoff_hz = kPx4Loop.gyro_cutoff_hz; ///< gyro low-pass (biquad) cutoff, Hz
   double notch_hz = 0.0;         ///< gyro notch centre, Hz
   double notch_bw_hz = 20.0;     ///< its bandwidth, Hz
   int latency = 2;               ///< command latency, autopilot periods
-  std::string rate_control = "paper";  ///< FlightOptions::rate_control ("paper" or "px4")
+  std::string rate_control = kPx4Loop.rate_control;  ///< FlightOptions::rate_control ("px4" or "paper")
+  std::string loop = kPx4Loop.name;  ///< the --loop these defaults came from (summary.json)
 };
 
 /// One run of the experiment, in the experiment's terms (flight_options() makes it a flight).

@@ -85,10 +85,14 @@ struct ExperimentFlags {
     add_signal_path_options(app, o.signal.gyro_cutoff_hz, notch, o.signal.latency, &signal_flags);
     signal_flags["--rate-control"] =
         app.add_option("--rate-control", o.signal.rate_control,
-                       "rate controller and gyro path, as quadcopter fly --rate-control: paper or px4 "
-                       "(--gyro-cutoff default 40 Hz)")
+                       "rate controller and gyro path, as quadcopter fly --rate-control: px4 (--gyro-cutoff "
+                       "default 40 Hz) or paper (30 Hz); default: --loop's")
             ->check(CLI::IsMember({"paper", "px4"}))
             ->capture_default_str();
+    signal_flags["--loop"] = add_loop_option(app, o.signal.loop);
+    signal_flags["--preset"] = add_preset_option(app, o.signal.preset);
+    signal_flags["--rate"] = add_rate_option(
+        app, o.signal.rate_hz, "autopilot step rate, Hz, as quadcopter fly --rate (default: --loop's)");
     add_rcac_config_option(
         app, o.rcac_config,
         "; each configuration still sets the pitch-rate deadzone kind, whose widths then come "
@@ -128,8 +132,9 @@ struct ExperimentFlags {
     dz.smooth.s1 = Scalar(n3_s1);
     dz.smooth.s2 = Scalar(n3_s2);
     notch_values(notch, o.signal.notch_hz, o.signal.notch_bw_hz);
-    if (o.signal.rate_control == "px4" && signal_flags.at("--gyro-cutoff")->count() == 0)
-      o.signal.gyro_cutoff_hz = 40.0;  // PX4's IMU_GYRO_CUTOFF from v1.12 on
+    apply_loop(
+        o.signal.loop, [this](const char* flag) { return signal_flags.at(flag)->count() > 0; },
+        o.signal.preset, o.signal.rate_hz, o.signal.rate_control, o.signal.gyro_cutoff_hz);
     std::string width_flag;
     for (const CLI::Option* w : widths)
       if (w->count() > 0 && width_flag.empty()) width_flag = w->get_name();

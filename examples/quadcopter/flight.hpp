@@ -46,7 +46,9 @@ struct StepOptions {
 };
 
 struct FlightOptions {
-  std::string preset = "x500";     ///< x500 | x500-gz | sih | jmavsim
+  /// x500 | x500-gz | sih | jmavsim; the reference loop's plant is x500-gz (PX4's Gazebo X500),
+  /// the paper-era loop's x500 (base link only; apply_loop()).
+  std::string preset = "x500-gz";
   std::string controller = "fixed";  ///< fixed (PX4 gains) | adaptive (RCAC on every loop)
   /// Deadzone on G_omega's pitch adaptive part (adaptive only): none | n1 | n2 | n3, and its
   /// parameters (rad/s; docs/algorithm.md §6.1).
@@ -155,18 +157,22 @@ struct FlightOptions {
 
   StepOptions step;
 
-  double rate_hz = 400.0;  ///< autopilot step rate (every loop's rate is kept <= it)
+  /// Autopilot step rate (every loop's rate is kept <= it): PX4's multicopter gyro rate,
+  /// IMU_GYRO_RATEMAX 800 Hz (rc.mc_defaults); the paper-era loop's 400 Hz.
+  double rate_hz = 800.0;
 
   // The gyro path and the command latency (docs/signal_path.md); 0 turns each off.
-  double gyro_cutoff_hz = 30.0;    ///< PX4 IMU_GYRO_CUTOFF: Butterworth low-pass on G_omega's gyro
+  /// PX4 IMU_GYRO_CUTOFF: Butterworth low-pass on G_omega's gyro; 40 Hz from PX4 v1.12 on, the
+  /// paper-era loop's 30 Hz (v1.9 to v1.11).
+  double gyro_cutoff_hz = 40.0;
   double gyro_notch_hz = 0.0;      ///< PX4 IMU_GYRO_NF0_FRQ: notch centre (0: no notch)
   double gyro_notch_bw_hz = 20.0;  ///< PX4 IMU_GYRO_NF0_BW: notch width
   int latency = 2;                 ///< command latency, autopilot periods
-  /// The rate controller and gyro path: "paper" (rcac's loop of the paper's era: D from the
-  /// notched gyro, clamp and conditional anti-windup inside the loop) or "px4" (PX4 v1.15's,
-  /// rcac::vehicle::follow_px4_rate_control; G_omega then runs at the step rate, as PX4's rate
-  /// loop runs on every gyro sample, and the gyro cut-off defaults to PX4's 40 Hz).
-  std::string rate_control = "paper";
+  /// The rate controller and gyro path: "px4" (PX4 v1.15's, the default:
+  /// rcac::vehicle::follow_px4_rate_control; G_omega runs at the step rate, as PX4's rate loop
+  /// runs on every gyro sample) or "paper" (rcac's loop of the paper's era: D from the notched
+  /// gyro, clamp and conditional anti-windup inside the loop).
+  std::string rate_control = "px4";
   /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
@@ -174,6 +180,31 @@ struct FlightOptions {
   OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
   bool spectrum = false;              ///< keep the pitching moment's binned spectrum in FlightSummary
 };
+
+/// The two reference loops the programs fly (`--loop`; docs/signal_path.md §2a). "px4", the
+/// default: PX4 v1.15 as it flies a multicopter (rate_control "px4", gyro rate 800 Hz,
+/// IMU_GYRO_CUTOFF 40 Hz) on PX4's Gazebo X500 (preset x500-gz). "paper": the loop of the
+/// paper's era, as the project flew it before (rate_control "paper", 400 Hz, 30 Hz, preset x500).
+struct LoopDefaults {
+  const char* name;
+  const char* preset;
+  double rate_hz;
+  double gyro_cutoff_hz;
+  const char* rate_control;
+};
+inline constexpr LoopDefaults kPx4Loop{"px4", "x500-gz", 800.0, 40.0, "px4"};
+inline constexpr LoopDefaults kPaperLoop{"paper", "x500", 400.0, 30.0, "paper"};
+/// The defaults of loop "px4" or "paper" (anything else: null).
+inline const LoopDefaults* loop_defaults(const std::string& name) {
+  if (name == kPx4Loop.name) return &kPx4Loop;
+  if (name == kPaperLoop.name) return &kPaperLoop;
+  return nullptr;
+}
+/// The gyro cut-off that goes with a rate controller when none is given: PX4's 40 Hz with "px4",
+/// the paper era's 30 Hz with "paper".
+inline double default_gyro_cutoff_hz(const std::string& rate_control) {
+  return rate_control == kPaperLoop.rate_control ? kPaperLoop.gyro_cutoff_hz : kPx4Loop.gyro_cutoff_hz;
+}
 
 /// Result of one flight. J_r and J_omega as in docs/algorithm.md §10, over every controller step
 /// flown: J_r = sqrt(mean |r_sp - r|^2) with r the true position and r_sp the mission's position

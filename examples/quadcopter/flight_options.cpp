@@ -79,6 +79,28 @@ CLI::Option* add_rate_option(CLI::App& app, double& hz, const std::string& help)
   return app.add_option("--rate", hz, help + ", > 0")->check(check::positive())->capture_default_str();
 }
 
+CLI::Option* add_loop_option(CLI::App& app, std::string& loop) {
+  return app
+      .add_option("--loop", loop,
+                  "reference loop: px4 (PX4 v1.15 on a multicopter: its rate controller, gyro at 800 "
+                  "Hz, IMU_GYRO_CUTOFF 40 Hz, plant x500-gz) or paper (the paper's era: rate "
+                  "controller paper, 400 Hz, 30 Hz, plant x500); --preset, --rate, --rate-control, "
+                  "--gyro-cutoff given override it")
+      ->check(CLI::IsMember({kPx4Loop.name, kPaperLoop.name}))
+      ->capture_default_str();
+}
+
+void apply_loop(const std::string& loop, const std::function<bool(const char* flag)>& given, std::string& preset,
+                double& rate_hz, std::string& rate_control, double& gyro_cutoff_hz) {
+  const LoopDefaults* d = loop_defaults(loop);
+  if (d == nullptr) throw UsageError("--loop: must be px4 or paper, got '" + loop + "'");
+  if (!given("--preset")) preset = d->preset;
+  if (!given("--rate")) rate_hz = d->rate_hz;
+  if (!given("--rate-control")) rate_control = d->rate_control;
+  if (!given("--gyro-cutoff"))
+    gyro_cutoff_hz = given("--rate-control") ? default_gyro_cutoff_hz(rate_control) : d->gyro_cutoff_hz;
+}
+
 void add_signal_path_options(CLI::App& app, double& cutoff_hz, std::vector<double>& notch, int& latency,
                              std::map<std::string, CLI::Option*>* opt) {
   CLI::Option* c =
@@ -200,6 +222,7 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
   add("--vel-leak", o.vel_leak,
       "sigma-modification (leakage toward theta0) on G_v's adaptive gains (every axis), per "
       "100 Hz step; 0: none (default: the library's kVelocityLeakage, 3e-5)");
+  c.opt["--loop"] = add_loop_option(app, c.loop);
   c.opt["--preset"] = add_preset_option(app, o.preset);
   c.opt["--duration"] = add_duration_option(
       app, o.duration, "the whole mission; shorter truncates it, longer hovers at the end");
@@ -219,10 +242,10 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
   add_signal_path_options(app, o.gyro_cutoff_hz, c.gyro_notch, o.latency, &c.opt);
   c.opt["--rate-control"] =
       app.add_option("--rate-control", o.rate_control,
-                     "rate controller and gyro path: paper (the paper's era: D from the notched gyro, "
-                     "clamp and anti-windup in the loop) or px4 (PX4 v1.15: D from the filtered gyro, "
-                     "i_factor, anti-windup from the mixer's saturation, no clamp; G_omega at --rate, "
-                     "--gyro-cutoff default 40 Hz)")
+                     "rate controller and gyro path: px4 (PX4 v1.15: D from the filtered gyro, "
+                     "i_factor, anti-windup from the mixer's saturation, no clamp; G_omega at --rate; "
+                     "--gyro-cutoff default 40 Hz) or paper (the paper's era: D from the notched gyro, "
+                     "clamp and anti-windup in the loop; --gyro-cutoff default 30 Hz); default: --loop's")
           ->check(CLI::IsMember({"paper", "px4"}))
           ->capture_default_str();
   add("--rate-p", c.rate_p,
@@ -579,7 +602,8 @@ void finish_flight_options(FlightFlags& c) {
   if (c.given("--wind")) o.wind = three(c.wind, "--wind", false);
   if (c.given("--gust")) o.gust = three(c.gust, "--gust", true);
   notch_values(c.gyro_notch, o.gyro_notch_hz, o.gyro_notch_bw_hz);
-  if (o.rate_control == "px4" && !c.given("--gyro-cutoff")) o.gyro_cutoff_hz = 40.0;  // PX4 v1.12 on
+  apply_loop(c.loop, [&c](const char* flag) { return c.given(flag); }, o.preset, o.rate_hz, o.rate_control,
+             o.gyro_cutoff_hz);
   if (c.given("--rate-p")) {
     if (c.rate_p.size() == 1) c.rate_p = {c.rate_p[0], c.rate_p[0], o.rate_p[2]};
     o.rate_p = three(c.rate_p, "--rate-p", false);

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -56,6 +57,13 @@ CLI::Option* add_log_every_option(CLI::App& app, int& n);
 CLI::Option* add_rcac_config_option(CLI::App& app, std::string& file, const std::string& more);
 CLI::Option* add_preset_option(CLI::App& app, std::string& preset);
 CLI::Option* add_rate_option(CLI::App& app, double& hz, const std::string& help);
+/// --loop px4|paper: the reference loop whose defaults the flight takes (flight.hpp LoopDefaults).
+CLI::Option* add_loop_option(CLI::App& app, std::string& loop);
+/// Gives each of the preset, the step rate, the rate controller and the gyro cut-off whose flag
+/// (--preset, --rate, --rate-control, --gyro-cutoff) was not given the value of `loop`; the
+/// cut-off follows the rate controller (default_gyro_cutoff_hz()) when --rate-control is given.
+void apply_loop(const std::string& loop, const std::function<bool(const char* flag)>& given, std::string& preset,
+                double& rate_hz, std::string& rate_control, double& gyro_cutoff_hz);
 /// --gyro-cutoff, --gyro-notch HZ,BW, --latency (docs/signal_path.md).
 void add_signal_path_options(CLI::App& app, double& cutoff_hz, std::vector<double>& notch, int& latency,
                              std::map<std::string, CLI::Option*>* opt = nullptr);
@@ -79,6 +87,7 @@ struct FlightFlags {
   std::vector<double> gyro_scale, attitude_bias, inertia_scale, com_offset, rotor_loss, battery_sag;
   double payload = 0.0;
   std::string step, gate = "on", cascade_hold = "on", supervisor = "on", consistency = "off";
+  std::string loop = kPx4Loop.name;
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);

@@ -31,17 +31,20 @@ namespace {
 }  // namespace
 
 void add_margin_options(CLI::App& app, MarginArgs& a) {
-  add_preset_option(app, a.preset);
+  a.flags["--loop"] = add_loop_option(app, a.loop);
+  a.flags["--preset"] = add_preset_option(app, a.preset);
   app.add_option("--axis", a.axis, "roll, pitch or yaw")
       ->check(CLI::IsMember({"roll", "pitch", "yaw"}))
       ->capture_default_str();
-  add_rate_option(app, a.rate_hz, "rate-loop rate, Hz");
+  a.flags["--rate"] = add_rate_option(app, a.rate_hz, "rate-loop rate, Hz (default: --loop's)");
   add_signal_path_options(app, a.cutoff, a.notch, a.latency, &a.flags);
-  app.add_option("--rate-control", a.rate_control,
-                 "the rate loop's D path, as fly --rate-control: paper (D from the notched gyro) or "
-                 "px4 (from the filtered gyro, PX4's AlphaFilter; --gyro-cutoff default 40 Hz)")
-      ->check(CLI::IsMember({"paper", "px4"}))
-      ->capture_default_str();
+  a.flags["--rate-control"] =
+      app.add_option("--rate-control", a.rate_control,
+                     "the rate loop's D path, as fly --rate-control: px4 (from the filtered gyro, "
+                     "PX4's AlphaFilter; --gyro-cutoff default 40 Hz) or paper (D from the notched "
+                     "gyro; 30 Hz); default: --loop's")
+          ->check(CLI::IsMember({"paper", "px4"}))
+          ->capture_default_str();
   app.add_option("--alpha", a.alpha, "scale of the fixed gains (K_i, K_d; K_p is swept), >= 0")
       ->check(check::non_negative())
       ->capture_default_str();
@@ -70,13 +73,19 @@ void add_margin_options(CLI::App& app, MarginArgs& a) {
 
 int run_margin(const MarginArgs& args) {
   using namespace rcac::vehicle;
-  const std::string &preset = args.preset, &axis = args.axis, &json_path = args.json_path;
+  std::string preset = args.preset, rate_control = args.rate_control;
+  double rate_hz = args.rate_hz, cutoff = args.cutoff;
+  apply_loop(
+      args.loop,
+      [&args](const char* flag) {
+        const auto it = args.flags.find(flag);
+        return it != args.flags.end() && it->second->count() > 0;
+      },
+      preset, rate_hz, rate_control, cutoff);
+  const std::string &axis = args.axis, &json_path = args.json_path;
   const std::string &along_path = args.along_path, &along_out = args.along_out;
-  const bool px4 = args.rate_control == "px4";
-  const bool cutoff_given = args.flags.count("--gyro-cutoff") && args.flags.at("--gyro-cutoff")->count() > 0;
-  const double cutoff = px4 && !cutoff_given ? 40.0 : args.cutoff;
-  const double rate_hz = args.rate_hz, alpha = args.alpha, theta_i = args.theta_i,
-               along_every = args.along_every;
+  const bool px4 = rate_control == "px4";
+  const double alpha = args.alpha, theta_i = args.theta_i, along_every = args.along_every;
   const int latency = args.latency;
   const std::vector<double>& notch = args.notch;
   std::vector<double> kps = args.kps;
@@ -222,7 +231,8 @@ int run_margin(const MarginArgs& args) {
                   {"gyro_notch_hz", notch_hz},
                   {"gyro_notch_bw_hz", notch_bw},
                   {"latency", latency},
-                  {"rate_control", args.rate_control},
+                  {"rate_control", rate_control},
+                  {"loop", args.loop},
                   {"alpha", alpha},
                   {"theta_i", theta_i},
                   {"kp_fixed", ap.rate_p[ax]}};

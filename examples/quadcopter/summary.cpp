@@ -142,9 +142,10 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightO
     std::fprintf(out, "  pitch-rate oscillation at %.2f Hz from %.1f s (peak/floor %.0f)\n",
                  s.oscillation.frequency_hz, s.oscillation.onset_s, s.oscillation.peak_to_floor);
   const char* status = outcome.status == "truncated" ? "truncated by --duration" : outcome.status.c_str();
-  if (s.duration_s > s.mission_duration_s + 0.5 * s.period_s)
+  if (s.duration_s > s.mission_duration_s + s.period_s)
     // --duration past the mission: the vehicle holds its end (hovers at the last waypoint, or
-    // stays down after a landing) for the rest of the flight.
+    // stays down after a landing) for the rest of the flight. The flight's whole steps may end up
+    // to one period after the mission's end (86.67 s is 69333.3 steps at 800 Hz): that is not it.
     std::fprintf(out, "  mission %.2f s (%s), then %s until %.2f s; max position error %.3f m\n",
                  s.mission_duration_s, status,
                  s.lands ? "stayed on the ground" : "hovered at the last waypoint", s.duration_s,
