@@ -6,13 +6,18 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
-# The flight runner (flight.cpp), the experiment's run table (experiment.cpp, experiment_shard.cpp)
-# and the RCAC hyperparameter file (rcac_config.cpp): a library of its own so that the test suite
-# links the same objects instead of compiling them again.
-add_library(quadcopter_experiment STATIC flight.cpp experiment.cpp experiment_shard.cpp
-                                         rcac_config.cpp)
+# The RCAC hyperparameter file (rcac_config.cpp): a library of its own, which rcac-replay
+# (--rcac-config) links too, so that the replay reads the file with the code the flight reads it
+# with. The flight runner (flight.cpp, px4_log.cpp) and the experiment's run table (experiment.cpp,
+# experiment_shard.cpp): another, so that the test suite links the same objects instead of
+# compiling them again.
+add_library(quadcopter_rcac_config STATIC rcac_config.cpp)
+target_include_directories(quadcopter_rcac_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(quadcopter_rcac_config PUBLIC rcac::autopilot
+                      PRIVATE rcac_warnings nlohmann_json::nlohmann_json)
+add_library(quadcopter_experiment STATIC flight.cpp experiment.cpp experiment_shard.cpp px4_log.cpp)
 target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(quadcopter_experiment PUBLIC rcac::sim Threads::Threads
+target_link_libraries(quadcopter_experiment PUBLIC rcac::sim quadcopter_rcac_config Threads::Threads
                       PRIVATE rcac_warnings nlohmann_json::nlohmann_json)
 add_executable(quadcopter main.cpp flight_options.cpp experiment_cli.cpp summary.cpp margin.cpp)
 # rcac::analysis for margin.cpp (the rate loop's margins); the rest is rcac::sim.

@@ -171,6 +171,8 @@ struct FlightOptions {
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
   int log_every = 1;       ///< write every n-th step to the log (the summary uses every step)
+  /// Folder of the PX4-style log of every rate-loop tick (px4_log.hpp); "": none.
+  std::string px4_log;
   OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
   bool spectrum = false;              ///< keep the pitching moment's binned spectrum in FlightSummary
 };

@@ -12,6 +12,7 @@
 
 #include "flight.hpp"
 #include "metrics.hpp"
+#include "px4_log.hpp"
 #include "rcac/autopilot/adaptive_autopilot.hpp"
 #include "rcac/sim/sim.hpp"
 
@@ -181,6 +182,28 @@ inline rcac::vehicle::TrajectorySetpoint<double> step_setpoint(const StepOptions
   return sp;
 }
 
+/// The rate loop's tick as the PX4-style log holds it (px4_log.hpp): `theta` in kThetaColumns
+/// order, the adaptive share applied from the loop's state after the mixer's report.
+template <class AutopilotT, class Scalar>
+Px4LogTick px4_tick(double t, const rcac::vehicle::SimulationRecord<Scalar>& r, AutopilotT& ap,
+                    const Theta& theta) {
+  Px4LogTick k;
+  k.timestamp_us = std::llround(t * 1e6);
+  const auto& L = r.log;
+  for (int i = 0; i < 3; ++i) {
+    const auto j = std::size_t(i);
+    k.gyro[j] = double(L.rates_filtered[i]);
+    k.rates_sp[j] = double(L.rate.setpoint[i]);
+    k.torque_sp[j] = double(L.moment[i]);
+    k.u[j] = double(L.rate.adaptive[i]);
+    k.u_applied[j] = double(ap.rate_loop().axis(i).state().adaptive_applied);
+  }
+  k.thrust_z = -double(L.collective);
+  k.landed = L.landed;
+  for (std::size_t i = 0; i < k.theta.size(); ++i) k.theta[i] = theta[kThetaRatePitch - 2 + i];
+  return k;
+}
+
 inline bool attitude_step(const StepOptions& s) { return s.axis == "roll" || s.axis == "pitch"; }
 
 }  // namespace detail
@@ -337,6 +360,15 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   const double max_thrust = sim->plant().geometry().max_thrust;
   const double gravity = sim->plant().params().gravity;
 
+  std::unique_ptr<Px4LogWriter> px4;
+  if (!o.px4_log.empty()) {
+    try {
+      px4 = std::make_unique<Px4LogWriter>(o.px4_log);
+    } catch (const std::exception& e) {
+      throw FlightError("px4_log", e.what());
+    }
+  }
+
   std::vector<double> values;
   if (sink != nullptr) {
     std::vector<std::string> names;
@@ -392,6 +424,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     if (!std::isfinite(e_r) || !std::isfinite(e_w) || !std::isfinite(m) || !std::isfinite(th) ||
         !r.command.allFinite())
       s.finite = false;
+    if (px4 && (r.log.ran & 8u) != 0) px4->tick(detail::px4_tick(t, r, sim->autopilot(), theta));
     if (sink != nullptr && k % o.log_every == 0) {
       values.clear();
       detail::visit_row(r, theta, detail::covariance_health(sim->autopilot()), max_thrust,
@@ -400,6 +433,13 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     }
   }
   const auto t1 = std::chrono::steady_clock::now();
+  if (px4) {
+    try {
+      px4->close();
+    } catch (const std::exception& e) {
+      throw FlightError("px4_log", e.what());
+    }
+  }
   s.steps = steps;
   s.duration_s = double(steps) * period;
   s.J_r = steps > 0 ? std::sqrt(sum_r / double(steps)) : 0.0;

@@ -325,6 +325,10 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
   c.opt["--hf-cutoff"] = add_hf_cutoff_option(app, o.hf_cutoff_hz);
   add("--log", c.log_path, "write the per-step CSV log to FILE")->type_name("FILE");
   c.opt["--log-every"] = add_log_every_option(app, o.log_every);
+  add("--px4-log", o.px4_log,
+      "write the flight as PX4's ulog2csv would (one quadcopter_<topic>_0.csv per topic, every rate-loop "
+      "tick) into folder DIR, for rcac-replay (docs/replay.md)")
+      ->type_name("DIR");
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")->type_name("FILE");
   c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
   c.opt["--allow-incomplete"] =
@@ -438,6 +442,7 @@ std::string flag_for(const std::string& p, const FlightFlags& c) {
       {"step_time", "--step-time"},
       {"step_rate_hz", "--rate"},
       {"log_every", "--log-every"},
+      {"px4_log", "--px4-log"},
       {"position_rate_hz", "--rate"},
       {"velocity_rate_hz", "--rate"},
       {"attitude_rate_hz", "--rate"},

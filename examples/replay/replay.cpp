@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "../common/enum_names.hpp"
+#include "flown.hpp"
 #include "mimo_format.hpp"
 #include "replay_core.hpp"
 
@@ -10,6 +11,8 @@ using namespace rcac_replay;
 int main(int argc, char** argv) {
   Options o;
   MimoOptions m;
+  FlownOptions fo;
+  std::pair<std::string, std::string> rcac_config;
   CLI::App app{"Replays the RCAC updater over a CSV log of steps (z, phi_0..phi_{n-1}, u_prev) and prints u, "
                "theta and the step's status after every step. The log is streamed (constant memory)."};
   app.name("rcac-replay");
@@ -31,7 +34,16 @@ int main(int argc, char** argv) {
       mimo_sizes_text() + " with up to 4 taps are compiled, others run on a run-time-size updater).\n"
       "stderr: one line with the number of rows and of rejected rows (non_finite_input, "
       "numerical_guard), the rows per status and, with --bad-rows skip, the rows skipped. Exit status "
-      "2 on bad input or options.");
+      "2 on bad input or options.\n"
+      "FLIGHT LOGS (--rcac-config FILE LOOP.AXIS, docs/replay.md): the input is a folder of PX4 ulog2csv "
+      "CSV files (<log>_<topic>_0.csv; quadcopter fly --px4-log DIR writes one). FILE (the quadcopter "
+      "program's hyperparameter file, docs/tuning.md) gives every setting of the axis's augmentation; z and "
+      "phi are built from the logged rate set-point and gyro by the library's RcacAugmentation (gate, "
+      "deadzone, normalisation, regressor, updater, protections), on the armed-and-flying segments of the "
+      "log resampled to the rate loop's period. u_prev (--u-prev) is by default the flown meaning, the "
+      "adaptive share of the applied moment (rcac's topic rcac_rate_adaptive). Output columns: timestamp, "
+      "segment, e, z, u_prev, u, theta_0, theta_1, status; stderr: what was used, the final gains and the "
+      "caveat that a replay is open loop.");
   app.add_option("input", o.input,
                  "CSV log (- for stdin): header naming z, phi_0 .. phi_{n-1}, u_prev (any order), then one row "
                  "per step")
@@ -71,8 +83,7 @@ int main(int argc, char** argv) {
   app.add_option("--filter", o.filter,
                  "target filter N_1,...,N_nf (1 to 4 taps), e.g. 0,-10; with --lz/--lu n_f*LZ*LU values (any n_f), "
                  "tap by tap, each row-major")
-      ->delimiter(',')
-      ->required();
+      ->delimiter(',');
   app.add_option("--warmup", o.warmup, "steps without update after start, >= 0 (default: n_f)")
       ->check(CLI::Range(0, 1000000000));
   app.add_flag("--float", o.single, "run in single precision (as on a flight controller)");
@@ -92,6 +103,31 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--mu", o.mu, "normalisation bound mu")->capture_default_str();
   app.add_option("--nu", o.nu, "normalisation slope at 0, nu")->capture_default_str();
+  app.add_option("--rcac-config", rcac_config,
+                 "replay a flight log (a folder of ulog2csv CSV files) with the flown configuration: the "
+                 "hyperparameter FILE and the augmentation LOOP.AXIS in it (rate.roll, rate.pitch, rate.yaw); "
+                 "not with the updater, deadzone or normalisation flags")
+      ->type_name("FILE LOOP.AXIS");
+  app.add_option("--u-prev", fo.u_prev,
+                 "with --rcac-config, the u_prev fed back: adaptive (the flown meaning: the adaptive share of "
+                 "the applied moment, rcac's topic rcac_rate_adaptive u_applied[i]), total (the torque "
+                 "set-point, vehicle_torque_setpoint or actuator_controls_0), zero, or column (--u-prev-column)")
+      ->check(CLI::IsMember({"adaptive", "total", "zero", "column"}))
+      ->capture_default_str();
+  app.add_option("--u-prev-column", fo.u_prev_column, "with --u-prev column: the TOPIC:FIELD to feed back")
+      ->type_name("TOPIC:FIELD");
+  app.add_option("--rate-hz", fo.rate_hz,
+                 "with --rcac-config, the rate loop's rate (the grid the log is resampled onto and the "
+                 "regressor's dt); default: from the gyro topic's median sample interval")
+      ->check(CLI::Range(1.0, 1e6));
+  app.add_option("--max-gap", fo.max_gap_s,
+                 "with --rcac-config, a topic sample older than S seconds is a gap, which ends a segment; "
+                 "default: 3 of the topic's median sample intervals")
+      ->check(CLI::Range(1e-6, 1e6))
+      ->type_name("S");
+  app.add_option("--fixed-kp", fo.fixed_kp,
+                 "with --rcac-config, the loop's fixed proportional gain (e.g. PX4 MC_PITCHRATE_P), for the "
+                 "summary's total K_p");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -103,6 +139,23 @@ int main(int argc, char** argv) {
       if (ch == '\n') ch = ' ';
     fail(what);
   }
+  if (app.count("--rcac-config") > 0) {
+    // The file gives every setting: a flag that sets one too would be silently overridden.
+    for (const char* flag : {"--p0", "--theta0", "--rz", "--ru", "--lz", "--lu", "--lambda", "--filter", "--warmup",
+                             "--deadzone", "--dz-s", "--dz-s1", "--dz-s2", "--dz-a", "--normalize", "--mu", "--nu",
+                             "--pass"})
+      if (app.count(flag) > 0)
+        fail(std::string(flag) + ": not with --rcac-config (the file gives every setting of the replayed axis)");
+    if (fo.u_prev == "column" && fo.u_prev_column.empty()) fail("--u-prev column: needs --u-prev-column TOPIC:FIELD");
+    if (fo.u_prev != "column" && app.count("--u-prev-column") > 0) fail("--u-prev-column: needs --u-prev column");
+    fo.config_file = rcac_config.first;
+    fo.target = rcac_config.second;
+    return replay_flown(o, fo);
+  }
+  for (const char* flag : {"--u-prev", "--u-prev-column", "--rate-hz", "--max-gap", "--fixed-kp"})
+    if (app.count(flag) > 0)
+      fail(std::string(flag) + ": only with --rcac-config (a CSV log's u_prev is its u_prev column)");
+  if (o.filter.empty()) fail("--filter: required (or --rcac-config FILE LOOP.AXIS for a flight log)");
   const bool mimo = m.lz > 0 || m.lu > 0;
   if (mimo && (m.lz == 0 || m.lu == 0)) fail(m.lz == 0 ? "--lz: needed with --lu" : "--lu: needed with --lz");
   if (!mimo) {

@@ -97,7 +97,7 @@ class LineReader {
     if (path == "-") {
       f_ = stdin;
     } else {
-      if (rcac_examples::is_directory(path)) fail(path + ": is a folder, not a CSV log");
+      if (rcac_examples::is_directory(path)) fail(path + ": is a folder, not a CSV log (a folder of ulog2csv files is a flight log: --rcac-config FILE LOOP.AXIS)");
       f_ = std::fopen(path.c_str(), "rb");
       if (f_ == nullptr) fail(path + ": cannot open file: " + std::strerror(errno));
       owned_ = true;
