@@ -131,7 +131,11 @@ TEST_CASE("rcac-replay --rcac-config gives the flown rate gains bit for bit", "[
           const auto ts = static_cast<long long>(row[0]);
           REQUIRE(flying.at(ts));
           const auto& fr = flown.rows[at.at(ts)];
-          if (!(same(row[th0], fr[f0]) && same(row[th1], fr[f0 + 1]))) ++mismatches;
+          // With --float the replay prints the shortest text of each float and the flight's log the
+          // float's exact double: both read back to the same float.
+          const auto bits = [&](double v) { return single ? double(float(v)) : v; };
+          if (!(same(bits(row[th0]), bits(fr[f0])) && same(bits(row[th1]), bits(fr[f0 + 1])))) ++mismatches;
+          if (single) CHECK(same(double(float(fr[f0])), fr[f0]));  // the flown gains are floats
           largest = std::max(largest, std::abs(fr[f0]) + std::abs(fr[f0 + 1]));
         }
         CHECK(mismatches == 0);
@@ -212,7 +216,7 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
     INFO(r.err);
     REQUIRE(r.status == 0);
     CHECK(r.err.find("2 segment(s)") != std::string::npos);
-    const Table t = read_table(out);
+    const Table tab = read_table(out);
     // The expected grid: every 2500 µs from the first time all topics have a sample, flying
     // (from 1.1 s), and the gyro's last sample no older than 3 x 4 ms.
     const long long start = t0 + 1500;
@@ -231,14 +235,14 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
       }
       if (!in) ++segment;
       in = true;
-      REQUIRE(row < t.rows.size());
-      CHECK(static_cast<long long>(t.rows[row][t.col("timestamp")]) == t);
-      CHECK(same(t.rows[row][t.col("segment")], segment));
-      CHECK(same(t.rows[row][t.col("e")], setp(sp_t[s]) - gyro(gyro_t[g])));
+      REQUIRE(row < tab.rows.size());
+      CHECK(static_cast<long long>(tab.rows[row][tab.col("timestamp")]) == t);
+      CHECK(same(tab.rows[row][tab.col("segment")], segment));
+      CHECK(same(tab.rows[row][tab.col("e")], setp(sp_t[s]) - gyro(gyro_t[g])));
       ++row;
       ++checked;
     }
-    CHECK(row == t.rows.size());
+    CHECK(row == tab.rows.size());
     CHECK(segment == 2);
     CHECK(checked > 600);
     std::remove(out.c_str());
