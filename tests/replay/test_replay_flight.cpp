@@ -84,6 +84,14 @@ void write_file(const std::string& path, const std::string& text) {
   f << text;
 }
 
+/// The state topics of a ulog2csv folder: vehicle_status (one sample at 1 s, `arming_state`) and
+/// vehicle_land_detected (`land_rows`: "timestamp,landed,maybe_landed" rows).
+void write_state(const std::string& dir, int arming_state, const std::string& land_rows) {
+  write_file(dir + "/log_vehicle_status_0.csv",
+             "timestamp,arming_state,nav_state\n1000000," + std::to_string(arming_state) + ",0\n");
+  write_file(dir + "/log_vehicle_land_detected_0.csv", "timestamp,landed,maybe_landed\n" + land_rows);
+}
+
 }  // namespace
 
 TEST_CASE("rcac-replay --rcac-config gives the flown rate gains bit for bit", "[replay][flight]") {
@@ -190,14 +198,12 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
     write_file(dir + "/log_vehicle_torque_setpoint_0.csv", q.str());
   }
   SECTION("a bench log (disarmed or landed throughout) is refused") {
-    write_file(dir + "/log_vehicle_status_0.csv", "timestamp,arming_state,nav_state\n1000000,1,0\n");
-    write_file(dir + "/log_vehicle_land_detected_0.csv", "timestamp,landed,maybe_landed\n1000000,0,0\n");
+    write_state(dir, 1, "1000000,0,0\n");  // disarmed
     auto r = run("--rcac-config " + cfg + " rate.pitch " + dir + " --u-prev total");
     CHECK(r.status == 2);
     CHECK(r.err.find("no armed-and-flying samples") != std::string::npos);
     CHECK(r.out.empty());
-    write_file(dir + "/log_vehicle_status_0.csv", "timestamp,arming_state,nav_state\n1000000,2,0\n");
-    write_file(dir + "/log_vehicle_land_detected_0.csv", "timestamp,landed,maybe_landed\n1000000,1,0\n");
+    write_state(dir, 2, "1000000,1,0\n");  // armed, landed throughout
     r = run("--rcac-config " + cfg + " rate.pitch " + dir + " --u-prev total");
     CHECK(r.status == 2);
     CHECK(r.err.find("no armed-and-flying samples") != std::string::npos);
@@ -208,9 +214,7 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
   }
   SECTION("zero-order hold onto the rate loop's grid, a new segment after the gap") {
     // Armed throughout, landed until 0.1 s after the start.
-    write_file(dir + "/log_vehicle_status_0.csv", "timestamp,arming_state,nav_state\n1000000,2,0\n");
-    write_file(dir + "/log_vehicle_land_detected_0.csv",
-               "timestamp,landed,maybe_landed\n1000000,1,0\n1100000,0,0\n");
+    write_state(dir, 2, "1000000,1,0\n1100000,0,0\n");
     const std::string out = temp_path("grid.csv");
     const auto r = run("--rcac-config " + cfg + " rate.pitch " + dir + " --u-prev total --rate-hz 400 -o " + out);
     INFO(r.err);
@@ -233,12 +237,15 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
         in = false;
         continue;
       }
+      const bool first = !in;
       if (!in) ++segment;
       in = true;
       REQUIRE(row < tab.rows.size());
       CHECK(static_cast<long long>(tab.rows[row][tab.col("timestamp")]) == t);
       CHECK(same(tab.rows[row][tab.col("segment")], segment));
       CHECK(same(tab.rows[row][tab.col("e")], setp(sp_t[s]) - gyro(gyro_t[g])));
+      // u_prev: the torque held at the previous grid point, 0 at a segment's start (a reset).
+      CHECK(same(tab.rows[row][tab.col("u_prev")], first ? 0.0 : 0.01));
       ++row;
       ++checked;
     }
@@ -247,9 +254,35 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
     CHECK(checked > 600);
     std::remove(out.c_str());
   }
-  SECTION("conflicting and misplaced flags are refused") {
-    write_file(dir + "/log_vehicle_status_0.csv", "timestamp,arming_state\n1000000,2\n");
+  SECTION("an older release's topics: vehicle_attitude, actuator_controls_0, actuator_armed") {
+    for (const char* t : {"vehicle_angular_velocity", "vehicle_torque_setpoint"})
+      std::remove((dir + "/log_" + t + "_0.csv").c_str());
+    std::ostringstream att, act;
+    att << "timestamp,rollspeed,pitchspeed,yawspeed\n";
+    for (std::size_t i = 0; i < gyro_t.size(); ++i) att << gyro_t[i] << ",0," << gyro(gyro_t[i]) << ",0\n";
+    // No thrust for the first 0.5 s: armed and not landed, but not flying.
+    act << "timestamp,control[0],control[1],control[2],control[3]\n";
+    for (long long t = t0; t <= t0 + 2000000; t += 10000) act << t << ",0,0.02,0," << (t < t0 + 500000 ? 0 : 0.6) << "\n";
+    write_file(dir + "/log_vehicle_attitude_0.csv", att.str());
+    write_file(dir + "/log_actuator_controls_0_0.csv", act.str());
+    write_file(dir + "/log_actuator_armed_0.csv", "timestamp,armed\n1000000,1\n");
     write_file(dir + "/log_vehicle_land_detected_0.csv", "timestamp,landed\n1000000,0\n");
+    const std::string out = temp_path("old.csv");
+    const auto r = run("--rcac-config " + cfg + " rate.pitch " + dir + " --u-prev total --rate-hz 400 -o " + out);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK(r.err.find("vehicle_attitude pitchspeed") != std::string::npos);
+    CHECK(r.err.find("actuator_controls_0 control[1]") != std::string::npos);
+    CHECK(r.err.find("actuator_armed armed") != std::string::npos);
+    CHECK(r.err.find("actuator_controls_0 control[3] > 0") != std::string::npos);
+    const Table tab = read_table(out);
+    REQUIRE(!tab.rows.empty());
+    CHECK(static_cast<long long>(tab.rows.front()[0]) >= t0 + 500000);
+    CHECK(same(tab.rows[1][tab.col("u_prev")], 0.02));
+    std::remove(out.c_str());
+  }
+  SECTION("conflicting and misplaced flags are refused") {
+    write_state(dir, 2, "1000000,0,0\n");
     auto r = run("--rcac-config " + cfg + " rate.pitch " + dir + " --p0 1");
     CHECK(r.status == 2);
     CHECK(r.err.find("--p0: not with --rcac-config") != std::string::npos);
