@@ -2,10 +2,12 @@
 // flown augmentation over its armed-and-flying segments.
 #include "flown.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -158,6 +160,7 @@ int run(const Options& o, const FlownOptions& f, int axis, const quadcopter::Rca
   RowWriter out(o.output);
   out.text("timestamp,segment,e,z,u_prev,u,theta_0,theta_1,status");
   out.end_row();
+  // ht and hu are only read when their topic exists (else they hold the set-point, unused).
   Hold hm(meas.series), hs(sp.series), ha(armed.series), hl(landed.series), ht(have_thrust ? thrust.series : sp.series),
       hu(have_up ? up.series : sp.series);
   std::vector<Hold*> holds{&hm, &hs};

@@ -279,7 +279,19 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
     REQUIRE(!tab.rows.empty());
     CHECK(static_cast<long long>(tab.rows.front()[0]) >= t0 + 500000);
     CHECK(same(tab.rows[1][tab.col("u_prev")], 0.02));
+    // --u-prev column names the same field: the same replay.
+    const std::string out2 = temp_path("old_column.csv");
+    const auto c = run("--rcac-config " + cfg + " rate.pitch " + dir +
+                       " --u-prev column --u-prev-column actuator_controls_0:control[1] --rate-hz 400 -o " + out2);
+    REQUIRE(c.status == 0);
+    CHECK(c.err.find("u_prev: column actuator_controls_0 control[1]") != std::string::npos);
+    std::ifstream a1(out), a2(out2);
+    std::stringstream s1, s2;
+    s1 << a1.rdbuf();
+    s2 << a2.rdbuf();
+    CHECK(s1.str() == s2.str());
     std::remove(out.c_str());
+    std::remove(out2.c_str());
   }
   SECTION("conflicting and misplaced flags are refused") {
     write_state(dir, 2, "1000000,0,0\n");
