@@ -21,8 +21,8 @@ const char* const kHeaders[kTopics] = {
     "timestamp,timestamp_sample,xyz[0],xyz[1],xyz[2]",
     "timestamp,arming_state",
     "timestamp,landed",
-    "timestamp,u[0],u[1],u[2],u_applied[0],u_applied[1],u_applied[2],theta[0],theta[1],theta[2],"
-    "theta[3],theta[4],theta[5]"};
+    ("timestamp,u[0],u[1],u[2],u_applied[0],u_applied[1],u_applied[2],theta[0],theta[1],theta[2],"
+     "theta[3],theta[4],theta[5]")};
 }  // namespace
 
 const std::vector<std::string>& px4_log_topics() {

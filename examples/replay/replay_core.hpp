@@ -28,6 +28,8 @@
 //   RowWriter    buffered output rows (numbers, then a word), to a spool of stdout or an OutputFile;
 //   SisoFormat   the row format above: its columns from the header, and the replay loop.
 // The MIMO format (mimo_format.hpp) is a second format over the same reader and writer.
+// A flight log (a folder of ulog2csv files, --rcac-config) is read by flight_log.hpp and replayed
+// with the flown configuration by flown.hpp (docs/replay.md).
 #pragma once
 
 #include <algorithm>
