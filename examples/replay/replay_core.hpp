@@ -28,6 +28,8 @@
 //   RowWriter    buffered output rows (numbers, then a word), to a spool of stdout or an OutputFile;
 //   SisoFormat   the row format above: its columns from the header, and the replay loop.
 // The MIMO format (mimo_format.hpp) is a second format over the same reader and writer.
+// A flight log (a folder of ulog2csv files, --rcac-config) is read by flight_log.hpp and replayed
+// with the flown configuration by flown.hpp (docs/replay.md).
 #pragma once
 
 #include <algorithm>
@@ -97,7 +99,7 @@ class LineReader {
     if (path == "-") {
       f_ = stdin;
     } else {
-      if (rcac_examples::is_directory(path)) fail(path + ": is a folder, not a CSV log");
+      if (rcac_examples::is_directory(path)) fail(path + ": is a folder, not a CSV log (a folder of ulog2csv files is a flight log: --rcac-config FILE LOOP.AXIS)");
       f_ = std::fopen(path.c_str(), "rb");
       if (f_ == nullptr) fail(path + ": cannot open file: " + std::strerror(errno));
       owned_ = true;
