@@ -3,12 +3,17 @@
 // to_string/from_string and its alias; every described field's default lies in its bounds (checked
 // here by explicit comparisons, not through Bounds::contains); validate() rejects a value just
 // outside each finite end of each bound, and +-inf and NaN where not admitted, naming the field's
-// full path, and accepts a value just inside; every path is distinct.
+// full path, and accepts a value just inside; every path is distinct. The simulator's structs
+// (wind, sensors, faults, vehicle changes, mission, Hilbert waypoints) besides: each member reached
+// once through its description, the description's bounds enforced by the structs' own checks with
+// the same field's name, random values inside every bound accepted by both.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -344,4 +349,299 @@ TEST_CASE("the bounds agree with configure(): a value validate() rejects, config
       }
     });
   }
+}
+
+namespace {
+
+/// The simulator's structs with every cross-field rule of their own checks satisfied and every
+/// fault switched on, so that each field's bound is tested by those checks
+/// (check_own_agrees).
+rcac::vehicle::FaultParams active_faults() {
+  rcac::vehicle::FaultParams f;
+  f.rotor_fault.rotor = 2;
+  f.gyro_lag.axis = 1;
+  f.gyro_lag.samples = 3;
+  f.gyro_burst.sigma = 0.1;
+  f.stuck.channel = rcac::vehicle::SensorChannel::gyro_y;
+  f.nan.channel = rcac::vehicle::SensorChannel::attitude;
+  return f;
+}
+
+/// The struct's own check (validate(), or the configure() that checks it) on p: the error, whose
+/// parameter names the field without the root.
+rcac::ConfigError own_check(const rcac::vehicle::WindParams& p) { return rcac::vehicle::validate(p); }
+rcac::ConfigError own_check(const rcac::vehicle::SensorParams& p) { return rcac::vehicle::validate(p); }
+rcac::ConfigError own_check(const rcac::vehicle::FaultParams& p) { return rcac::vehicle::validate(p); }
+rcac::ConfigError own_check(const rcac::vehicle::VehicleChange& p) { return rcac::vehicle::validate(p); }
+rcac::ConfigError own_check(const rcac::vehicle::MissionParams<double>& p) {
+  rcac::vehicle::Mission<double, 4> m;
+  const rcac::vehicle::Vec3<double> wp[2] = {{0, 0, -5}, {5, 0, -5}};
+  return m.configure(p, rcac::vehicle::Vec3<double>::Zero(), wp, 2);
+}
+rcac::ConfigError own_check(const rcac::vehicle::HilbertParams<double>& p) {
+  std::vector<rcac::vehicle::Vec3<double>> out(4096);
+  int n = 0;
+  return rcac::vehicle::hilbert_waypoints(p, out.data(), int(out.size()), n);
+}
+
+/// Every value the description rejects (just outside each bound, +-inf and NaN where not admitted,
+/// an enumeration off its table) is rejected by the struct's own check too, naming the same field
+/// (`prefix` + its path: the own checks of VehicleChange say "change.").
+template <class P>
+void check_own_agrees(const P& base, const char* prefix) {
+  REQUIRE_FALSE(own_check(base));
+  REQUIRE_FALSE(sc::validate(base));
+  int tested = 0;
+  sc::for_each_field(base, [&](const auto& at, const char*, const auto& value, const sc::Field& f) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(value)>>;
+    const std::string path = at.c_str();
+    const auto expect = [&](const P& p, const std::string& what) {
+      INFO(path << " = " << what);
+      REQUIRE(sc::validate(p));
+      const auto e = own_check(p);
+      CHECK(e);
+      CHECK(std::string(e.parameter) == prefix + path);
+      ++tested;
+    };
+    if constexpr (std::is_arithmetic<T>::value && !std::is_same<T, bool>::value) {
+      for (double x : outside_values<T>(f.bounds, std::is_integral<T>::value)) {
+        P p = base;
+        set_field(p, path, x);
+        expect(p, std::to_string(x));
+      }
+    } else if constexpr (sc::is_eigen<T>::value) {
+      for (double x : outside_values<typename T::Scalar>(f.bounds, false)) {
+        P p = base;
+        set_field(p, path, x);
+        expect(p, std::to_string(x));
+      }
+    } else if constexpr (std::is_enum<T>::value) {
+      P p = base;
+      sc::for_each_field(p, [&](const auto& at2, const char*, auto& v2, const sc::Field&) {
+        using T2 = std::remove_cv_t<std::remove_reference_t<decltype(v2)>>;
+        if constexpr (std::is_same<T2, T>::value) {
+          if (path == at2.c_str()) v2 = static_cast<T>(97);  // no enumerator
+        }
+      });
+      expect(p, "97");
+    }
+  });
+  CHECK(tested > 0);
+}
+
+/// Random values inside every field's bounds (an infinite end replaced by +-1e3 from the other, or
+/// from 0), enumerations drawn from their tables, switches at random: validate() accepts each draw.
+/// `fix` then restores the rules between fields, after which the own check accepts it too.
+template <class P, class Fix>
+void check_random_inside(const P& defaults, Fix fix, const char* root) {
+  std::mt19937_64 rng(20261223);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto draw = [&](const sc::Bounds& b, bool integer) {
+    double lo = std::isfinite(b.min) ? b.min : (std::isfinite(b.max) ? b.max - 1e3 : -1e3);
+    double hi = std::isfinite(b.max) ? b.max : lo + 2e3;
+    if (integer) {
+      const double l = b.min_open ? std::floor(lo) + 1 : std::ceil(lo);
+      const double h = b.max_open ? std::ceil(hi) - 1 : std::floor(hi);
+      return std::floor(l + unit(rng) * (h - l + 1 - 1e-9));
+    }
+    double x = lo + unit(rng) * (hi - lo);
+    if ((b.min_open && !(x > b.min)) || (b.max_open && !(x < b.max))) x = 0.5 * (lo + hi);
+    return x;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    P p = defaults;
+    sc::for_each_field(p, [&](const auto&, const char*, auto& value, const sc::Field& f) {
+      using T = std::remove_cv_t<std::remove_reference_t<decltype(value)>>;
+      if constexpr (std::is_same<T, bool>::value) {
+        value = unit(rng) < 0.5;
+      } else if constexpr (std::is_enum<T>::value) {
+        const auto& table = enum_names(value);
+        value = table[std::size_t(unit(rng) * double(std::size(table))) % std::size(table)].value;
+      } else if constexpr (std::is_integral<T>::value) {
+        if (std::is_unsigned<T>::value)
+          value = static_cast<T>(rng());  // a seed: any value
+        else
+          value = static_cast<T>(draw(f.bounds, true));
+      } else if constexpr (std::is_floating_point<T>::value) {
+        value = static_cast<T>(draw(f.bounds, false));
+      } else {
+        for (Eigen::Index i = 0; i < value.size(); ++i) value(i) = draw(f.bounds, false);
+      }
+    });
+    const auto bad = sc::validate(p, root);
+    INFO("trial " << trial << ": " << bad.path.c_str() << ": " << bad.error.message);
+    REQUIRE_FALSE(bad);
+    fix(p);
+    const auto own = own_check(p);
+    INFO(own.parameter << ": " << own.message);
+    REQUIRE_FALSE(own);
+  }
+}
+
+/// Equal (no == on floating point: -Wfloat-equal): neither is less than the other.
+bool eq(double a, double b) { return !(a < b) && !(b < a); }
+template <class A, class B>
+bool eq(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  return a.size() == b.size() && (a - b).cwiseAbs().maxCoeff() <= 0.0;
+}
+
+void order_window(double& start, double& end) {
+  if (end < start) std::swap(start, end);
+}
+
+}  // namespace
+
+TEST_CASE("the simulator's descriptions: defaults in bounds, each bound enforced with the full path") {
+  namespace rv = rcac::vehicle;
+  check_struct(rv::WindParams{}, {"mean", "gust_std", "gust_time_constant", "seed"});
+  check_struct(rv::SensorParams{}, {"gyro_noise", "gyro_bias", "attitude_noise", "position_noise",
+                                    "velocity_noise", "acceleration_noise", "seed"});
+  check_struct(rv::FaultParams{}, {"rotor_fault.rotor", "rotor_fault.beta", "rotor_fault.start_time",
+                                   "dropout.start_time", "dropout.end_time", "gyro_burst.sigma",
+                                   "gyro_burst.start_time", "gyro_burst.end_time", "gyro_spike.axis",
+                                   "gyro_spike.value", "gyro_spike.time", "gyro_spike.samples", "stuck.channel",
+                                   "stuck.start_time", "stuck.end_time", "nan.channel", "nan.start_time",
+                                   "nan.end_time", "bias_step.bias", "bias_step.time", "gyro_scale.error",
+                                   "gyro_scale.time", "gyro_lag.axis", "gyro_lag.samples", "gyro_lag.start_time",
+                                   "gyro_lag.end_time", "attitude_bias.angle", "attitude_bias.time", "seed"});
+  check_struct(active_faults(), {});
+  check_struct(rv::VehicleChange{}, {"mass_scale", "inertia_scale", "com_offset", "motor_time_constant_scale",
+                                     "rotor_loss.rotor", "rotor_loss.loss", "rotor_loss.time", "battery_sag.loss",
+                                     "battery_sag.start_time", "battery_sag.end_time"});
+  check_struct(rv::MissionParams<double>{}, {"cruise_speed", "climb_speed", "descent_speed", "max_acceleration",
+                                             "yaw", "takeoff", "land"});
+  check_struct(rv::MissionParams<float>{}, {"cruise_speed"});
+  check_struct(rv::HilbertParams<double>{}, {"order", "spacing", "altitude", "origin"});
+  // Field counts: every member of each struct is described once (a member added without a
+  // description shows here as a count that no longer matches the struct's documented members).
+  CHECK(fields_of(rv::WindParams{}).size() == 4);
+  CHECK(fields_of(rv::SensorParams{}).size() == 7);
+  CHECK(fields_of(rv::FaultParams{}).size() == 29);
+  CHECK(fields_of(rv::VehicleChange{}).size() == 10);
+  CHECK(fields_of(rv::MissionParams<double>{}).size() == 7);
+  CHECK(fields_of(rv::HilbertParams<double>{}).size() == 4);
+  // The full path with a root, as the program's sections name them.
+  rv::SensorParams s;
+  s.gyro_noise = -0.1;
+  auto bad = sc::validate(s, "sensors");
+  REQUIRE(bad);
+  CHECK(std::string(bad.path.c_str()) == "sensors.gyro_noise");
+  CHECK(std::string(bad.error.message) == "must be >= 0");
+  rv::FaultParams f;
+  f.gyro_scale.error << 0.1, -1.0, 0.0;
+  bad = sc::validate(f, "faults");
+  REQUIRE(bad);
+  CHECK(std::string(bad.path.c_str()) == "faults.gyro_scale.error[1]");
+  CHECK(std::string(bad.error.message) == "must be > -1");
+  rv::VehicleChange c;
+  c.battery_sag.loss = 1.0;
+  bad = sc::validate(c, "change");
+  REQUIRE(bad);
+  CHECK(std::string(bad.path.c_str()) == "change.battery_sag.loss");
+  rv::WindParams w;
+  w.gust_time_constant = 0.0;
+  bad = sc::validate(w, "wind");
+  REQUIRE(bad);
+  CHECK(std::string(bad.path.c_str()) == "wind.gust_time_constant");
+  CHECK(bad.error.code == rcac::ErrorCode::not_positive);
+}
+
+TEST_CASE("the simulator's descriptions visit every member once: each value lands in its own member") {
+  // Every entry set through the description to its own value; then each member read by name.
+  namespace rv = rcac::vehicle;
+  double x = 0.0;
+  const auto fill = [&](auto& p) {
+    sc::for_each_field(p, [&](const auto&, const char*, auto& v, const sc::Field&) {
+      using T = std::remove_cv_t<std::remove_reference_t<decltype(v)>>;
+      if constexpr (sc::is_eigen<T>::value) {
+        for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = (x += 1.0);
+      } else if constexpr (std::is_same<T, bool>::value) {
+        v = !v;
+      } else if constexpr (std::is_enum<T>::value) {
+        v = static_cast<T>(static_cast<int>(v) + 3);
+      } else {
+        v = static_cast<T>(x += 1.0);
+      }
+    });
+  };
+  rv::FaultParams f;
+  fill(f);
+  CHECK(f.rotor_fault.rotor == 1);
+  CHECK(eq(f.rotor_fault.beta, 2));
+  CHECK(eq(f.rotor_fault.start_time, 3));
+  CHECK((eq(f.dropout.start_time, 4) && eq(f.dropout.end_time, 5)));
+  CHECK((eq(f.gyro_burst.sigma, 6) && eq(f.gyro_burst.start_time, 7) && eq(f.gyro_burst.end_time, 8)));
+  CHECK((f.gyro_spike.axis == 9 && eq(f.gyro_spike.value, 10) && eq(f.gyro_spike.time, 11) && f.gyro_spike.samples == 12));
+  CHECK((f.stuck.channel == rv::SensorChannel::gyro_z && eq(f.stuck.start_time, 13) && eq(f.stuck.end_time, 14)));
+  CHECK((f.nan.channel == rv::SensorChannel::gyro_z && eq(f.nan.start_time, 15) && eq(f.nan.end_time, 16)));
+  CHECK((eq(f.bias_step.bias, rv::Vec3<double>(17, 18, 19)) && eq(f.bias_step.time, 20)));
+  CHECK((eq(f.gyro_scale.error, rv::Vec3<double>(21, 22, 23)) && eq(f.gyro_scale.time, 24)));
+  CHECK((f.gyro_lag.axis == 25 && f.gyro_lag.samples == 26 && eq(f.gyro_lag.start_time, 27) && eq(f.gyro_lag.end_time, 28)));
+  CHECK((eq(f.attitude_bias.angle, rv::Vec3<double>(29, 30, 31)) && eq(f.attitude_bias.time, 32)));
+  CHECK(f.seed == 33u);
+  x = 0.0;
+  rv::VehicleChange c;
+  fill(c);
+  CHECK(eq(c.mass_scale, 1));
+  CHECK(eq(c.inertia_scale, rv::Vec3<double>(2, 3, 4)));
+  CHECK(eq(c.com_offset, Eigen::Vector2d(5, 6)));
+  CHECK(eq(c.motor_time_constant_scale, 7));
+  CHECK((c.rotor_loss.rotor == 8 && eq(c.rotor_loss.loss, 9) && eq(c.rotor_loss.time, 10)));
+  CHECK((eq(c.battery_sag.loss, 11) && eq(c.battery_sag.start_time, 12) && eq(c.battery_sag.end_time, 13)));
+  x = 0.0;
+  rv::SensorParams s;
+  fill(s);
+  CHECK((eq(s.gyro_noise, 1) && eq(s.gyro_bias, rv::Vec3<double>(2, 3, 4)) && eq(s.attitude_noise, 5)));
+  CHECK((eq(s.position_noise, 6) && eq(s.velocity_noise, 7) && eq(s.acceleration_noise, 8) && s.seed == 9u));
+  x = 0.0;
+  rv::WindParams w;
+  fill(w);
+  CHECK((eq(w.mean, rv::Vec3<double>(1, 2, 3)) && eq(w.gust_std, rv::Vec3<double>(4, 5, 6))));
+  CHECK((eq(w.gust_time_constant, 7) && w.seed == 8u));
+  x = 0.0;
+  rv::MissionParams<float> m;
+  fill(m);
+  CHECK((eq(m.cruise_speed, 1) && eq(m.climb_speed, 2) && eq(m.descent_speed, 3)));
+  CHECK((eq(m.max_acceleration, 4) && eq(m.yaw, 5) && !m.takeoff && !m.land));
+  x = 0.0;
+  rv::HilbertParams<double> h;
+  fill(h);
+  CHECK((h.order == 1 && eq(h.spacing, 2) && eq(h.altitude, 3) && eq(h.origin, rv::Vec3<double>(4, 5, 6))));
+}
+
+TEST_CASE("the simulator's descriptions agree with the structs' own checks") {
+  namespace rv = rcac::vehicle;
+  check_own_agrees(rv::WindParams{}, "");
+  check_own_agrees(rv::SensorParams{}, "");
+  check_own_agrees(active_faults(), "");
+  rv::VehicleChange c;
+  c.rotor_loss.rotor = 1;
+  c.battery_sag.loss = 0.1;
+  c.battery_sag.end_time = 10.0;
+  check_own_agrees(c, "change.");
+  check_own_agrees(rv::MissionParams<double>{}, "");
+  check_own_agrees(rv::HilbertParams<double>{}, "");
+}
+
+TEST_CASE("the simulator's descriptions accept random values inside every bound") {
+  namespace rv = rcac::vehicle;
+  const auto none = [](auto&) {};
+  check_random_inside(rv::WindParams{}, none, "wind");
+  check_random_inside(rv::SensorParams{}, none, "sensors");
+  check_random_inside(rv::FaultParams{}, [](rv::FaultParams& f) {
+    // The rules between fields: windows ordered, a lag of >= 1 sample when it has an axis, the
+    // attitude bias's norm below pi.
+    order_window(f.dropout.start_time, f.dropout.end_time);
+    order_window(f.gyro_burst.start_time, f.gyro_burst.end_time);
+    order_window(f.stuck.start_time, f.stuck.end_time);
+    order_window(f.nan.start_time, f.nan.end_time);
+    order_window(f.gyro_lag.start_time, f.gyro_lag.end_time);
+    if (f.gyro_lag.samples < 1) f.gyro_lag.samples = 1;
+    if (f.attitude_bias.angle.norm() >= 3.14) f.attitude_bias.angle *= 3.0 / f.attitude_bias.angle.norm();
+  }, "faults");
+  check_random_inside(rv::VehicleChange{}, [](rv::VehicleChange& c) {
+    if (!(c.battery_sag.end_time > c.battery_sag.start_time)) c.battery_sag.end_time = c.battery_sag.start_time + 1.0;
+  }, "change");
+  check_random_inside(rv::MissionParams<double>{}, none, "mission");
+  check_random_inside(rv::HilbertParams<double>{}, none, "hilbert");
 }

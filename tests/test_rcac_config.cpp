@@ -7,7 +7,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <functional>
+#include <iterator>
+#include <map>
+#include <sstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -447,4 +451,161 @@ TEST_CASE("an augmentation's parameters reach the other precision field by field
   // Every value distinct, so that two fields swapped would show.
   CHECK(d.updater.rz < d.updater.ru);
   CHECK(d.gate.hold != d.updater.warmup);
+}
+
+namespace {
+
+/// The lines of a PX4 parameter file: name -> (value, type); a name written twice fails.
+std::map<std::string, std::pair<std::string, int>> px4_lines_of(const std::string& text) {
+  std::map<std::string, std::pair<std::string, int>> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream f(line);
+    std::string vehicle, component, name, value, type;
+    REQUIRE(std::getline(f, vehicle, '\t'));
+    REQUIRE(std::getline(f, component, '\t'));
+    REQUIRE(std::getline(f, name, '\t'));
+    REQUIRE(std::getline(f, value, '\t'));
+    REQUIRE(std::getline(f, type, '\t'));
+    INFO(line);
+    CHECK(vehicle == "1");
+    CHECK(component == "1");
+    CHECK(out.count(name) == 0);
+    out[name] = {value, std::stoi(type)};
+  }
+  return out;
+}
+
+/// Equal bit for bit (no == on floating point: -Wfloat-equal).
+bool same_float(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// `pattern` with '#' replaced by `index` (written here again: the test's own reading of
+/// `rcac::schema::Px4Name`).
+std::string expand_px4(const char* pattern, long index) {
+  std::string s(pattern);
+  const auto hash = s.find('#');
+  return hash == std::string::npos ? s : s.substr(0, hash) + std::to_string(index) + s.substr(hash + 1);
+}
+
+}  // namespace
+
+TEST_CASE("every field of the description with a PX4 name is written, once, with its own value") {
+  // Every entry of every loop set to its own value (one per loop: the PX4 set keeps one per loop;
+  // infinite bounds among them), P0 = c I, the deadzone on the pitch rate axis only. Then each
+  // field with a PX4 name (per loop: each loop's first axis, the rate loop without the vehicle's
+  // fields; per vehicle: the pitch rate axis) must be in the file with its value, and the file
+  // must hold nothing else.
+  auto h = *quadcopter::default_rcac_config();
+  double x = 0.0;
+  int counter = 0;
+  const auto fill = [&](auto& a, bool pitch_rate) {
+    rcac::schema::for_each_field(a, [&](const auto& path, const char*, auto& v, const rcac::schema::Field& f) {
+      using T = std::remove_cv_t<std::remove_reference_t<decltype(v)>>;
+      if constexpr (rcac::schema::is_eigen<T>::value) {
+        if (f.shape == rcac::schema::Shape::spd) {
+          v.setIdentity();
+          v *= typename T::Scalar((x += 0.375) / 7.0);
+        } else {
+          for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = (x += 0.375) / 7.0;
+          if (std::string(path.c_str()) == "protection.projection.lower") v(0) = -std::numeric_limits<double>::infinity();
+        }
+      } else if constexpr (std::is_same<T, bool>::value) {
+        v = (++counter % 3) != 0;
+      } else if constexpr (std::is_enum<T>::value) {
+        if constexpr (std::is_same<T, rcac::DeadzoneKind>::value)
+          v = pitch_rate ? rcac::DeadzoneKind::cubic : rcac::DeadzoneKind::none;
+        else
+          v = static_cast<T>(++counter % 2);
+      } else if constexpr (std::is_integral<T>::value) {
+        v = 3 + ++counter;
+      } else {
+        v = std::string(path.c_str()) == "protection.covariance_bound.max" ? std::numeric_limits<double>::infinity()
+                                                                          : (x += 0.375) / 7.0;
+      }
+    });
+  };
+  const auto fill_loop = [&](auto& axes, int loop) {
+    const double x0 = x;
+    const int c0 = counter;
+    for (std::size_t i = 0; i < 3; ++i) {
+      x = x0;  // the same values on every axis of a loop
+      counter = c0;
+      fill(axes[i], loop == 3 && i == 1);
+    }
+  };
+  fill_loop(h.params.position, 0);
+  fill_loop(h.params.velocity, 1);
+  fill_loop(h.params.attitude, 2);
+  fill_loop(h.params.rate, 3);
+  // The pitch rate axis's deadzone maps: values of its own (the vehicle's parameters).
+  h.params.rate[1].deadzone.hard.s = 0.123;
+  h.params.rate[1].deadzone.cubic.s1 = 0.234;
+  h.params.rate[1].deadzone.smooth.s2 = 0.345;
+  h.params.rate[1].deadzone_in_cost = !h.params.rate[0].deadzone_in_cost;
+
+  const auto lines = px4_lines_of(quadcopter::px4_params_text(h));
+  std::size_t expected = 0;
+  const auto expect = [&](const std::string& name, const auto& value) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(value)>>;
+    ++expected;
+    INFO(name);
+    const auto it = lines.find(name);
+    REQUIRE(it != lines.end());
+    if constexpr (std::is_floating_point<T>::value) {
+      CHECK(it->second.second == 9);
+      const float want = std::isinf(value) ? std::copysign(std::numeric_limits<float>::max(), float(value)) : float(value);
+      CHECK(same_float(std::strtof(it->second.first.c_str(), nullptr), want));
+    } else {
+      CHECK(it->second.second == 6);
+      CHECK(std::stol(it->second.first) == static_cast<long>(value));
+    }
+  };
+  const auto walk = [&](const auto& a, const std::string& prefix, bool per_vehicle, bool rate_loop) {
+    rcac::schema::for_each_field(a, [&](const auto&, const char*, const auto& v, const rcac::schema::Field& f) {
+      using T = std::remove_cv_t<std::remove_reference_t<decltype(v)>>;
+      const char* name = per_vehicle ? f.px4.vehicle : (rate_loop && f.px4.vehicle ? nullptr : f.px4.loop);
+      if (name == nullptr) return;
+      if constexpr (rcac::schema::is_eigen<T>::value) {
+        if (f.shape == rcac::schema::Shape::spd)
+          expect(prefix + expand_px4(name, f.px4.first_index), v(0, 0));
+        else
+          for (Eigen::Index i = 0; i < v.size(); ++i) expect(prefix + expand_px4(name, long(i) + f.px4.first_index), v(i));
+      } else {
+        expect(prefix + name, v);
+      }
+    });
+  };
+  walk(h.params.position[0], "MPC_RCAC_POS_", false, false);
+  walk(h.params.velocity[0], "MPC_RCAC_VEL_", false, false);
+  walk(h.params.attitude[0], "MPC_RCAC_ATT_", false, false);
+  walk(h.params.rate[0], "MPC_RCAC_RAT_", false, true);
+  walk(h.params.rate[1], "MPC_RCAC_", true, false);
+  CHECK(lines.size() == expected);
+  CHECK(expected > 100);  // 4 loops of about 30 and the deadzone's 8
+  // Two fields spot-checked against the struct, by name (not through the description).
+  CHECK(same_float(std::strtof(lines.at("MPC_RCAC_VEL_RZ").first.c_str(), nullptr), float(h.params.velocity[0].updater.rz)));
+  CHECK(lines.at("MPC_RCAC_DZ_K").first == "2");
+  CHECK(lines.at("MPC_RCAC_DZ2_S1").first == "0.234");
+  CHECK(lines.at("MPC_RCAC_ATT_PL0").first == "-3.4028235e+38");
+}
+
+TEST_CASE("every field of an augmentation has a PX4 name, but the regressor's dt and the gate") {
+  // A field added to the description must be given a PX4 name or be added here, knowingly.
+  rcac::vehicle::RateRcac<double>::Params p;
+  rcac::schema::for_each_field(p, [&](const auto& path, const char*, const auto&, const rcac::schema::Field& f) {
+    const std::string s = path.c_str();
+    INFO(s);
+    const bool exported = f.px4.loop != nullptr || f.px4.vehicle != nullptr;
+    CHECK(exported == !(s == "regressor.dt" || s.rfind("gate.", 0) == 0));
+  });
+}
+
+TEST_CASE("the committed PX4 export of the tuned set is what the program writes") {
+  const std::string dir = std::string(RCAC_SOURCE_DIR) + "/docs/tuning/";
+  std::ifstream params(dir + "best.px4.params", std::ios::binary);
+  REQUIRE(params);
+  const std::string committed((std::istreambuf_iterator<char>(params)), std::istreambuf_iterator<char>());
+  CHECK(quadcopter::px4_params_text(*quadcopter::read_rcac_config(dir + "best.json")) == committed);
 }

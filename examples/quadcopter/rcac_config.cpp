@@ -2,6 +2,7 @@
 // parameter export (rcac_config.hpp; docs/tuning.md).
 #include "rcac_config.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -572,27 +573,94 @@ std::vector<std::pair<std::string, std::string>> field_bytes(const P& a) {
   return out;
 }
 
-/// One line of a QGroundControl parameter file: vehicle 1, component 1, name, value, type
-/// (6: INT32, 9: REAL32). REAL32 values in the shortest form that reads back to the same float.
-struct Px4Writer {
-  std::string out;
-  void real(const std::string& name, double v) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, float(v));
-    line(name, std::string(buf, r.ptr), 9);
-  }
-  void integer(const std::string& name, long v) { line(name, std::to_string(v), 6); }
-  void line(const std::string& name, const std::string& value, int type) {
-    if (name.size() > 16) throw std::logic_error("PX4 parameter name longer than 16: " + name);
-    out += "1\t1\t" + name + "\t" + value + "\t" + std::to_string(type) + "\n";
-  }
+/// The rate loop's pitch axis: the axis whose deadzone the PX4 set holds (its per-vehicle
+/// parameters, Px4Name::vehicle).
+constexpr int kPx4VehicleLoop = 3;
+constexpr std::size_t kPx4VehicleAxis = 1;
+
+/// One line of a QGroundControl parameter file (vehicle 1, component 1, name, value, type) with
+/// its place: the per-loop parameters of a loop are sorted by (order, entry index), the order of
+/// the description breaking ties.
+struct Px4Line {
+  int order;
+  long index;
+  std::string text;
 };
+
+/// The value of one entry as a PX4 parameter: INT32 (type 6) for switches, enumerations (their
+/// value) and integers; REAL32 (type 9) for numbers, in the shortest form that reads back to the
+/// same float, an infinite bound as the largest float.
+template <class T>
+std::pair<std::string, int> px4_value(const T& v) {
+  if constexpr (std::is_same<T, bool>::value) {
+    return {v ? "1" : "0", 6};
+  } else if constexpr (std::is_enum<T>::value) {
+    return {std::to_string(long(v)), 6};
+  } else if constexpr (std::is_integral<T>::value) {
+    return {std::to_string(long(v)), 6};
+  } else {
+    const double big = double(std::numeric_limits<float>::max());
+    const double x = std::isfinite(double(v)) ? double(v) : (v > 0 ? big : -big);
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, float(x));
+    return {std::string(buf, r.ptr), 9};
+  }
+}
+
+/// `pattern` with '#' replaced by `index`.
+std::string px4_name(const char* pattern, long index) {
+  std::string out;
+  for (const char* c = pattern; *c != '\0'; ++c) out += *c == '#' ? std::to_string(index) : std::string(1, *c);
+  return out;
+}
+
+/// The PX4 lines of augmentation `a`'s fields, walking its description: with `prefix`
+/// ("MPC_RCAC_RAT_") the per-loop parameters (Px4Name::loop; without those that are the vehicle's
+/// when `vehicle_axis_loop`), with an empty prefix the per-vehicle ones (Px4Name::vehicle).
+template <class A>
+std::vector<Px4Line> px4_lines(const A& a, const std::string& prefix, bool vehicle_axis_loop) {
+  std::vector<Px4Line> lines;
+  rcac::schema::for_each_field(a, [&](const auto& path, const char*, const auto& value, const rcac::schema::Field& f) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(value)>>;
+    const char* suffix = nullptr;
+    std::string head;
+    if (prefix.empty()) {
+      suffix = f.px4.vehicle;
+      head = "MPC_RCAC_";
+    } else if (f.px4.loop != nullptr && !(vehicle_axis_loop && f.px4.vehicle != nullptr)) {
+      suffix = f.px4.loop;
+      head = prefix;
+    }
+    if (suffix == nullptr) return;
+    const auto add = [&](long index, const auto& entry) {
+      const std::string name = head + px4_name(suffix, index + f.px4.first_index);
+      if (name.size() > 16)
+        throw std::logic_error("PX4 parameter name longer than 16: " + name + " (" + path.c_str() + ")");
+      const auto v = px4_value(entry);
+      lines.push_back({f.px4.order, index, "1\t1\t" + name + "\t" + v.first + "\t" + std::to_string(v.second) + "\n"});
+    };
+    if constexpr (rcac::schema::is_eigen<T>::value) {
+      if (f.shape == rcac::schema::Shape::spd) {
+        add(0, value(0, 0));  // c of c·I (px4_params_text refuses any other P0)
+      } else {
+        if (value.cols() != 1) throw std::logic_error(std::string("a PX4 parameter of a matrix: ") + path.c_str());
+        for (Eigen::Index k = 0; k < value.size(); ++k) add(long(k), value(k));
+      }
+    } else {
+      add(0, value);
+    }
+  });
+  if (!prefix.empty())
+    std::stable_sort(lines.begin(), lines.end(), [](const Px4Line& x, const Px4Line& y) {
+      return x.order != y.order ? x.order < y.order : x.index < y.index;
+    });
+  return lines;
+}
 
 }  // namespace
 
 std::string px4_params_text(const RcacHyperparameters& h) {
-  Px4Writer w;
-  w.out =
+  std::string out =
       "# RCAC hyperparameters of the adaptive autopilot (quadcopter --write-px4-params)\n"
       "# MPC_RCAC_<LOOP>_<FIELD>, LOOP: POS (G_r) VEL (G_v) ATT (G_q) RAT (G_omega), one value\n"
       "# per loop; MPC_RCAC_DZ*: the deadzone of the rate loop's pitch axis (docs/tuning.md)\n"
@@ -606,8 +674,8 @@ std::string px4_params_text(const RcacHyperparameters& h) {
     if (!dt_loop)
       reject(path + ".regressor.dt",
              "PX4 integrates over the loop's measured period: only \"loop\" can be exported");
-    const bool pitch_rate = l == 3 && i == 1;
-    if (!pitch_rate && a.deadzone.kind != rcac::DeadzoneKind::none)
+    const bool vehicle_axis = l == kPx4VehicleLoop && i == kPx4VehicleAxis;
+    if (!vehicle_axis && a.deadzone.kind != rcac::DeadzoneKind::none)
       reject(path + ".deadzone.kind",
              "the PX4 set has a deadzone on the rate loop's pitch axis only");
     const double d = a.updater.p0(0, 0);
@@ -622,75 +690,24 @@ std::string px4_params_text(const RcacHyperparameters& h) {
       else return l == 1 ? copy.params.velocity[0] : copy.params.rate[0];
     }();
     const std::string other = std::string(loop) + "." + axes_of(l)[0];
-    const auto same = [&](bool eq, const char* field) {
-      if (!eq)
-        reject(path + "." + field,
-               "differs from " + other + " (the PX4 set keeps one value per loop)");
-    };
-    // Every field of the description but the regressor's dt (checked above), the deadzone's kind
-    // and maps (the pitch rate axis's only), the placement switches on the pitch rate axis (its
-    // own) and the gate (not in the file).
+    // Every field with a per-loop PX4 name (Px4Name::loop) but, on the pitch rate axis, those
+    // the vehicle's parameters hold (its deadzone placement).
+    std::vector<char> per_loop;
+    rcac::schema::for_each_field(a, [&](const auto&, const char*, const auto&, const rcac::schema::Field& f) {
+      per_loop.push_back(f.px4.loop != nullptr && !(vehicle_axis && f.px4.vehicle != nullptr));
+    });
     const auto mine = field_bytes(a), theirs = field_bytes(first);
-    for (std::size_t k = 0; k < mine.size(); ++k) {
-      const std::string& field = mine[k].first;
-      const bool placement = field == "deadzone.in_cost" || field == "deadzone.in_regressor";
-      if (field == "regressor.dt" || field.rfind("gate.", 0) == 0) continue;
-      if (field.rfind("deadzone.", 0) == 0 && (!placement || pitch_rate)) continue;
-      same(mine[k].second == theirs[k].second, field.c_str());
-    }
+    for (std::size_t k = 0; k < mine.size(); ++k)
+      if (per_loop[k] && mine[k].second != theirs[k].second)
+        reject(path + "." + mine[k].first, "differs from " + other + " (the PX4 set keeps one value per loop)");
   });
   for_each_axis(copy, [&](int l, const char*, std::size_t i, const char*, auto& a, auto*) {
     if (i != 0) return;
-    const std::string p = std::string("MPC_RCAC_") + kPx4Loops[l] + "_";
-    w.integer(p + "EN", a.enabled ? 1 : 0);
-    w.real(p + "P0", a.updater.p0(0, 0));
-    for (Eigen::Index k = 0; k < a.updater.theta0.size(); ++k)
-      w.real(p + "TH" + std::to_string(k), a.updater.theta0(k));
-    w.real(p + "RZ", a.updater.rz);
-    w.real(p + "RU", a.updater.ru);
-    w.real(p + "LAM", a.updater.lambda);
-    for (Eigen::Index k = 0; k < a.updater.filter.size(); ++k)
-      w.real(p + "N" + std::to_string(k + 1), a.updater.filter(k));
-    w.integer(p + "WUP", a.updater.warmup);
-    w.real(p + "IMX", a.regressor.integrator_limit);
-    w.integer(p + "NRM", long(a.normalization.kind));
-    w.real(p + "NMU", a.normalization.mu);
-    w.real(p + "NNU", a.normalization.nu);
-    // Protections: switches (0/1) and values; an infinite bound as the largest float.
-    const auto& q = a.protection;
-    const auto bound = [](double v) {
-      const double big = double(std::numeric_limits<float>::max());
-      return std::isfinite(v) ? v : (v > 0 ? big : -big);
-    };
-    w.integer(p + "SMO", q.sigma_mod ? 1 : 0);
-    w.real(p + "SMS", q.leakage.sigma);
-    w.integer(p + "EMO", q.e_mod ? 1 : 0);
-    w.real(p + "EMS", q.e_modification.sigma);
-    w.integer(p + "PJO", q.projection ? 1 : 0);
-    for (Eigen::Index k = 0; k < q.box.lower.size(); ++k) {
-      w.real(p + "PL" + std::to_string(k), bound(q.box.lower(k)));
-      w.real(p + "PU" + std::to_string(k), bound(q.box.upper(k)));
-    }
-    w.integer(p + "CBO", q.covariance_bound ? 1 : 0);
-    w.real(p + "CBX", bound(q.covariance.max));
-    w.real(p + "CBN", q.covariance.min);
-    w.integer(p + "CBM", long(q.covariance.measure));
-    w.integer(p + "CBA", long(q.covariance.action));
-    if (l != 3) {
-      w.integer(p + "DZC", a.deadzone_in_cost ? 1 : 0);
-      w.integer(p + "DZR", a.deadzone_in_regressor ? 1 : 0);
-    }
+    for (const auto& line : px4_lines(a, std::string("MPC_RCAC_") + kPx4Loops[l] + "_", l == kPx4VehicleLoop))
+      out += line.text;
   });
-  const auto& dz = copy.params.rate[1];
-  w.integer("MPC_RCAC_DZ_K", long(dz.deadzone.kind));
-  w.integer("MPC_RCAC_DZ_C", dz.deadzone_in_cost ? 1 : 0);
-  w.integer("MPC_RCAC_DZ_R", dz.deadzone_in_regressor ? 1 : 0);
-  w.real("MPC_RCAC_DZ1_S", dz.deadzone.hard.s);
-  w.real("MPC_RCAC_DZ2_S1", dz.deadzone.cubic.s1);
-  w.real("MPC_RCAC_DZ2_A", dz.deadzone.cubic.a);
-  w.real("MPC_RCAC_DZ3_S1", dz.deadzone.smooth.s1);
-  w.real("MPC_RCAC_DZ3_S2", dz.deadzone.smooth.s2);
-  return w.out;
+  for (const auto& line : px4_lines(copy.params.rate[kPx4VehicleAxis], "", false)) out += line.text;
+  return out;
 }
 
 void write_text_file(const std::string& file, const std::string& content) {

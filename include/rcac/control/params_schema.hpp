@@ -96,19 +96,19 @@ constexpr void describe_protection(V& v, P& p) {
   using schema::Field;
   const schema::Bounds any = schema::finite();
   schema::group(v, "sigma_mod", [&] {
-    v.field("on", p.sigma_mod, Field{"", any, "sigma-modification: leakage toward theta0"});
+    v.field("on", p.sigma_mod, Field{"", any, "sigma-modification: leakage toward theta0", schema::Shape::plain, schema::px4_loop("SMO", 12)});
     describe(v, p.leakage);
   });
   schema::group(v, "e_mod", [&] {
-    v.field("on", p.e_mod, Field{"", any, "e-modification: leakage ~ |z|"});
+    v.field("on", p.e_mod, Field{"", any, "e-modification: leakage ~ |z|", schema::Shape::plain, schema::px4_loop("EMO", 14)});
     describe(v, p.e_modification);
   });
   schema::group(v, "projection", [&] {
-    v.field("on", p.projection, Field{"", any, "projection of theta onto the box [lower, upper]"});
+    v.field("on", p.projection, Field{"", any, "projection of theta onto the box [lower, upper]", schema::Shape::plain, schema::px4_loop("PJO", 16)});
     describe(v, p.box);
   });
   schema::group(v, "covariance_bound", [&] {
-    v.field("on", p.covariance_bound, Field{"", any, "bounds on the covariance P"});
+    v.field("on", p.covariance_bound, Field{"", any, "bounds on the covariance P", schema::Shape::plain, schema::px4_loop("CBO", 18)});
     describe(v, p.covariance);
   });
 }
@@ -118,13 +118,13 @@ template <class V, class P, std::enable_if_t<detail::is_augmentation_params<P>, 
 constexpr void describe(V& v, P& p) {
   using schema::Field;
   const schema::Bounds any = schema::finite();
-  v.field("enabled", p.enabled, Field{"", any, "false: u = 0, the fixed-gain loop"});
+  v.field("enabled", p.enabled, Field{"", any, "false: u = 0, the fixed-gain loop", schema::Shape::plain, schema::px4_loop("EN", 0)});
   schema::nested(v, "updater", p.updater);
   schema::nested(v, "regressor", p.regressor);
   schema::group(v, "deadzone", [&] {
-    v.field("kind", p.deadzone.kind, Field{"", any, "the deadzone: none, n1 (hard), n2 (cubic) or n3 (smooth)"});
-    v.field("in_cost", p.deadzone_in_cost, Field{"", any, "z = g(N(e)): the deadzone in the cost"});
-    v.field("in_regressor", p.deadzone_in_regressor, Field{"", any, "phi from N(e): the deadzone in the regressor"});
+    v.field("kind", p.deadzone.kind, Field{"", any, "the deadzone: none, n1 (hard), n2 (cubic) or n3 (smooth)", schema::Shape::plain, schema::px4_vehicle("DZ_K")});
+    v.field("in_cost", p.deadzone_in_cost, Field{"", any, "z = g(N(e)): the deadzone in the cost", schema::Shape::plain, schema::Px4Name{"DZC", "DZ_C", 23, 0}});
+    v.field("in_regressor", p.deadzone_in_regressor, Field{"", any, "phi from N(e): the deadzone in the regressor", schema::Shape::plain, schema::Px4Name{"DZR", "DZ_R", 24, 0}});
     schema::nested(v, "n1", p.deadzone.hard);
     schema::nested(v, "n2", p.deadzone.cubic);
     schema::nested(v, "n3", p.deadzone.smooth);

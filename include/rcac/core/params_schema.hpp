@@ -105,12 +105,33 @@ enum class Shape : unsigned char {
   spd,        ///< symmetric positive definite (checked by configure()); c·I is written as c
 };
 
+/// Where a field of an augmentation goes in the PX4 parameter set of the adaptive autopilot (the
+/// `MPC_RCAC_*` parameters the quadcopter program exports, docs/tuning.md "PX4 parameters"), if
+/// anywhere. That set keeps most values once per loop (`MPC_RCAC_POS_RZ` ... `MPC_RCAC_RAT_RZ`,
+/// taken from the loop's first axis) and the deadzone once per vehicle (`MPC_RCAC_DZ_K`, taken from
+/// the rate loop's pitch axis, the only one that may have a deadzone). A '#' in a name stands for
+/// the entry's index plus `first_index` (vectors); a P0 of shape spd is written as its c of c·I.
+struct Px4Name {
+  const char* loop = nullptr;     ///< the per-loop parameter's suffix (`MPC_RCAC_<LOOP>_` + it); nullptr: none
+  const char* vehicle = nullptr;  ///< the per-vehicle parameter's suffix (`MPC_RCAC_` + it); nullptr: none
+  unsigned char order = 0;        ///< the per-loop parameter's place in its loop's block (ties: by entry index)
+  unsigned char first_index = 0;  ///< the number '#' stands for at entry 0
+};
+
+/// A per-loop PX4 parameter `MPC_RCAC_<LOOP>_<suffix>` at place `order` of its loop's block.
+constexpr Px4Name px4_loop(const char* suffix, unsigned char order, unsigned char first_index = 0) noexcept {
+  return Px4Name{suffix, nullptr, order, first_index};
+}
+/// A per-vehicle PX4 parameter `MPC_RCAC_<suffix>` (from the rate loop's pitch axis).
+constexpr Px4Name px4_vehicle(const char* suffix) noexcept { return Px4Name{nullptr, suffix, 0, 0}; }
+
 /// The description of one field.
 struct Field {
   const char* unit;   ///< "" for a dimensionless value, else its unit ("s", "Hz", "rad/s", ...)
   Bounds bounds;      ///< each entry's interval (unused for bool and enumerations)
   const char* doc;    ///< one line
   Shape shape = Shape::plain;  ///< what a matrix-valued field may hold (Shape)
+  Px4Name px4{};      ///< its PX4 parameter, if any (Px4Name)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -376,13 +397,13 @@ struct is_rcac_config<RcacConfig<S, NTheta, NF>> : std::true_type {};
 template <class V, class P, std::enable_if_t<detail::is_rcac_config<std::remove_const_t<P>>::value, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
-  v.field("p0", p.p0, Field{"", schema::finite(), "P0, the initial covariance (inverse regularisation): symmetric positive definite", schema::Shape::spd});
-  v.field("theta0", p.theta0, Field{"", schema::finite(), "theta0, the initial gains and the regularisation centre"});
-  v.field("rz", p.rz, Field{"", schema::positive(), "R_z, weight of the retrospective performance"});
-  v.field("ru", p.ru, Field{"", schema::nonnegative(), "R_u, weight of the control (0: the one-row form)"});
-  v.field("lambda", p.lambda, Field{"", schema::interval(0.5, false, 1.0, false, "must lie in [0.5, 1]"), "forgetting factor"});
-  v.field("filter", p.filter, Field{"", schema::finite(), "N_1 ... N_nf of the target filter G_f(q) = sum N_i q^-i; at least one nonzero, its sign the plant's"});
-  v.field("warmup", p.warmup, Field{"steps", schema::nonnegative(), "steps without update after a (re)start"});
+  v.field("p0", p.p0, Field{"", schema::finite(), "P0, the initial covariance (inverse regularisation): symmetric positive definite", schema::Shape::spd, schema::px4_loop("P0", 1)});
+  v.field("theta0", p.theta0, Field{"", schema::finite(), "theta0, the initial gains and the regularisation centre", schema::Shape::plain, schema::px4_loop("TH#", 2)});
+  v.field("rz", p.rz, Field{"", schema::positive(), "R_z, weight of the retrospective performance", schema::Shape::plain, schema::px4_loop("RZ", 3)});
+  v.field("ru", p.ru, Field{"", schema::nonnegative(), "R_u, weight of the control (0: the one-row form)", schema::Shape::plain, schema::px4_loop("RU", 4)});
+  v.field("lambda", p.lambda, Field{"", schema::interval(0.5, false, 1.0, false, "must lie in [0.5, 1]"), "forgetting factor", schema::Shape::plain, schema::px4_loop("LAM", 5)});
+  v.field("filter", p.filter, Field{"", schema::finite(), "N_1 ... N_nf of the target filter G_f(q) = sum N_i q^-i; at least one nonzero, its sign the plant's", schema::Shape::plain, schema::px4_loop("N#", 6, 1)});
+  v.field("warmup", p.warmup, Field{"steps", schema::nonnegative(), "steps without update after a (re)start", schema::Shape::plain, schema::px4_loop("WUP", 7)});
 }
 
 namespace detail {
@@ -404,29 +425,29 @@ template <class V, class P, std::enable_if_t<detail::is_pid_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
   v.field("dt", p.dt, Field{"s", schema::positive(), "the loop's sample period"});
-  v.field("integrator_limit", p.integrator_limit, Field{"units of e s", schema::positive(), "gamma_max: the integrator entry is clamped to +-gamma_max"});
+  v.field("integrator_limit", p.integrator_limit, Field{"units of e s", schema::positive(), "gamma_max: the integrator entry is clamped to +-gamma_max", schema::Shape::plain, schema::px4_loop("IMX", 8)});
 }
 
 /// 𝒩₁ (`HardDeadzone<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, HardDeadzone<schema::member_t<decltype(std::declval<P&>().s)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
-  v.field("s", p.s, schema::Field{"units of e", schema::positive(), "half-width of the zero band"});
+  v.field("s", p.s, schema::Field{"units of e", schema::positive(), "half-width of the zero band", schema::Shape::plain, schema::px4_vehicle("DZ1_S")});
 }
 
 /// 𝒩₂ (`CubicDeadzone<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, CubicDeadzone<schema::member_t<decltype(std::declval<P&>().s1)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
-  v.field("s1", p.s1, Field{"units of e", schema::positive(), "half-width of the zero band"});
-  v.field("a", p.a, Field{"1/units of e^2", schema::positive(), "curvature of the transition (its width is 1/sqrt(3a))"});
+  v.field("s1", p.s1, Field{"units of e", schema::positive(), "half-width of the zero band", schema::Shape::plain, schema::px4_vehicle("DZ2_S1")});
+  v.field("a", p.a, Field{"1/units of e^2", schema::positive(), "curvature of the transition (its width is 1/sqrt(3a))", schema::Shape::plain, schema::px4_vehicle("DZ2_A")});
 }
 
 /// 𝒩₃ (`SmoothDeadzone<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, SmoothDeadzone<schema::member_t<decltype(std::declval<P&>().s1)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
-  v.field("s1", p.s1, Field{"units of e", schema::positive(), "half-width of the zero band"});
-  v.field("s2", p.s2, Field{"units of e", schema::finite(), "end of the transition, > s1"});
+  v.field("s1", p.s1, Field{"units of e", schema::positive(), "half-width of the zero band", schema::Shape::plain, schema::px4_vehicle("DZ3_S1")});
+  v.field("s2", p.s2, Field{"units of e", schema::finite(), "end of the transition, > s1", schema::Shape::plain, schema::px4_vehicle("DZ3_S2")});
 }
 
 /// The run-time deadzone (`Deadzone<…>::Params`): the kind and each map's parameters, grouped by the
@@ -443,8 +464,8 @@ constexpr void describe(V& v, P& p) {
 template <class V, class P>
 constexpr void describe_mu_nu(V& v, P& p) {
   using schema::Field;
-  v.field("mu", p.mu, Field{"", schema::positive(), "the bound: |g(z)| < mu"});
-  v.field("nu", p.nu, Field{"", schema::positive(), "the slope at 0: g'(0) = nu"});
+  v.field("mu", p.mu, Field{"", schema::positive(), "the bound: |g(z)| < mu", schema::Shape::plain, schema::px4_loop("NMU", 10)});
+  v.field("nu", p.nu, Field{"", schema::positive(), "the slope at 0: g'(0) = nu", schema::Shape::plain, schema::px4_loop("NNU", 11)});
 }
 /// The normalisation's mu and nu (NormalizationParams).
 template <class V, class S>
@@ -456,20 +477,20 @@ constexpr void describe(V& v, const NormalizationParams<S>& p) { describe_mu_nu(
 /// The run-time normalisation (`Normalization<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, Normalization<schema::member_t<decltype(std::declval<P&>().mu)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
-  v.field("kind", p.kind, schema::Field{"", schema::finite(), "the saturating map g of the cost: none, rational, arctangent, algebraic, tanh or erf"});
+  v.field("kind", p.kind, schema::Field{"", schema::finite(), "the saturating map g of the cost: none, rational, arctangent, algebraic, tanh or erf", schema::Shape::plain, schema::px4_loop("NRM", 9)});
   describe_mu_nu(v, p);
 }
 
 /// sigma-modification (`Leakage<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, Leakage<schema::member_t<decltype(std::declval<P&>().sigma)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
-  v.field("sigma", p.sigma, schema::Field{"", schema::interval(0.0, true, 1.0, false, "must lie in (0, 1] (larger overshoots theta0)"), "fraction of theta - theta0 removed per updating step"});
+  v.field("sigma", p.sigma, schema::Field{"", schema::interval(0.0, true, 1.0, false, "must lie in (0, 1] (larger overshoots theta0)"), "fraction of theta - theta0 removed per updating step", schema::Shape::plain, schema::px4_loop("SMS", 13)});
 }
 
 /// e-modification (`EModification<…>::Params`).
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, EModification<schema::member_t<decltype(std::declval<P&>().sigma)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
-  v.field("sigma", p.sigma, schema::Field{"1/units of z", schema::positive(), "leak per unit |z| per updating step"});
+  v.field("sigma", p.sigma, schema::Field{"1/units of z", schema::positive(), "leak per unit |z| per updating step", schema::Shape::plain, schema::px4_loop("EMS", 15)});
 }
 
 namespace detail {
@@ -485,8 +506,8 @@ inline constexpr bool is_ellipsoid_params =
 template <class V, class P, std::enable_if_t<detail::is_box_params<P>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
-  v.field("lower", p.lower, Field{"units of theta", schema::interval(-schema::kInf, false, schema::kInf, true, "must be < +inf"), "per-gain lower bound (-inf: none)"});
-  v.field("upper", p.upper, Field{"units of theta", schema::interval(-schema::kInf, true, schema::kInf, false, "must be > -inf"), "per-gain upper bound, >= lower (+inf: none)"});
+  v.field("lower", p.lower, Field{"units of theta", schema::interval(-schema::kInf, false, schema::kInf, true, "must be < +inf"), "per-gain lower bound (-inf: none)", schema::Shape::plain, schema::px4_loop("PL#", 17)});
+  v.field("upper", p.upper, Field{"units of theta", schema::interval(-schema::kInf, true, schema::kInf, false, "must be > -inf"), "per-gain upper bound, >= lower (+inf: none)", schema::Shape::plain, schema::px4_loop("PU#", 17)});
 }
 
 /// Ellipsoid projection (`EllipsoidProjection<…>::Params`).
@@ -502,10 +523,10 @@ constexpr void describe(V& v, P& p) {
 template <class V, class P, std::enable_if_t<schema::is_params_of<P, CovarianceBound<schema::member_t<decltype(std::declval<P&>().max)>>>, int> = 0>
 constexpr void describe(V& v, P& p) {
   using schema::Field;
-  v.field("max", p.max, Field{"", schema::positive_or_infinite(), "upper bound on m(P) (+inf: none)"});
-  v.field("min", p.min, Field{"", schema::nonnegative(), "floor on m(P), < max (0: none)"});
-  v.field("measure", p.measure, Field{"", schema::finite(), "m(P): trace or max_diagonal"});
-  v.field("action", p.action, Field{"", schema::finite(), "when m(P) > max: rescale P, or reset it to P0"});
+  v.field("max", p.max, Field{"", schema::positive_or_infinite(), "upper bound on m(P) (+inf: none)", schema::Shape::plain, schema::px4_loop("CBX", 19)});
+  v.field("min", p.min, Field{"", schema::nonnegative(), "floor on m(P), < max (0: none)", schema::Shape::plain, schema::px4_loop("CBN", 20)});
+  v.field("measure", p.measure, Field{"", schema::finite(), "m(P): trace or max_diagonal", schema::Shape::plain, schema::px4_loop("CBM", 21)});
+  v.field("action", p.action, Field{"", schema::finite(), "when m(P) > max: rescale P, or reset it to P0", schema::Shape::plain, schema::px4_loop("CBA", 22)});
 }
 
 namespace detail {
