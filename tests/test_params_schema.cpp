@@ -122,6 +122,8 @@ void set_field(P& p, const std::string& path, double x) {
       value = static_cast<T>(x);
     } else if constexpr (sc::is_eigen<T>::value) {
       value.setConstant(static_cast<typename T::Scalar>(x));
+    } else if constexpr (std::is_enum<T>::value) {
+      value = static_cast<T>(static_cast<int>(x));  // 97: no enumerator of any table
     }
   });
   REQUIRE(found);
@@ -199,12 +201,7 @@ void check_struct(const P& defaults, const std::vector<std::string>& expected) {
       }
     } else if constexpr (std::is_enum<T>::value) {
       P p = defaults;
-      sc::for_each_field(p, [&](const auto& at2, const char*, auto& v2, const sc::Field&) {
-        using T2 = std::remove_cv_t<std::remove_reference_t<decltype(v2)>>;
-        if constexpr (std::is_same<T2, T>::value) {
-          if (path == at2.c_str()) v2 = static_cast<T>(97);  // no enumerator
-        }
-      });
+      set_field(p, path, 97);  // no enumerator
       const auto bad = sc::validate(p);
       INFO(path);
       CHECK(bad);
@@ -403,27 +400,17 @@ void check_own_agrees(const P& base, const char* prefix) {
       CHECK(std::string(e.parameter) == prefix + path);
       ++tested;
     };
-    if constexpr (std::is_arithmetic<T>::value && !std::is_same<T, bool>::value) {
-      for (double x : outside_values<T>(f.bounds, std::is_integral<T>::value)) {
-        P p = base;
-        set_field(p, path, x);
-        expect(p, std::to_string(x));
-      }
-    } else if constexpr (sc::is_eigen<T>::value) {
-      for (double x : outside_values<typename T::Scalar>(f.bounds, false)) {
-        P p = base;
-        set_field(p, path, x);
-        expect(p, std::to_string(x));
-      }
-    } else if constexpr (std::is_enum<T>::value) {
+    if constexpr (std::is_enum<T>::value) {
       P p = base;
-      sc::for_each_field(p, [&](const auto& at2, const char*, auto& v2, const sc::Field&) {
-        using T2 = std::remove_cv_t<std::remove_reference_t<decltype(v2)>>;
-        if constexpr (std::is_same<T2, T>::value) {
-          if (path == at2.c_str()) v2 = static_cast<T>(97);  // no enumerator
-        }
-      });
+      set_field(p, path, 97);  // no enumerator
       expect(p, "97");
+    } else if constexpr (!std::is_same<T, bool>::value) {
+      using S = typename std::conditional_t<sc::is_eigen<T>::value, T, Eigen::Matrix<T, 1, 1>>::Scalar;
+      for (double x : outside_values<S>(f.bounds, std::is_integral<S>::value)) {
+        P p = base;
+        set_field(p, path, x);
+        expect(p, std::to_string(x));
+      }
     }
   });
   CHECK(tested > 0);
