@@ -65,12 +65,11 @@ for r in $(seq 1 "$ROUNDS"); do
 done
 LOAD_AFTER=$(uptime | sed 's/.*load average: *//')
 
-echo "Machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), nproc $(nproc), $(uname -sr);" \
-  "load average (1, 5, 15 min) $LOAD_BEFORE before, $LOAD_AFTER after."
-echo "Before: $(git log -1 --format='%h %s' "$A" | cut -c1-80)"
-echo "After: $(git log -1 --format='%h %s' "$B" | cut -c1-80)"
-echo "Command: ROUNDS=$ROUNDS REPS=$REPS MIN_TIME=$MIN_TIME benchmarks/compare_host.sh $BASE $HEAD_REV" \
-  "(Release, CPU time; $ROUNDS interleaved rounds of $REPS repetitions per side)"
+echo "- Machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), nproc $(nproc), $(uname -sr);" \
+  "load average (1, 5, 15 min) $LOAD_BEFORE before the runs, $LOAD_AFTER after."
+echo "- Before: $(git log -1 --format='%h (%cs)' "$A"); after: $(git log -1 --format='%h (%cs)' "$B")."
+echo "- Command: \`ROUNDS=$ROUNDS REPS=$REPS MIN_TIME=$MIN_TIME benchmarks/compare_host.sh $BASE $HEAD_REV\`" \
+  "(Release, CPU time; $ROUNDS interleaved rounds of $REPS repetitions per side)."
 echo
 python3 - "$TMP" "$ROUNDS" <<'EOF'
 import json, math, sys
