@@ -7,7 +7,8 @@
 // rotor drag only with the quadratic thrust model, a controllable rotor layout (PlantParams); a
 // window's end_time >= its start_time, a gyro lag's samples >= 1 when it has an axis, the
 // attitude bias's norm below pi (FaultParams); a battery sag's end_time > start_time when it has a
-// loss (VehicleChange). `rcac::schema::validate(p, "sensors")` names a rejected field by its full
+// loss (VehicleChange). The wind's and the sensors' own validate() are the description's walk
+// (their descriptions are in wind.hpp and sensors.hpp). `rcac::schema::validate(p, "sensors")` names a rejected field by its full
 // path ("sensors.gyro_noise"); the structs' own validate() name it without the root
 // ("gyro_noise", "rotor_fault.beta"; "change.mass_scale" for VehicleChange), as the quadcopter
 // program's flags are looked up by those names.
@@ -64,8 +65,6 @@ template <class P>
 struct is_hilbert_params : std::false_type {};
 template <class S>
 struct is_hilbert_params<HilbertParams<S>> : std::true_type {};
-/// A seed: any value of the 64-bit generator's state (the bound is unused: every integer passes).
-constexpr schema::Field seed_field(const char* doc) noexcept { return schema::Field{"", schema::finite(), doc}; }
 /// A time window's start (inclusive) and end (exclusive), both finite; end >= start is checked by
 /// validate(FaultParams).
 template <class V, class P>
@@ -83,29 +82,8 @@ constexpr schema::Bounds loss_bounds() noexcept {
 }
 }  // namespace detail
 
-/// The wind (WindParams): a constant mean plus an Ornstein-Uhlenbeck gust per world axis.
-template <class V, class P, detail::if_same_t<P, WindParams> = 0>
-constexpr void describe(V& v, P& p) {
-  using schema::Field;
-  v.field("mean", p.mean, Field{"m/s", schema::finite(), "mean velocity of the air, world NED"});
-  v.field("gust_std", p.gust_std, Field{"m/s", schema::nonnegative(), "stationary standard deviation of the gust per world axis"});
-  v.field("gust_time_constant", p.gust_time_constant, Field{"s", schema::positive(), "correlation time T_c of the gust"});
-  v.field("seed", p.seed, detail::seed_field("seed of the gust's generator"));
-}
-
-/// The sensors (SensorParams): white noise on each estimate and a constant gyro bias.
-template <class V, class P, detail::if_same_t<P, SensorParams> = 0>
-constexpr void describe(V& v, P& p) {
-  using schema::Field;
-  const schema::Bounds sigma = schema::nonnegative();
-  v.field("gyro_noise", p.gyro_noise, Field{"rad/s", sigma, "standard deviation of the gyro noise per axis"});
-  v.field("gyro_bias", p.gyro_bias, Field{"rad/s", schema::finite(), "constant gyro bias, body FRD"});
-  v.field("attitude_noise", p.attitude_noise, Field{"rad", sigma, "standard deviation per axis of the attitude estimate's body-frame error angle"});
-  v.field("position_noise", p.position_noise, Field{"m", sigma, "standard deviation of the position estimate per axis"});
-  v.field("velocity_noise", p.velocity_noise, Field{"m/s", sigma, "standard deviation of the velocity estimate per axis"});
-  v.field("acceleration_noise", p.acceleration_noise, Field{"m/s^2", sigma, "standard deviation of the accelerometer per axis"});
-  v.field("seed", p.seed, detail::seed_field("seed of the sensors' generator"));
-}
+// WindParams and SensorParams are described in wind.hpp and sensors.hpp, whose validate() walks
+// the description.
 
 /// The injected faults (FaultParams), one group per fault; each is off by default.
 template <class V, class P, detail::if_same_t<P, FaultParams> = 0>
@@ -153,7 +131,7 @@ constexpr void describe(V& v, P& p) {
     v.field("angle", p.attitude_bias.angle, Field{"rad", schema::interval(-3.14159, true, 3.14159, true, "must be below pi rad"), "rotation vector of the attitude estimate's error, body FRD, its norm below pi (zero: none)"});
     v.field("time", p.attitude_bias.time, Field{"s", any, "from then on"});
   });
-  v.field("seed", p.seed, detail::seed_field("seed of the burst noise's generator"));
+  v.field("seed", p.seed, Field{"", any, "seed of the burst noise's generator (any value)"});
 }
 
 /// The vehicle's changes against the nominal plant (VehicleChange).

@@ -11,8 +11,10 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "rcac/core/error.hpp"
+#include "rcac/core/params_schema.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/sim/plant.hpp"
 #include "rcac/sim/random.hpp"
@@ -30,23 +32,23 @@ struct SensorParams {
   std::uint64_t seed = 1;
 };
 
-inline ConfigError validate(const SensorParams& p) noexcept {
-  const struct {
-    double value;
-    const char* name;
-  } sigmas[] = {{p.gyro_noise, "gyro_noise"},
-                {p.attitude_noise, "attitude_noise"},
-                {p.position_noise, "position_noise"},
-                {p.velocity_noise, "velocity_noise"},
-                {p.acceleration_noise, "acceleration_noise"}};
-  for (const auto& s : sigmas) {
-    if (!all_finite(s.value)) return config_error(ErrorCode::non_finite, s.name, "must be finite");
-    if (!(s.value >= 0.0)) return config_error(ErrorCode::negative, s.name, "must be >= 0");
-  }
-  if (!all_finite(p.gyro_bias))
-    return config_error(ErrorCode::non_finite, "gyro_bias", "must be finite");
-  return config_ok();
+/// The sensors' description (core/params_schema.hpp; sim/params_schema.hpp gathers the
+/// simulator's).
+template <class V, class P, std::enable_if_t<std::is_same<std::remove_const_t<P>, SensorParams>::value, int> = 0>
+constexpr void describe(V& v, P& p) {
+  using schema::Field;
+  const schema::Bounds sigma = schema::nonnegative();
+  v.field("gyro_noise", p.gyro_noise, Field{"rad/s", sigma, "standard deviation of the gyro noise per axis"});
+  v.field("gyro_bias", p.gyro_bias, Field{"rad/s", schema::finite(), "constant gyro bias, body FRD"});
+  v.field("attitude_noise", p.attitude_noise, Field{"rad", sigma, "standard deviation per axis of the attitude estimate's body-frame error angle"});
+  v.field("position_noise", p.position_noise, Field{"m", sigma, "standard deviation of the position estimate per axis"});
+  v.field("velocity_noise", p.velocity_noise, Field{"m/s", sigma, "standard deviation of the velocity estimate per axis"});
+  v.field("acceleration_noise", p.acceleration_noise, Field{"m/s^2", sigma, "standard deviation of the accelerometer per axis"});
+  v.field("seed", p.seed, Field{"", schema::finite(), "seed of the sensors' generator (any value)"});
 }
+
+/// Every field against its description's bounds; the error names the field ("gyro_noise").
+inline ConfigError validate(const SensorParams& p) noexcept { return schema::validate(p).error; }
 
 class Sensors {
  public:

@@ -9,8 +9,10 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "rcac/core/error.hpp"
+#include "rcac/core/params_schema.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/sim/random.hpp"
 #include "rcac/autopilot/types.hpp"
@@ -24,18 +26,18 @@ struct WindParams {
   std::uint64_t seed = 2;
 };
 
-inline ConfigError validate(const WindParams& p) noexcept {
-  if (!all_finite(p.mean)) return config_error(ErrorCode::non_finite, "mean", "must be finite");
-  if (!all_finite(p.gust_std))
-    return config_error(ErrorCode::non_finite, "gust_std", "must be finite");
-  if (!(p.gust_std.minCoeff() >= 0.0))
-    return config_error(ErrorCode::negative, "gust_std", "must be >= 0");
-  if (!all_finite(p.gust_time_constant))
-    return config_error(ErrorCode::non_finite, "gust_time_constant", "must be finite");
-  if (!(p.gust_time_constant > 0.0))
-    return config_error(ErrorCode::not_positive, "gust_time_constant", "must be > 0");
-  return config_ok();
+/// The wind's description (core/params_schema.hpp; sim/params_schema.hpp gathers the simulator's).
+template <class V, class P, std::enable_if_t<std::is_same<std::remove_const_t<P>, WindParams>::value, int> = 0>
+constexpr void describe(V& v, P& p) {
+  using schema::Field;
+  v.field("mean", p.mean, Field{"m/s", schema::finite(), "mean velocity of the air, world NED"});
+  v.field("gust_std", p.gust_std, Field{"m/s", schema::nonnegative(), "stationary standard deviation of the gust per world axis"});
+  v.field("gust_time_constant", p.gust_time_constant, Field{"s", schema::positive(), "correlation time T_c of the gust"});
+  v.field("seed", p.seed, Field{"", schema::finite(), "seed of the gust's generator (any value)"});
 }
+
+/// Every field against its description's bounds; the error names the field ("gust_std").
+inline ConfigError validate(const WindParams& p) noexcept { return schema::validate(p).error; }
 
 class Wind {
  public:
