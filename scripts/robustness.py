@@ -187,8 +187,8 @@ def faults(program, out_dir):
     missed = [f for f, v in verdicts.items() if v != "yes"]
     md += ["", "Rows that miss the goal: %s." % (", ".join(missed) if missed else "none")]
     cap_names = [c for c, _ in CAP_CONFIGS]
-    md += ["", "Rotor 0 capped at beta x max thrust from t = 30 s (seed 1; commands peak at 0.69"
-           " without a fault). Cell: J_r (m) / max position error (m), or **crash**: first unplanned"
+    md += ["", "Rotor 0 capped at beta x max thrust from t = 30 s (seed 1; rotor 0's thrust peaks at"
+           " 0.75 of max without a fault, the fixed gains' hover needs 0.59). Cell: J_r (m) / max position error (m), or **crash**: first unplanned"
            " touchdown time and the largest impact speed:",
            "", "| beta | " + " | ".join(cap_names) + " |", "|---|" + "---|" * len(cap_names)]
     for beta in BETAS:

@@ -54,8 +54,9 @@ TEST_CASE("experiment: with detuned fixed gains the adaptive autopilot tracks be
 TEST_CASE("experiment: with gyro noise the pitch-rate gains drift less with N1", "[experiment]") {
   // The reference experiment's conditions (docs/results.md): gyro noise 0.05 rad/s, 300 s (the
   // mission, then ~210 s of hover), N1 with s = 0.15 rad/s = 3 sigma. In the second half of the
-  // flight (hover) theta_pitch keeps growing without a deadzone; over 4 seeds the growth was
-  // 0.0222 +- 0.0002 without and 0.0084 +- 0.0004 with N1 (ratio 2.5-2.8). A factor 2 is the
+  // flight (hover) theta_pitch keeps growing without a deadzone; on the default loop (PX4 v1.15
+  // at 800 Hz, x500-gz) over seeds 1-4 the growth was 0.083-0.098 without and 0.026-0.029 with N1
+  // (ratio 3.0-3.6; on the paper-era loop 0.0222 and 0.0084, ratio 2.5-2.8). A factor 2 is the
   // margin; both must grow for the comparison to mean anything.
   const auto [none, n1] = none_and_n1(5);  // 5: not one of the seeds the numbers above came from
   INFO("growth none " << none.pitch_gain_growth << ", N1 " << n1.pitch_gain_growth);
@@ -160,7 +161,7 @@ TEST_CASE("experiment: the signal path reaches the flight, 0 everywhere is the i
   s.adaptive = true;
   s.duration = 20;
   s.gyro_noise = 0.05;
-  CHECK(s.signal.gyro_cutoff_hz > 0);  // PX4's path by default
+  CHECK(s.signal.gyro_cutoff_hz > 0);  // PX4's path by default (40 Hz, 800 Hz)
   CHECK(s.signal.latency == 2);
   std::string err;
   const FlightResult path = fly(s, nullptr, &err);

@@ -190,7 +190,7 @@ std::vector<std::string> printed_summary(const std::string& text, std::size_t in
   bool in = false;
   for (const std::string& raw : lines_of(text)) {
     const std::string line = raw.size() >= indent ? raw.substr(indent) : std::string();
-    if (!in && starts_with(line, "quadcopter: x500, fixed, Hilbert order 2, double, seed 1,")) in = true;
+    if (!in && starts_with(line, "quadcopter: x500-gz, fixed, Hilbert order 2, double, seed 1,")) in = true;
     if (!in) continue;
     if (!starts_with(line, "quadcopter:") && !starts_with(line, "  ")) break;
     if (!starts_with(line, "  wall time")) out.push_back(line);

@@ -27,6 +27,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// The default loop's step rate (flight.hpp kPx4Loop: PX4's 800 Hz multicopter gyro rate): one
+/// log row per step.
+constexpr int kStepRate = 800;
+
 const fs::path& scratch() { return rcac_test::scratch_dir("rcac_qc_test_"); }
 
 std::string path(const std::string& name) { return (scratch() / name).string(); }
@@ -117,9 +121,9 @@ TEST_CASE("quadcopter program: the same seed gives the same log bit for bit, ano
     CHECK(a != c);
     // The seeds differ in the flight itself, not only in some noise column: the true position.
     const Csv ca = read_csv(path("a.csv")), cc = read_csv(path("c.csv"));
-    REQUIRE(ca.rows.size() == 1600);  // 4 s at 400 Hz, one row per controller step
+    REQUIRE(ca.rows.size() == 4 * kStepRate);  // 4 s, one row per controller step
     REQUIRE(cc.rows.size() == ca.rows.size());
-    CHECK(ca.at(1599, "x") != Approx(cc.at(1599, "x")).epsilon(1e-9).margin(0));
+    CHECK(ca.at(4 * kStepRate - 1, "x") != Approx(cc.at(4 * kStepRate - 1, "x")).epsilon(1e-9).margin(0));
   }
 }
 
@@ -175,10 +179,10 @@ TEST_CASE("quadcopter program: J_r and J_omega of the summary agree with the CSV
     REQUIRE(r.status == 0);
     const Csv csv = read_csv(path("j.csv"));
     const nlohmann::json s = read_json(path("j.json"));
-    REQUIRE(csv.rows.size() == 4800);
-    CHECK(s.at("steps").get<long>() == 4800);
+    REQUIRE(csv.rows.size() == 12 * kStepRate);
+    CHECK(s.at("steps").get<long>() == 12 * kStepRate);
     CHECK(s.at("duration_s").get<double>() == Approx(12.0).epsilon(1e-12));
-    CHECK(csv.at(4799, "t") == Approx(12.0 - 0.0025).epsilon(1e-12));
+    CHECK(csv.at(12 * kStepRate - 1, "t") == Approx(12.0 - 1.0 / kStepRate).epsilon(1e-12));
     // docs/algorithm.md §10: J_r = sqrt(mean |r_sp - r|^2), J_omega = sqrt(mean (w_sp - w)^2)
     // for pitch, over every controller step.
     double sr = 0.0, sw = 0.0;
@@ -252,7 +256,7 @@ TEST_CASE("quadcopter program: the adaptive run logs theta, and its HF ratio and
     REQUIRE(r.status == 0);
     const Csv csv = read_csv(path("ad.csv"));
     const nlohmann::json s = read_json(path("ad.json"));
-    REQUIRE(csv.rows.size() == 4000);
+    REQUIRE(csv.rows.size() == 10 * kStepRate);
     const std::size_t last = csv.rows.size() - 1;
     // Every axis's theta adapts over the flight (theta0 = 0); y and yaw are barely excited by a
     // vertical take-off, so the bar for "changes" is low, and higher for the pitch-rate gains.
@@ -282,7 +286,7 @@ TEST_CASE("quadcopter program: the adaptive run logs theta, and its HF ratio and
     const double hf = s.at("hf_moment_ratio").get<double>();
     CHECK(hf > 0.0);
     CHECK(hf < 1.0);
-    CHECK(hf == Approx(hf_ratio_by_parseval(tau, 400.0, 10.0)).epsilon(1e-9));
+    CHECK(hf == Approx(hf_ratio_by_parseval(tau, double(kStepRate), 10.0)).epsilon(1e-9));
 
     // pitch_gain_drift = largest max(|theta_p|, |theta_i|) of G_omega pitch after any step;
     // pitch_gain_growth = that max after the last step minus after step steps/2.
@@ -340,7 +344,7 @@ TEST_CASE("quadcopter program: --preset x500-gz (PX4 Gazebo's X500, linear speed
   CHECK(s.at("J_r").get<double>() < 0.15);
   CHECK(s.at("max_position_error_m").get<double>() < 0.3);
   const Csv csv = read_csv(path("gz.csv"));
-  REQUIRE(csv.rows.size() == 200);  // every 40th of 8000 steps
+  REQUIRE(csv.rows.size() == 20 * kStepRate / 40);  // every 40th step of 20 s
   double sum = 0.0;
   int n = 0;
   for (std::size_t k = 0; k < csv.rows.size(); ++k) {
@@ -403,7 +407,7 @@ TEST_CASE("quadcopter program: step flights settle on the stepped setpoint",
      // zeta ~ 0.75: a few % overshoot, settled well within the 4 s after the step).
     REQUIRE(run("--step pitch:0.2 --no-noise -q --log '" + path("sp.csv") + "'", "sp").status == 0);
     const Csv csv = read_csv(path("sp.csv"));
-    REQUIRE(csv.rows.size() == 2000);  // default: 1 s before the step, 4 s after
+    REQUIRE(csv.rows.size() == 5 * kStepRate);  // default: 1 s before the step, 4 s after
     double peak = 0.0;
     for (std::size_t k = 0; k < csv.rows.size(); ++k) {
       const double t = csv.at(k, "t");
@@ -544,7 +548,7 @@ TEST_CASE("quadcopter program: touchdowns are reported, a longer --duration hove
     CHECK(s.at("completed").get<bool>());
     CHECK(s.at("mission_duration_s").get<double>() < 120.0);
     const Csv csv = read_csv(path("lg.csv"));
-    REQUIRE(csv.rows.size() == 1200);  // every 40th of 48000 steps
+    REQUIRE(csv.rows.size() == 120 * kStepRate / 40);  // every 40th step of 120 s
     for (std::size_t k = 0; k < csv.rows.size(); ++k)
       if (csv.at(k, "t") > 10.0) REQUIRE(csv.at(k, "z") < -9.0);  // in the air at 10 m
   }
@@ -605,7 +609,7 @@ TEST_CASE("quadcopter program: the summary's oscillation measure is the one of t
   const nlohmann::json s = read_json(path("o.json"));
   std::vector<double> e;
   for (std::size_t k = 0; k < csv.rows.size(); ++k) e.push_back(csv.at(k, "wy_sp") - csv.at(k, "wy"));
-  const quadcopter::Oscillation o = quadcopter::detect_oscillation(e, 400.0);
+  const quadcopter::Oscillation o = quadcopter::detect_oscillation(e, double(kStepRate));
   const auto& j = s.at("oscillation");
   CHECK(j.at("detected").get<bool>() == o.detected);
   CHECK(j.at("frequency_hz").get<double>() == Approx(o.frequency_hz).margin(1e-12));
@@ -659,7 +663,7 @@ TEST_CASE("quadcopter program: experiment flags, seed lists, named log columns a
   CHECK(slurp(out + "/summary.md").find("oscillating") != std::string::npos);
   // The per-run log: named columns, and e_w_pitch_true = wy_sp - wy.
   const Csv csv = read_csv(out + "/adaptive_a1.00_s5.csv");
-  REQUIRE(csv.rows.size() == 1500);  // 15 s at 400 Hz, every 4th period
+  REQUIRE(csv.rows.size() == 15 * kStepRate / 4);  // 15 s, every 4th period
   for (const char* c : {"t", "wy", "wy_sp", "e_w_pitch_true", "tau_y", "adapt_w_pitch", "th_rate_pitch_p",
                         "th_rate_pitch_i"})
     CHECK(csv.column.count(c) == 1);
@@ -739,7 +743,7 @@ TEST_CASE(
     CHECK(s.at("oscillation").at("peak_to_floor") == r.at("oscillation").at("peak_to_floor"));
     // The experiment's log is a selection of the flight's columns, every field the same text.
     const CsvText a = read_csv_text(out + "/" + name + ".csv"), b = read_csv_text(log);
-    REQUIRE(a.rows.size() == 1600);  // 12 s at 400 Hz, every 3rd step
+    REQUIRE(a.rows.size() == 12 * kStepRate / 3);  // 12 s, every 3rd step
     REQUIRE(b.rows.size() == a.rows.size());
     std::size_t compared = 0;
     for (std::size_t j = 0; j < a.names.size(); ++j) {

@@ -356,7 +356,15 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     throw FlightError("duration", msg);
   }
   const double steps_real = std::ceil(duration / period - 1e-9);
-  const long steps = long(steps_real);
+  const long planned_steps = long(steps_real);
+  // A landing mission flown for its own length ends when its set-point reaches the ground; the
+  // vehicle trails it by centimetres (x500-gz by about 5 cm), so the flight goes on until its
+  // touchdown, for at most kTouchdownWaitS. A vehicle that has touched down by the mission's end
+  // flies exactly the mission's steps.
+  const bool wait_touchdown = lands && !(o.duration > 0.0);
+  const long max_steps =
+      wait_touchdown ? planned_steps + long(std::ceil(kTouchdownWaitS / period)) : planned_steps;
+  long steps = planned_steps;
   const double max_thrust = sim->plant().geometry().max_thrust;
   const double gravity = sim->plant().params().gravity;
 
@@ -383,15 +391,18 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.mission_duration_s = planned;
   double sum_r = 0.0, sum_w = 0.0;
   std::vector<double> moment;  // tau_y, N m, per step: hf_moment_ratio
-  moment.reserve(std::size_t(steps));
+  moment.reserve(std::size_t(max_steps));
   std::vector<double> rate_error;  // omega_sp,pitch - omega_pitch, per step: the oscillation measure
-  rate_error.reserve(std::size_t(steps));
-  PitchGainDrift drift(steps);
+  rate_error.reserve(std::size_t(max_steps));
+  PitchGainDrift drift(planned_steps);
   detail::Theta theta{};
   bool airborne = !sim->plant().landed(), took_off = airborne;
   std::uint8_t supervisor_state = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < steps; ++k) {
+  for (long k = 0; k < max_steps; ++k) {
+    // Down (it touched the ground, or is on it): the flight is over.
+    if (k >= planned_steps && (s.touchdowns > 0 || sim->plant().landed())) break;
+    steps = k + 1;
     const double t = sim->time();  // the simulation's clock at the start of the step
     const TrajectorySetpoint<double> setpoint =
         stepping ? detail::step_setpoint(o.step, hover, gravity, t) : mission->setpoint(t);

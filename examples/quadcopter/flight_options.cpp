@@ -225,7 +225,7 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
   c.opt["--loop"] = add_loop_option(app, c.loop);
   c.opt["--preset"] = add_preset_option(app, o.preset);
   c.opt["--duration"] = add_duration_option(
-      app, o.duration, "the whole mission; shorter truncates it, longer hovers at the end");
+      app, o.duration, "the whole mission and its touchdown (at most 2 s after the mission); shorter truncates it, longer hovers at the end");
   add("--seed", o.seed, "seed of the sensor noise (and, derived from it, of the gust), >= 0")
       ->check(CLI::Validator(
           [](const std::string& v) {

@@ -33,6 +33,8 @@ inline constexpr double kHfCutoffHz = 10.0;
 /// order-6 Hilbert mission fits) keep the per-step buffers (the pitching-moment spectrum, the
 /// experiment's decimated log) below a few hundred MB. Longer values are a usage error.
 inline constexpr double kMaxDurationS = 10800.0;
+/// How long a landing mission flown for its own length waits past its end for the touchdown, s.
+inline constexpr double kTouchdownWaitS = 2.0;
 
 /// The adapted gains theta as log columns, in rcac::vehicle::adapted_gains() order: G_r x y z (1
 /// each), G_v x y z (P, I each), G_q roll pitch yaw (1 each), G_omega roll pitch yaw (P, I each).

@@ -146,10 +146,11 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightO
     // --duration past the mission: the vehicle holds its end (hovers at the last waypoint, or
     // stays down after a landing) for the rest of the flight. The flight's whole steps may end up
     // to one period after the mission's end (86.67 s is 69333.3 steps at 800 Hz): that is not it.
-    std::fprintf(out, "  mission %.2f s (%s), then %s until %.2f s; max position error %.3f m\n",
+    std::fprintf(out, "  mission %.2f s (%s), then %s %.2f s; max position error %.3f m\n",
                  s.mission_duration_s, status,
-                 s.lands ? "stayed on the ground" : "hovered at the last waypoint", s.duration_s,
-                 s.max_position_error_m);
+                 // A landing mission runs past its end only until the touchdown (kTouchdownWaitS).
+                 s.lands ? "came down until" : "hovered at the last waypoint until",
+                 s.duration_s, s.max_position_error_m);
   else
     std::fprintf(out, "  flew %.2f s of the %.2f s mission (%s), max position error %.3f m\n",
                  s.duration_s, s.mission_duration_s, status, s.max_position_error_m);
