@@ -4,11 +4,15 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <complex>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "rcac/core/gain_compression.hpp"
+#include "rcac/core/params_schema.hpp"
 #include "rcac/core/protection.hpp"
 #include "rcac/core/regressor.hpp"
 #include "rcac/core/updater.hpp"
@@ -547,4 +551,218 @@ TEST_CASE("Protected: a faulty protection is refused by adjust and the others st
     CHECK((prot.theta() - twin.theta()).norm() <= 1e-12);
   }
   CHECK(prot.rejected() == 18);  // every updating step (20 minus the 2 warm-up steps)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gain compression (core/gain_compression.hpp): checked against the filters' closed forms.
+
+namespace {
+
+using GC3 = GainCompression<double, 3>;
+
+// |H(e^{jωT})| of the high-pass h_k = α h_{k−1} + α (u_k − u_{k−1}): α (1 − z⁻¹) / (1 − α z⁻¹).
+double highpass_magnitude(double alpha, double f, double dt) {
+  const std::complex<double> zi = std::polar(1.0, -2.0 * M_PI * f * dt);
+  return std::abs(alpha * (1.0 - zi) / (1.0 - alpha * zi));
+}
+
+// Drives axis 0 with A sin(2π f t) (axes 1, 2 constant) for n steps; returns the means of y and k
+// over the last `tail` steps.
+std::pair<double, double> drive_sine(GC3& gc, double A, double f, int n, int tail) {
+  const double dt = gc.params().dt;
+  double ysum = 0.0, ksum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double t = i * dt;
+    gc.update(GC3::Vec(A * std::sin(2.0 * M_PI * f * t), 0.2, -0.1));
+    if (i >= n - tail) {
+      ysum += gc.power()[0];
+      ksum += gc.gains()[0];
+    }
+  }
+  return {ysum / tail, ksum / tail};
+}
+
+}  // namespace
+
+TEST_CASE("GainCompression: PX4's defaults and the filters' coefficients", "[gain_compression]") {
+  GC3 gc;
+  GainCompressionParams<double> p;
+  CHECK(same_value(p.gain_min, 0.3));
+  CHECK(same_value(p.highpass_hz, 10.0));
+  CHECK(same_value(p.lowpass_hz, 5.0));
+  CHECK(same_value(p.damping_gain, 200.0));
+  CHECK(same_value(p.leakage, 0.1));
+  p.dt = 1.0 / 800.0;
+  REQUIRE(gc.configure(p).ok());
+  const double fs = 800.0;
+  CHECK(gc.highpass_alpha() == Approx(fs / (fs + 2.0 * M_PI * 10.0)).epsilon(1e-14));
+  CHECK(gc.lowpass_gain() == Approx(p.dt / (p.dt + 1.0 / (2.0 * M_PI * 5.0))).epsilon(1e-14));
+  CHECK(same_matrix(gc.gains(), GC3::Vec::Ones()));
+}
+
+TEST_CASE("GainCompression: a constant output leaves k at 1; after an oscillation k returns with rate L",
+          "[gain_compression]") {
+  GainCompressionParams<double> p;
+  p.dt = 1.0 / 400.0;
+  GC3 gc;
+  REQUIRE(gc.configure(p).ok());
+  // A constant (non-zero) level from the first sample: the seed makes it no step, k stays 1.
+  for (int i = 0; i < 400; ++i) gc.update(GC3::Vec(0.4, 0.2, -0.1));
+  CHECK(same_matrix(gc.gains(), GC3::Vec::Ones()));
+  CHECK(same_matrix(gc.power(), GC3::Vec::Zero()));
+  // A 30 Hz oscillation pulls k down to k_min.
+  drive_sine(gc, 0.3, 30.0, 4000, 1);
+  const double k_low = gc.gains()[0];
+  CHECK(k_low < 0.35);
+  CHECK(k_low >= p.gain_min);
+  // Then constant: once y has decayed (a 5 s, 150 low-pass time constants of 1/(2π 5 Hz) = 32 ms), the
+  // recursion is 1 − k ← (1 − L T)(1 − k), the Euler step of k̇ = L (1 − k).
+  for (int i = 0; i < 2000; ++i) gc.update(GC3::Vec(0.0, 0.2, -0.1));
+  REQUIRE(gc.power()[0] < 1e-20);
+  const double gap0 = 1.0 - gc.gains()[0];
+  const int n = 4000;  // 10 s
+  for (int i = 0; i < n; ++i) gc.update(GC3::Vec(0.0, 0.2, -0.1));
+  const double gap = 1.0 - gc.gains()[0];
+  CHECK(gap / gap0 == Approx(std::pow(1.0 - p.leakage * p.dt, n)).epsilon(1e-9));
+  // and that is e^{−L t} within the Euler step's error: 10 s at L = 0.1/s is e^{−1}.
+  CHECK(gap / gap0 == Approx(std::exp(-1.0)).epsilon(2e-3));
+  // Axes 1 and 2 never moved.
+  CHECK(same_value(gc.gains()[1], 1.0));
+  CHECK(same_value(gc.gains()[2], 1.0));
+}
+
+TEST_CASE("GainCompression: a sinusoid gives the steady y and k of the filters' analytic gains",
+          "[gain_compression]") {
+  // y's mean is the mean of h², (A |H_hp|)² / 2 (the low-pass passes DC with gain 1), and k settles
+  // where k̇ = 0 with y at that mean: k* = (G ȳ k_min + L) / (G ȳ + L) (interior of [k_min, 1]).
+  GainCompressionParams<double> p;
+  p.dt = 1.0 / 800.0;
+  GC3 gc;
+  REQUIRE(gc.configure(p).ok());
+  struct Case { double A, f; };
+  for (const Case c : {Case{0.012, 20.0}, Case{0.012, 40.0}, Case{0.015, 100.0}, Case{0.03, 8.0}}) {
+    CAPTURE(c.A, c.f);
+    gc.reset();
+    // 100 s (k's time constant 1/(G ȳ + L) is below 10 s), the mean over the last 10 s: a whole
+    // number of periods of h² for every case.
+    const auto [y, k] = drive_sine(gc, c.A, c.f, 80000, 8000);
+    const double H = highpass_magnitude(gc.highpass_alpha(), c.f, p.dt);
+    const double y_expected = 0.5 * c.A * c.A * H * H;
+    CHECK(y == Approx(y_expected).epsilon(1e-3));
+    const double g = p.damping_gain * y_expected;
+    const double k_expected = (g * p.gain_min + p.leakage) / (g + p.leakage);
+    REQUIRE(k_expected > p.gain_min + 0.05);
+    REQUIRE(k_expected < 0.95);
+    // The 2f ripple of y moves k by a few parts in 1e4 (k's time constant 1/(G ȳ + L) spans many
+    // periods).
+    CHECK(k == Approx(k_expected).epsilon(2e-3));
+  }
+}
+
+TEST_CASE("GainCompression: k stays in [k_min, 1] for any finite input", "[gain_compression]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> scale(-6.0, 1.0);
+  std::normal_distribution<double> n01;
+  for (int trial = 0; trial < 50; ++trial) {
+    GainCompressionParams<double> p;
+    p.gain_min = std::uniform_real_distribution<double>(0.01, 1.0)(rng);
+    p.damping_gain = std::pow(10.0, std::uniform_real_distribution<double>(0.0, 5.0)(rng));
+    p.leakage = std::uniform_real_distribution<double>(0.0, 50.0)(rng);
+    p.dt = 1.0 / 400.0;
+    GC3 gc;
+    REQUIRE(gc.configure(p).ok());
+    const double s = std::pow(10.0, scale(rng));
+    for (int i = 0; i < 2000; ++i) {
+      const GC3::Vec k = gc.update(GC3::Vec(s * n01(rng), s * n01(rng), s * n01(rng)));
+      REQUIRE((k.array() >= p.gain_min).all());
+      REQUIRE((k.array() <= 1.0).all());
+    }
+  }
+}
+
+TEST_CASE("GainCompression: a non-finite sample leaves that axis bit-identical", "[gain_compression]") {
+  // b (three axes) sees a NaN or an infinity on one axis now and then; its twin, three one-axis
+  // compressions, simply is not stepped on that axis then. Every state must stay bit-identical.
+  using G1 = GainCompression<float, 1>;
+  using V = GainCompression<float, 3>::Vec;
+  GainCompressionParams<float> p;
+  p.dt = 1.f / 800.f;
+  GainCompression<float, 3> b;
+  G1 twin[3];
+  REQUIRE(b.configure(p).ok());
+  for (G1& t : twin) REQUIRE(t.configure(p).ok());
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n01;
+  const float bad[3] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                        -std::numeric_limits<float>::infinity()};
+  int skipped = 0;
+  for (int i = 0; i < 4000; ++i) {
+    V u(0.05f * n01(rng), 0.05f * n01(rng), 0.3f * std::sin(0.2f * float(i)));
+    const int axis = i % 97 == 5 || i == 0 ? (i / 97) % 3 : -1;
+    if (axis >= 0) {
+      u[axis] = bad[(i / 7) % 3];
+      ++skipped;
+    }
+    const V k0 = b.gains(), h0 = b.highpass(), y0 = b.power();
+    b.update(u);
+    for (int j = 0; j < 3; ++j) {
+      if (j == axis) {
+        REQUIRE(std::memcmp(&b.gains()[j], &k0[j], sizeof(float)) == 0);
+        REQUIRE(std::memcmp(&b.highpass()[j], &h0[j], sizeof(float)) == 0);
+        REQUIRE(std::memcmp(&b.power()[j], &y0[j], sizeof(float)) == 0);
+        continue;
+      }
+      twin[j].update(G1::Vec(u[j]));
+    }
+    for (int j = 0; j < 3; ++j) {
+      REQUIRE(std::memcmp(&b.gains()[j], &twin[j].gains()[0], sizeof(float)) == 0);
+      REQUIRE(std::memcmp(&b.highpass()[j], &twin[j].highpass()[0], sizeof(float)) == 0);
+      REQUIRE(std::memcmp(&b.power()[j], &twin[j].power()[0], sizeof(float)) == 0);
+    }
+  }
+  CHECK(skipped > 40);
+  CHECK(b.gains()[2] < 0.99f);  // the oscillating axis was compressed: the comparison saw k move
+  // The first sample after reset seeds u_{k-1}; a NaN first does not seed it, so the next finite
+  // sample is no step.
+  b.reset();
+  b.update(V(std::numeric_limits<float>::quiet_NaN(), 1.f, 1.f));
+  b.update(V(1.f, 1.f, 1.f));
+  CHECK(same_matrix(b.highpass(), V::Zero()));
+}
+
+TEST_CASE("GainCompression: bad parameters are rejected by name and change nothing", "[gain_compression]") {
+  const auto rejects = [](auto change, const char* field) {
+    CAPTURE(field);
+    GC3 gc;
+    GainCompressionParams<double> good;
+    good.gain_min = 0.5;
+    REQUIRE(gc.configure(good).ok());
+    GainCompressionParams<double> p = good;
+    change(p);
+    const ConfigError e = gc.configure(p);
+    CHECK_FALSE(e.ok());
+    CHECK(std::string(e.parameter) == field);
+    CHECK(same_value(gc.params().gain_min, 0.5));
+    // The schema's bounds, when they reject (the rules against dt are configure()'s alone), name
+    // the same field; gain_min, damping_gain and dt have single-field rules only.
+    const auto inv = schema::validate(p);
+    if (inv) CHECK(std::string(inv.path.c_str()) == field);
+    const std::string f = field;
+    if (f == "gain_min" || f == "damping_gain" || f == "dt") CHECK(inv);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  rejects([](auto& p) { p.gain_min = 0.0; }, "gain_min");
+  rejects([](auto& p) { p.gain_min = 1.5; }, "gain_min");
+  rejects([=](auto& p) { p.gain_min = nan; }, "gain_min");
+  rejects([](auto& p) { p.highpass_hz = 0.0; }, "highpass_hz");
+  rejects([](auto& p) { p.highpass_hz = 200.0; }, "highpass_hz");  // >= half of 400 Hz
+  rejects([](auto& p) { p.lowpass_hz = -1.0; }, "lowpass_hz");
+  rejects([](auto& p) { p.lowpass_hz = 250.0; }, "lowpass_hz");
+  rejects([](auto& p) { p.damping_gain = -1.0; }, "damping_gain");
+  rejects([=](auto& p) { p.damping_gain = nan; }, "damping_gain");
+  rejects([](auto& p) { p.leakage = -0.1; }, "leakage");
+  rejects([](auto& p) { p.leakage = 1000.0; }, "leakage");  // L T > 1
+  rejects([](auto& p) { p.dt = 0.0; }, "dt");
+  rejects([](auto& p) { p.dt = std::numeric_limits<double>::infinity(); }, "dt");
+  CHECK_FALSE(schema::validate(GainCompressionParams<double>{}));
 }

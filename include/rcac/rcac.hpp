@@ -19,3 +19,4 @@
 #include "rcac/core/mimo_regressor.hpp"
 #include "rcac/core/biquad.hpp"
 #include "rcac/core/delay_line.hpp"
+#include "rcac/core/gain_compression.hpp"

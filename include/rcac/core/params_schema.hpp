@@ -41,6 +41,7 @@
 #include "rcac/core/deadzone.hpp"
 #include "rcac/core/enum_names.hpp"
 #include "rcac/core/error.hpp"
+#include "rcac/core/gain_compression.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/protection.hpp"
 #include "rcac/core/regressor.hpp"
@@ -523,5 +524,24 @@ constexpr void describe(V& v, P& p) {
   v.field("frequency_hz", p.frequency_hz, Field{"Hz", schema::nonnegative(), "low-pass cutoff or notch centre, < f_s/2 (0: off)"});
   v.field("bandwidth_hz", p.bandwidth_hz, Field{"Hz", schema::positive(), "notch -3 dB width, < f_s/2"});
 }
+
+/// The fields of a gain compression (GainCompressionParams).
+template <class V, class P>
+constexpr void describe_gain_compression(V& v, P& p) {
+  using schema::Field;
+  const schema::Bounds pos = schema::positive(), nonneg = schema::nonnegative();
+  v.field("gain_min", p.gain_min, Field{"", schema::interval(0.0, true, 1.0, false, "must lie in (0, 1]"), "k_min, the lowest gain (PX4 FW_GC_GAIN_MIN)"});
+  v.field("highpass_hz", p.highpass_hz, Field{"Hz", pos, "cut-off of the high-pass of the output, below half the rate 1/dt (PX4: 10)"});
+  v.field("lowpass_hz", p.lowpass_hz, Field{"Hz", pos, "cut-off of the low-pass of its square, below half the rate 1/dt (PX4: 5)"});
+  v.field("damping_gain", p.damping_gain, Field{"1/s", nonneg, "G: pull of the output's high-frequency power on k (PX4: 200)"});
+  v.field("leakage", p.leakage, Field{"1/s", nonneg, "L: return of k toward 1, at most 1/dt (PX4: 0.1)"});
+  v.field("dt", p.dt, Field{"s", pos, "the period of update()"});
+}
+/// Gain compression (GainCompressionParams).
+template <class V, class S>
+constexpr void describe(V& v, GainCompressionParams<S>& p) { describe_gain_compression(v, p); }
+/// The same, read-only.
+template <class V, class S>
+constexpr void describe(V& v, const GainCompressionParams<S>& p) { describe_gain_compression(v, p); }
 
 }  // namespace rcac
