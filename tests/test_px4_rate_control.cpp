@@ -395,3 +395,99 @@ TEST_CASE("px4 rate control: the new fields are validated by name", "[px4]") {
   rejects([](auto& p) { p.yaw_torque_cutoff_hz = -1.f; }, "yaw_torque_cutoff_hz");
   rejects([](auto& p) { p.rate_antiwindup = static_cast<control::AntiWindup>(7); }, "rate_antiwindup");
 }
+
+// PX4's GainCompression (src/lib/rate_control/gain_compression.cpp, 2025), written here from its
+// equations in its order of operations: h = a_h h + a_h (u - u_prev), y += a_l (h^2 - y),
+// k = clamp(k + (-200 max(k - k_min, 0) y + 0.1 (1 - k)) dt, k_min, 1).
+struct RefGainCompression {
+  float alpha_h, alpha_l, dt, k_min;
+  float h = 0.f, y = 0.f, prev = 0.f, k = 1.f;
+  bool seeded = false;
+  RefGainCompression(float fs, float k_min_) : k_min(k_min_) {
+    dt = 1.f / fs;
+    alpha_h = fs / (fs + kTwoPi * 10.f);
+    alpha_l = dt / (dt + 1.f / (kTwoPi * 5.f));
+  }
+  void update(float u) {
+    if (!std::isfinite(u)) return;
+    if (!seeded) prev = u, seeded = true;
+    h = alpha_h * h + alpha_h * (u - prev);
+    y = y + alpha_l * (h * h - y);
+    prev = u;
+    const float kdot = -200.f * std::max(k - k_min, 0.f) * y + 0.1f * (1.f - k);
+    k = std::min(std::max(k + kdot * dt, k_min), 1.f);
+  }
+};
+
+TEST_CASE("px4 rate control: gain compression multiplies the moment as PX4's does", "[px4]") {
+  AttitudeControlParams<float> p = px4_params(800.f, 0.f);
+  p.gain_compression = true;
+  p.compression.gain_min = 0.4f;
+  AttitudeControl<float> c;
+  REQUIRE_FALSE(c.configure(p));
+  RefPx4 ref(800.f, 80.f, 20.f, 40.f, 30.f);
+  for (auto& n : ref.notch) n.b0 = 1, n.b1 = n.b2 = n.a1 = n.a2 = 0;
+  RefGainCompression gc[3] = {{800.f, 0.4f}, {800.f, 0.4f}, {800.f, 0.4f}};
+  double worst = 0, worst_k = 0;
+  float k_low = 1.f;
+  for (int k = 0; k < 8000; ++k) {
+    const float t = float(k) / 800.f;
+    // The gyro oscillates at 25 Hz on roll for 4 s (the compression falls), then not (it returns).
+    const float osc = k < 3200 ? 0.3f * std::sin(kTwoPi * 25.f * t) : 0.f;
+    const Vec3<float> sp(0.2f * std::sin(t), 0.2f * std::cos(t), 0.1f);
+    const Vec3<float> gyro(0.1f * std::sin(t - 0.3f) + osc, 0.1f * std::cos(t - 0.3f), 0.05f);
+    const Vec3<float> a = c.update_rate(sp, gyro, false);
+    Vec3<float> b = ref.step(sp, gyro, false);
+    for (int i = 0; i < 3; ++i) {
+      b[i] *= gc[i].k;  // PX4: the gains of the previous update multiply, then update on the product
+      gc[i].update(b[i]);
+      worst_k = std::max(worst_k, double(std::abs(c.compression().gains()[i] - gc[i].k)));
+    }
+    worst = std::max(worst, max_abs_diff(a, b));
+    k_low = std::min(k_low, c.compression_gain()[0]);
+  }
+  CHECK(worst < 1e-6);
+  CHECK(worst_k < 1e-5);
+  CHECK(k_low < 0.6f);                          // the oscillation compressed roll
+  CHECK(c.compression_gain()[0] > k_low);       // and it recovers after
+  CHECK(c.compression_gain()[1] > 0.999f);      // the quiet axes were left alone
+}
+
+TEST_CASE("px4 rate control: gain compression off leaves the output bit-identical", "[px4]") {
+  AttitudeControlParams<float> p = px4_params(400.f, 0.f);
+  AttitudeControlParams<float> q = p;
+  q.compression.gain_min = 0.9f;  // configured but off
+  q.compression.damping_gain = 1e4f;
+  AttitudeControl<float> a, b;
+  REQUIRE_FALSE(a.configure(p));
+  REQUIRE_FALSE(b.configure(q));
+  for (int k = 0; k < 2000; ++k) {
+    const float t = float(k) / 400.f;
+    const Vec3<float> sp(0.5f * std::sin(t), 0.5f * std::cos(t), 0.2f);
+    const Vec3<float> gyro(0.2f * std::sin(40.f * t), 0.2f * std::cos(t - 0.3f), 0.1f);
+    const Vec3<float> ma = a.update_rate(sp, gyro, false), mb = b.update_rate(sp, gyro, false);
+    REQUIRE(rcac_test::bit_identical(ma, mb));
+    if (k % 50 == 0) {
+      a.report_applied_moment(0.5f * ma);
+      b.report_applied_moment(0.5f * mb);
+    }
+  }
+  CHECK(rcac_test::bit_identical(b.compression_gain(), Vec3<float>(Vec3<float>::Ones())));
+}
+
+TEST_CASE("px4 rate control: gain compression's fields are validated by name", "[px4]") {
+  const auto rejects = [](auto change, const char* field) {
+    AttitudeControlParams<float> p;
+    follow_px4_rate_control(p);
+    change(p);
+    AttitudeControl<float> c;
+    const ConfigError e = c.configure(p);
+    REQUIRE(e);
+    CHECK(std::string(e.parameter) == field);
+  };
+  rejects([](auto& p) { p.compression.gain_min = 0.f; }, "compression.gain_min");
+  rejects([](auto& p) { p.compression.highpass_hz = 300.f; }, "compression.highpass_hz");
+  rejects([](auto& p) { p.compression.lowpass_hz = std::nanf(""); }, "compression.lowpass_hz");
+  rejects([](auto& p) { p.compression.damping_gain = -1.f; }, "compression.damping_gain");
+  rejects([](auto& p) { p.compression.leakage = -1.f; }, "compression.leakage");
+}

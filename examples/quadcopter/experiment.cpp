@@ -75,6 +75,7 @@ quadcopter::FlightOptions flight_options(const FlightSpec& spec) {
   o.gyro_notch_bw_hz = spec.signal.notch_bw_hz;
   o.latency = spec.signal.latency;
   o.rate_control = spec.signal.rate_control;
+  o.gain_compression = spec.signal.gain_compression;
   if (!spec.adaptive) return o;
   // The paper's augmentations: no attitude deadzone, no box projections but the configuration's,
   // no leakage on G_v, no supervisor.
@@ -114,6 +115,7 @@ std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string
                                 "--gyro-notch",  exact(o.gyro_notch_hz) + "," + exact(o.gyro_notch_bw_hz),
                                 "--latency",     std::to_string(o.latency),
                                 "--rate-control", o.rate_control};
+  if (o.gain_compression) a.insert(a.end(), {"--gain-compression", "on"});
   if (!spec.adaptive) return a;
   if (spec.rcac) {
     // The file gives the widths and protections; the configuration the deadzone's kind.
@@ -448,6 +450,8 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
                         {"notch_bw_hz", o.signal.notch_bw_hz},
                         {"latency", o.signal.latency},
                         {"rate_control", o.signal.rate_control}};
+  // Only when on, so that the summary of an experiment without it keeps its bytes.
+  if (o.signal.gain_compression) settings["signal"]["gain_compression"] = true;
   settings["oscillation"] = {{"signal", "pitch-rate error (rate set-point - true pitch rate)"},
                              {"window_s", op.window_s},
                              {"overlap", op.overlap},

@@ -70,6 +70,7 @@ struct SignalPath {
   double notch_bw_hz = 20.0;     ///< its bandwidth, Hz
   int latency = 2;               ///< command latency, autopilot periods
   std::string rate_control = "paper";  ///< FlightOptions::rate_control ("paper" or "px4")
+  bool gain_compression = false;       ///< FlightOptions::gain_compression
 };
 
 /// One run of the experiment, in the experiment's terms (flight_options() makes it a flight).

@@ -33,6 +33,7 @@ std::string num_text(double x) { return CLI::detail::to_string(x); }
 struct ExperimentFlags {
   ExperimentOptions o;
   std::string seeds = "1,2,3", log_seeds, shard = "1/1";
+  std::string gain_compression = "off";
   double n1_s = 0.02, n2_s1 = 0.02, n2_a = 1000, n3_s1 = 0.02, n3_s2 = 0.05;
   std::vector<double> notch;
   std::vector<CLI::Option*> widths;
@@ -89,6 +90,11 @@ struct ExperimentFlags {
                        "(--gyro-cutoff default 40 Hz)")
             ->check(CLI::IsMember({"paper", "px4"}))
             ->capture_default_str();
+    app.add_option("--gain-compression", gain_compression,
+                   "PX4's gain compression on G_omega's moment in every run, as quadcopter fly "
+                   "--gain-compression: on, off")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
     add_rcac_config_option(
         app, o.rcac_config,
         "; each configuration still sets the pitch-rate deadzone kind, whose widths then come "
@@ -121,6 +127,7 @@ struct ExperimentFlags {
     parse_seeds(seeds, o.seeds, why);
     if (!log_seeds.empty()) parse_seeds(log_seeds, o.log_seeds, why);
     parse_shard(shard, o.shard, o.shards);
+    o.signal.gain_compression = gain_compression == "on";
     auto& dz = o.deadzone.dz;
     dz.hard.s = Scalar(n1_s);
     dz.cubic.s1 = Scalar(n2_s1);

@@ -167,6 +167,9 @@ struct FlightOptions {
   /// rcac::vehicle::follow_px4_rate_control; G_omega then runs at the step rate, as PX4's rate
   /// loop runs on every gyro sample, and the gyro cut-off defaults to PX4's 40 Hz).
   std::string rate_control = "paper";
+  /// Gain compression on G_omega's moment (AttitudeControlParams::gain_compression, PX4's
+  /// defaults).
+  bool gain_compression = false;
   /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)

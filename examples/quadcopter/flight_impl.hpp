@@ -265,6 +265,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   ap.attitude.gyro_notch_bandwidth_hz = Scalar(o.gyro_notch_bw_hz);
   ap.attitude.rate_p = detail::vec(o.rate_p).template cast<Scalar>();
   ap.cascade_hold = o.cascade_hold;
+  ap.attitude.gain_compression = o.gain_compression;
   // The supervisor and its gyro check fly with the adaptive autopilot only: the fixed-gain
   // autopilot stays PX4's (FlightOptions::consistency flies the check alone, for comparison).
   if (o.supervisor && o.controller == "adaptive") rcac::vehicle::supervise_adaptation(ap);

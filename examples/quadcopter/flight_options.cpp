@@ -183,6 +183,13 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
                      "for any controller; the adaptive default has it through --supervisor: on, off")
           ->check(CLI::IsMember({"on", "off"}))
           ->capture_default_str();
+  c.opt["--gain-compression"] =
+      app.add_option("--gain-compression", c.gain_compression,
+                     "multiply G_omega's moment (fixed and adaptive) by PX4's gain compression, per "
+                     "axis a gain in [0.3, 1] that falls while the moment oscillates above 10 Hz and "
+                     "returns to 1 with a 10 s time constant (docs/algorithm.md 6.6): on, off")
+          ->check(CLI::IsMember({"on", "off"}))
+          ->capture_default_str();
   add("--rate-protection", o.rate_protection,
       "one more drift protection on G_omega, every axis (adaptive): none, sigma "
       "(sigma-modification), emod (e-modification), projection (box), covbound (covariance bound)")
@@ -604,6 +611,7 @@ void finish_flight_options(FlightFlags& c) {
   o.cascade_hold = c.cascade_hold == "on";
   o.supervisor = c.supervisor == "on";
   o.consistency = c.consistency == "on";
+  o.gain_compression = c.gain_compression == "on";
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
   if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))

@@ -79,6 +79,7 @@ struct FlightFlags {
   std::vector<double> gyro_scale, attitude_bias, inertia_scale, com_offset, rotor_loss, battery_sag;
   double payload = 0.0;
   std::string step, gate = "on", cascade_hold = "on", supervisor = "on", consistency = "off";
+  std::string gain_compression = "off";  ///< --gain-compression
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);

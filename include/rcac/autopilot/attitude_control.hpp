@@ -15,6 +15,7 @@
 #include "rcac/core/biquad.hpp"
 #include "rcac/core/enum_names.hpp"
 #include "rcac/core/error.hpp"
+#include "rcac/core/gain_compression.hpp"
 #include "rcac/core/numeric.hpp"
 #include "rcac/autopilot/types.hpp"
 
@@ -194,6 +195,14 @@ struct AttitudeControlParams {
   Scalar gyro_cutoff_hz = Scalar(30);
   Scalar gyro_notch_hz = Scalar(0);
   Scalar gyro_notch_bandwidth_hz = Scalar(20);
+  /// Gain compression on G_omega's output (core/gain_compression.hpp; off by default): each
+  /// axis' moment, fixed and adaptive share together, is multiplied by its gain k in
+  /// [k_min, 1], which falls while the moment oscillates above the compression's high-pass
+  /// cut-off and recovers slowly otherwise (PX4's fixed-wing rate controller, 2025). The
+  /// compression is fed the compressed moment, as PX4 does. Applied before the yaw torque
+  /// low-pass; compression.dt is overwritten with rate_dt.
+  bool gain_compression = false;
+  GainCompressionParams<Scalar> compression{};
   Scalar alpha_attitude = Scalar(1);  ///< alpha of G_q
   Scalar alpha_rate = Scalar(1);      ///< alpha of G_omega
   Scalar attitude_dt = Scalar(0.0025);  ///< s (the autopilot sets it from its loop rates)
@@ -272,7 +281,21 @@ class AttitudeControl {
         !(p.yaw_torque_cutoff_hz * p.rate_dt < Scalar(0.5)))
       return config_error(ErrorCode::out_of_range, "yaw_torque_cutoff_hz",
                           "must be finite, >= 0 and below half the rate loop's rate");
+    if (auto e = validate_compression(p)) return e;
     return validate_gyro_filters(p);
+  }
+
+  /// The gain compression at the rate loop's rate, a rejected field named "compression.<field>".
+  static ConfigError validate_compression(const Params& p) noexcept {
+    auto e = Compression::validate(compression_params(p));
+    if (!e) return e;
+    static constexpr const char* kNames[][2] = {
+        {"gain_min", "compression.gain_min"},       {"highpass_hz", "compression.highpass_hz"},
+        {"lowpass_hz", "compression.lowpass_hz"},   {"damping_gain", "compression.damping_gain"},
+        {"leakage", "compression.leakage"},         {"dt", "rate_dt"}};
+    for (const auto& n : kNames)
+      if (std::string_view(e.parameter) == n[0]) e.parameter = n[1];
+    return e;
   }
 
   /// The gyro path's two filters at the rate loop's rate, each checked with the name of its
@@ -332,6 +355,7 @@ class AttitudeControl {
     yaw_gain_ = yaw_filter_ ? first_order_gain(AngularAccelerationFilter::alpha,
                                                p.yaw_torque_cutoff_hz, p.rate_dt)
                             : Scalar(1);
+    static_cast<void>(compression_.configure(compression_params(p)));
     reset();
     return config_ok();
   }
@@ -349,6 +373,8 @@ class AttitudeControl {
     attitude_error_.setZero();
     tracked_setpoint_ = Quat<Scalar>::Identity();
     yaw_moment_ = yaw_offset_ = Scalar(0);
+    compression_.reset();
+    compression_gain_.setOnes();
   }
 
   /// G_q: body-rate setpoint, rad/s. yaw_rate: feedforward of the yaw setpoint's rate, rad/s
@@ -369,7 +395,8 @@ class AttitudeControl {
   /// D acts on the low-passed derivative of the gyro named by angular_acceleration_input, so a
   /// setpoint step does not kick the moment. With yaw_torque_cutoff_hz the yaw moment leaves
   /// through PX4's first-order low-pass. A non-finite gyro sample leaves the filters as they were
-  /// and the loop outputs its trim.
+  /// and the loop outputs its trim. With gain_compression each axis' moment is first multiplied
+  /// by its compression gain (compression_gain()), which then steps with that product.
   Vec3<Scalar> update_rate(const Vec3<Scalar>& rate_sp, const Vec3<Scalar>& rates,
                            bool landed) noexcept {
     const Vec3<Scalar> notched = gyro_notch_.apply(rates);
@@ -389,6 +416,11 @@ class AttitudeControl {
     const Vec3<Scalar> ff =
         feedforward_ ? Vec3<Scalar>(params_.rate_ff.cwiseProduct(rate_sp)) : Vec3<Scalar>::Zero();
     Vec3<Scalar> moment = rate_loop_.step(rate_sp, filtered_rates_, angular_acceleration_, ff, landed);
+    if (params_.gain_compression) {
+      compression_gain_ = compression_.gains();
+      moment = moment.cwiseProduct(compression_gain_);
+      compression_.update(moment);
+    }
     if (yaw_filter_) {
       yaw_moment_ += yaw_gain_ * (moment[2] - yaw_moment_);
       yaw_offset_ = yaw_moment_ - moment[2];
@@ -399,15 +431,19 @@ class AttitudeControl {
 
   /// The moment the mixer achieved (anti-windup and the rate augmentation's applied control).
   /// With the yaw torque filter the mixer saw the filtered yaw moment; the loop is told what was
-  /// cut from that, so an unclipped yaw moment reads as the loop's own output.
+  /// cut from that, so an unclipped yaw moment reads as the loop's own output. With
+  /// gain_compression the applied moment is divided by the gain that compressed it (k >= k_min
+  /// > 0): to the loop, k is part of the actuator, and an unclipped moment again reads as the
+  /// loop's own output.
   void report_applied_moment(const Vec3<Scalar>& moment) noexcept {
-    if (yaw_filter_) {
-      Vec3<Scalar> m = moment;
-      m[2] -= yaw_offset_;
-      rate_loop_.report_applied(m);
-    } else {
+    if (!yaw_filter_ && !params_.gain_compression) {
       rate_loop_.report_applied(moment);
+      return;
     }
+    Vec3<Scalar> m = moment;
+    if (yaw_filter_) m[2] -= yaw_offset_;
+    if (params_.gain_compression) m = m.cwiseQuotient(compression_gain_);
+    rate_loop_.report_applied(m);
   }
 
   AttitudeLoop& attitude_loop() noexcept { return attitude_loop_; }
@@ -420,9 +456,21 @@ class AttitudeControl {
   /// The gyro as G_omega saw it at its last step (notched and low-passed), rad/s.
   const Vec3<Scalar>& filtered_rates() const noexcept { return filtered_rates_; }
   const Quat<Scalar>& tracked_setpoint() const noexcept { return tracked_setpoint_; }
+  /// The gain compression's k that multiplied the last moment, per axis (1 without it).
+  const Vec3<Scalar>& compression_gain() const noexcept { return compression_gain_; }
+  /// The gain compression itself (its filters' state).
+  const GainCompression<Scalar, 3>& compression() const noexcept { return compression_; }
 
  private:
   using Gyro = Biquad<Scalar, 3>;
+  using Compression = GainCompression<Scalar, 3>;
+
+  // The compression's parameters at the rate loop's period.
+  static GainCompressionParams<Scalar> compression_params(const Params& p) noexcept {
+    GainCompressionParams<Scalar> c = p.compression;
+    c.dt = p.rate_dt;
+    return c;
+  }
 
   // The gain g of y += g (x - y) at cut-off f and period T (AngularAccelerationFilter).
   static Scalar first_order_gain(AngularAccelerationFilter kind, Scalar f, Scalar T) noexcept {
@@ -451,6 +499,8 @@ class AttitudeControl {
   Scalar yaw_gain_ = Scalar(1);         // the yaw torque filter's alpha
   Scalar yaw_moment_ = Scalar(0);       // its state: the yaw moment sent to the mixer
   Scalar yaw_offset_ = Scalar(0);       // filtered minus the loop's own yaw output, last step
+  Compression compression_{};
+  Vec3<Scalar> compression_gain_ = Vec3<Scalar>::Ones();  // the k applied at the last step
   bool have_previous_rates_ = false;
   bool feedforward_ = false;            // any rate_ff > 0
   bool yaw_filter_ = false;             // yaw_torque_cutoff_hz > 0

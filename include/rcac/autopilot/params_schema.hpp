@@ -128,6 +128,8 @@ constexpr void describe(V& v, P& p) {
   v.field("gyro_cutoff_hz", p.gyro_cutoff_hz, Field{"Hz", nonneg, "gyro low-pass (PX4 IMU_GYRO_CUTOFF; 0: off), below half the rate loop's rate"});
   v.field("gyro_notch_hz", p.gyro_notch_hz, Field{"Hz", nonneg, "gyro notch centre (PX4 IMU_GYRO_NF0_FRQ; 0: off)"});
   v.field("gyro_notch_bandwidth_hz", p.gyro_notch_bandwidth_hz, Field{"Hz", pos, "gyro notch width (PX4 IMU_GYRO_NF0_BW)"});
+  v.field("gain_compression", p.gain_compression, Field{"", schema::finite(), "multiply G_omega's moment by PX4's gain compression k in [k_min, 1]"});
+  schema::nested(v, "compression", p.compression);
   v.field("alpha_attitude", p.alpha_attitude, Field{"", nonneg, "alpha of G_q"});
   v.field("alpha_rate", p.alpha_rate, Field{"", nonneg, "alpha of G_omega"});
   v.field("attitude_dt", p.attitude_dt, Field{"s", pos, "G_q's period (set by the autopilot from its rates)"});
