@@ -16,6 +16,7 @@
 
 #include "flops.hpp"
 #include "rcac/core/deadzone.hpp"
+#include "rcac/core/gain_compression.hpp"
 #include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/regressor.hpp"
@@ -302,6 +303,48 @@ struct MapCase {
   static constexpr int warmup_steps = 2;
 };
 
+/// A three-axis filter with state stepped once per tick (GainCompression): update(u) on a
+/// vector of the table, the first entry of its result kept.
+template <class Filter>
+inline void filter_body(void* s, const void* in, void* out) noexcept {
+  using Scalar = typename Filter::scalar_type;
+  using Vec = Eigen::Matrix<Scalar, 3, 1>;
+  const Scalar* u = static_cast<const Scalar*>(in);
+  *static_cast<Scalar*>(out) = static_cast<Filter*>(s)->update(Vec(u[0], u[1], u[2]))[0];
+}
+
+using GainCompression3f = rcac::GainCompression<float, 3>;
+
+template <class Filter>
+struct FilterCase {
+  using Scalar = typename Filter::scalar_type;
+  Filter state;
+  Scalar table[RCAC_BENCH_TABLE][3];
+  Scalar out = Scalar(0);
+  int idx = 0;
+  CaseInfo info;
+  KernelFn fn;
+  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops) noexcept {
+    fn = kernel;
+    info = {kernel_name, "rcac", scalar_name<Scalar>(), 3, "-", variant, flops, symbol};
+    Lcg g;
+    // A moment of |u| up to 0.1 with white noise on it: the compression's gain moves (k < 1),
+    // the branch a rate loop that oscillates takes.
+    for (auto& row : table)
+      for (auto& e : row) e = Scalar(0.1) * g.next<Scalar>();
+    state.reset();
+    idx = 0;
+  }
+  const void* next() noexcept {
+    const Scalar* e = table[idx];
+    idx = next_index(idx);
+    return e;
+  }
+  bool ok() const noexcept { return out <= Scalar(1) && out > Scalar(0); }
+  static constexpr int warmup_steps = 2;
+};
+
 }  // namespace rcac_bench
 
 // ---- the wrappers (defined once per target in kernels_*.cpp with RCAC_BENCH_DEFINE_KERNELS) ------
@@ -330,6 +373,10 @@ struct MapCase {
 #define RCAC_BENCH_PID_KERNEL(name, Scalar, Kind)                                    \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::pid_body<Scalar, rcac::RegressorKind::Kind>(s, in, out);             \
+  }
+#define RCAC_BENCH_FILTER_KERNEL(name, Filter, ...)                                     \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::filter_body<Filter>(s, in, out);                                     \
   }
 #define RCAC_BENCH_MAP_KERNEL(name, Map, ...)                                           \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
@@ -375,6 +422,10 @@ struct MapCase {
   X(kernel_nm_d_algebraic, rcac::AlgebraicNormalization<double>, "normalization", "algebraic", 6) \
   X(kernel_nm_d_erf, rcac::ErfNormalization<double>, "normalization", "erf+libm", 2)
 
+/// X(name, Filter, kernel, variant, flops): the three-axis per-tick filters (FilterCase).
+#define RCAC_BENCH_FILTER_LIST(X) \
+  X(kernel_gc_f3, rcac_bench::GainCompression3f, "gain_compression", "px4", 42)
+
 #define RCAC_BENCH_DECLARE(name, ...) extern "C" void name(void* s, const void* in, void* out);
 
 extern "C" void kernel_empty(void* s, const void* in, void* out);
@@ -385,3 +436,4 @@ RCAC_BENCH_MIMO_FLOAT_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MIMO_DOUBLE_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_PID_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MAP_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_FILTER_LIST(RCAC_BENCH_DECLARE)

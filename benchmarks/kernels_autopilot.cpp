@@ -14,16 +14,18 @@ extern "C" RCAC_BENCH_NOINLINE void kernel_autopilot_f(void* s, const void* in, 
 namespace rcac_bench {
 
 void AutopilotCase::init(KernelFn kernel, const char* symbol, bool every_tick, bool supervised,
-                         bool px4_rate_control) noexcept {
+                         bool px4_rate_control, bool gain_compression) noexcept {
   using namespace rcac::vehicle;
   fn = kernel;
-  const char* variant = px4_rate_control ? "px4-schedule-px4-rate-control"
+  const char* variant = gain_compression ? "px4-schedule-px4-rate-control-gain-compression"
+                        : px4_rate_control ? "px4-schedule-px4-rate-control"
                         : supervised     ? "px4-schedule-supervised"
                         : every_tick     ? "all-loops-400Hz"
                                          : "px4-schedule";
   info = {"autopilot_step", "rcac", "float", 18, "two-row", variant, 0, symbol};
   AutopilotParams<float> p;
   if (px4_rate_control) follow_px4_rate_control(p.attitude);
+  p.attitude.gain_compression = gain_compression;
   if (every_tick) p.position_rate_hz = p.velocity_rate_hz = 400.0f;
   if (supervised) {
     // The program's supervisor and gyro check (supervise_adaptation). The inputs below are

@@ -46,6 +46,14 @@ RCAC_BENCH_NOINLINE void visit_map(Visitor& v, KernelFn fn, const char* symbol, 
   v(c);
 }
 
+template <class Filter, class Visitor>
+RCAC_BENCH_NOINLINE void visit_filter(Visitor& v, KernelFn fn, const char* symbol, const char* kernel,
+                                      const char* variant, long flops) {
+  FilterCase<Filter> c;
+  c.init(fn, symbol, kernel, variant, flops);
+  v(c);
+}
+
 // The vehicle cases (vehicle_kernels.hpp): large objects, on the heap of the host and in static
 // storage of the Cortex-M harness would both work; a local keeps all harnesses alike (the M-profile
 // stack is 1 MiB of RAM minus data).
@@ -59,6 +67,8 @@ RCAC_BENCH_NOINLINE void visit_autopilot(Visitor& v) {
   c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, true);
   v(c);
   c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, false, true);
+  v(c);
+  c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, false, true, true);
   v(c);
 }
 
@@ -115,6 +125,10 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
   visit_map<Map>(v, &name, #name, kernel, variant, flops);
   RCAC_BENCH_MAP_LIST(RCAC_BENCH_VISIT_MAP)
 #undef RCAC_BENCH_VISIT_MAP
+#define RCAC_BENCH_VISIT_FILTER(name, Filter, kernel, variant, flops) \
+  visit_filter<Filter>(v, &name, #name, kernel, variant, flops);
+  RCAC_BENCH_FILTER_LIST(RCAC_BENCH_VISIT_FILTER)
+#undef RCAC_BENCH_VISIT_FILTER
 }
 
 /// Runs warm-up steps untimed, then `count` steps each through timer.call(); returns whether every

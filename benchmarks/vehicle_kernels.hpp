@@ -44,7 +44,8 @@ struct AutopilotCase {
   /// px4_rate_control: the px4 schedule with PX4 v1.15's rate controller and gyro path
   /// (follow_px4_rate_control).
   void init(KernelFn kernel, const char* symbol, bool every_tick, bool supervised = false,
-            bool px4_rate_control = false) noexcept;  // kernels_autopilot.cpp
+            bool px4_rate_control = false,
+            bool gain_compression = false) noexcept;  // kernels_autopilot.cpp
   const void* next() noexcept {
     const AutopilotIn* e = &table[idx];
     idx = next_index(idx);
