@@ -2,12 +2,16 @@
 // the paper's typos shown and not reproduced, parameter validation.
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "rcac/core/deadzone.hpp"
+#include "rcac/core/noise_floor.hpp"
+#include "rcac/core/params_schema.hpp"
 
 using rcac::CubicDeadzone;
 using rcac::Deadzone;
@@ -371,4 +375,174 @@ TEMPLATE_TEST_CASE("run-time deadzone selection matches the concrete maps", "[de
   CHECK(err.code == ErrorCode::inconsistent);
   CHECK(dz.kind() == DeadzoneKind::smooth);  // unchanged from the last valid configure
   CHECK(same_value(dz(S(0.05)), n3(S(0.05))));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The noise-floor estimator (core/noise_floor.hpp) that sets a deadzone's width while flying.
+
+
+using rcac::ConfigError;
+using rcac::NoiseFloor;
+using rcac::NoiseFloorParams;
+namespace schema = rcac::schema;
+
+namespace {
+// Feeds n samples of N(0, sigma) error with a quiet set-point; returns the estimator's sigma().
+template <class S>
+S feed_gaussian(NoiseFloor<S>& nf, std::mt19937& rng, double sigma, int n) {
+  std::normal_distribution<double> g(0.0, sigma);
+  for (int i = 0; i < n; ++i) nf.update(static_cast<S>(g(rng)), S(0.01));
+  return nf.sigma();
+}
+}  // namespace
+
+TEST_CASE("NoiseFloor: Gaussian error of known sigma gives sigma within the stated tolerance",
+          "[noise_floor]") {
+  // 15 blocks of 64: one block mean of |e| has a relative sd of sqrt(pi/2 - 1)/8 = 9.4 %, the median
+  // of 15 about 3 %. Over 400 seeds each estimate must lie within 15 % (5 sd) and their mean within
+  // 1 % of sigma, at three noise levels two decades apart.
+  for (const double sigma : {0.005, 0.05, 0.5}) {
+    CAPTURE(sigma);
+    double sum = 0.0, worst = 0.0;
+    const int seeds = 400;
+    for (int seed = 0; seed < seeds; ++seed) {
+      std::mt19937 rng(static_cast<unsigned>(1000 + seed));
+      NoiseFloor<double> nf;
+      NoiseFloorParams<double> p;
+      p.width_max = 10.0;
+      p.width_min = 1e-4;
+      REQUIRE(nf.configure(p).ok());
+      const double s = feed_gaussian(nf, rng, sigma, 15 * 64 + 5);
+      REQUIRE(nf.ready());
+      sum += s / sigma;
+      worst = std::max(worst, std::abs(s / sigma - 1.0));
+      REQUIRE(same_value(nf.width(), std::min(std::max(3.0 * s, p.width_min), p.width_max)));
+    }
+    CHECK(sum / seeds == Approx(1.0).epsilon(0.01));
+    CHECK(worst < 0.15);
+  }
+}
+
+TEST_CASE("NoiseFloor: the width is c sigma within its bounds, initial_width before it is ready",
+          "[noise_floor]") {
+  NoiseFloorParams<double> p;
+  p.block_samples = 4;
+  p.blocks_needed = 3;
+  p.hold_samples = 0;
+  p.initial_width = 0.03;
+  NoiseFloor<double, 5> nf;
+  REQUIRE(nf.configure(p).ok());
+  // |e| = 0.01 constant: every block mean 0.01, sigma = sqrt(pi/2) 0.01 exactly.
+  for (int i = 0; i < 11; ++i) {
+    nf.update(i % 2 ? 0.01 : -0.01, 0.0);
+    CHECK_FALSE(nf.ready());
+    CHECK(same_value(nf.width(), 0.03));
+  }
+  nf.update(0.01, 0.0);  // the third block
+  REQUIRE(nf.ready());
+  CHECK(nf.sigma() == Approx(0.01 * std::sqrt(M_PI / 2.0)).epsilon(1e-14));
+  CHECK(nf.width() == Approx(3.0 * 0.01 * std::sqrt(M_PI / 2.0)).epsilon(1e-14));
+  // Tiny error: the width stops at width_min; large: at width_max.
+  for (int i = 0; i < 40; ++i) nf.update(1e-6, 0.0);
+  CHECK(same_value(nf.width(), p.width_min));
+  for (int i = 0; i < 40; ++i) nf.update(10.0, 0.0);
+  CHECK(same_value(nf.width(), p.width_max));
+  // The median of an even count is the mean of the middle two: blocks 1, 2, 3, 4 (count 4 of 5).
+  nf.reset();
+  for (double m : {4.0, 1.0, 3.0, 2.0})
+    for (int i = 0; i < 4; ++i) nf.update(m * 1e-3, 0.0);
+  CHECK(nf.blocks() == 4);
+  CHECK(nf.sigma() == Approx(2.5e-3 * std::sqrt(M_PI / 2.0)).epsilon(1e-14));
+}
+
+TEST_CASE("NoiseFloor: outliers and a step manoeuvre do not move it", "[noise_floor]") {
+  std::mt19937 rng(5);
+  NoiseFloor<double> a, b;
+  REQUIRE(a.configure({}).ok());
+  REQUIRE(b.configure({}).ok());
+  std::normal_distribution<double> g(0.0, 0.05);
+  for (int i = 0; i < 2000; ++i) {
+    const double e = g(rng);
+    a.update(e, 0.0);
+    b.update(e, 0.0);
+  }
+  REQUIRE(a.ready());
+  const double sigma0 = a.sigma();
+  // Outliers: one sample of 50 sigma in each of 5 of the next 15 blocks. The 5 blocks' means grow
+  // by 2.5/64 = 0.039 (about the floor itself); the median of 15 moves by less than two blocks'
+  // spread.
+  for (int i = 0; i < 15 * 64; ++i) a.update(g(rng) + (i % 192 == 7 ? 2.5 : 0.0), 0.0);
+  CHECK(a.sigma() == Approx(sigma0).epsilon(0.12));
+  CHECK(a.sigma() < 1.3 * 0.05);
+  // A step manoeuvre: 2 s at 800 Hz of a 1 rad/s set-point with a large error, then its decay.
+  // While the set-point is not quiet nothing moves (bit for bit); the hold skips the start of the
+  // decay, and the estimate after is that of the noise.
+  const double before_sigma = b.sigma(), before_width = b.width();
+  for (int i = 0; i < 1600; ++i) {
+    b.update(0.8 * std::exp(-i / 80.0) + g(rng), 1.0);
+    REQUIRE(same_value(b.sigma(), before_sigma));
+    REQUIRE(same_value(b.width(), before_width));
+  }
+  for (int i = 0; i < 4000; ++i) b.update(0.3 * std::exp(-i / 16.0) + g(rng), 0.0);
+  CHECK(b.sigma() == Approx(0.05).epsilon(0.12));
+  // The same manoeuvre misread as noise (always quiet) moves it far: the test can fail.
+  NoiseFloor<double> c;
+  NoiseFloorParams<double> always;
+  always.quiet_setpoint = std::numeric_limits<double>::infinity();
+  REQUIRE(c.configure(always).ok());
+  for (int i = 0; i < 1600; ++i) c.update(0.8 * std::exp(-i / 800.0) + g(rng), 1.0);
+  CHECK(c.sigma() > 3.0 * 0.05);
+}
+
+TEST_CASE("NoiseFloor: a non-finite sample leaves the state bit-identical", "[noise_floor]") {
+  std::mt19937 rng(9);
+  std::normal_distribution<float> g(0.f, 0.05f);
+  NoiseFloor<float> a, b;
+  REQUIRE(a.configure({}).ok());
+  REQUIRE(b.configure({}).ok());
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < 5000; ++i) {
+    const float e = g(rng);
+    if (i % 37 == 3) {
+      const NoiseFloor<float> copy = b;
+      b.update(i % 2 ? nan : inf, 0.f);
+      b.update(0.01f, i % 3 ? nan : -inf);
+      REQUIRE(std::memcmp(&copy, &b, sizeof b) == 0);
+    }
+    a.update(e, 0.f);
+    b.update(e, 0.f);
+    REQUIRE(std::memcmp(&a, &b, sizeof a) == 0);
+  }
+  CHECK(a.ready());
+}
+
+TEST_CASE("NoiseFloor: bad parameters are rejected by name and change nothing", "[noise_floor]") {
+  const auto rejects = [](auto change, const char* field) {
+    CAPTURE(field);
+    NoiseFloor<double> nf;
+    NoiseFloorParams<double> good;
+    good.c = 2.0;
+    REQUIRE(nf.configure(good).ok());
+    NoiseFloorParams<double> p = good;
+    change(p);
+    const ConfigError e = nf.configure(p);
+    CHECK_FALSE(e.ok());
+    CHECK(std::string(e.parameter) == field);
+    CHECK(same_value(nf.params().c, 2.0));
+    const auto inv = schema::validate(p);
+    if (inv) CHECK(std::string(inv.path.c_str()) == field);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  rejects([](auto& p) { p.c = 0.0; }, "c");
+  rejects([=](auto& p) { p.c = nan; }, "c");
+  rejects([](auto& p) { p.width_min = 0.0; }, "width_min");
+  rejects([](auto& p) { p.width_max = 0.001; }, "width_max");  // below width_min 0.005
+  rejects([](auto& p) { p.initial_width = 1.0; }, "initial_width");
+  rejects([](auto& p) { p.quiet_setpoint = -1.0; }, "quiet_setpoint");
+  rejects([=](auto& p) { p.quiet_setpoint = nan; }, "quiet_setpoint");
+  rejects([](auto& p) { p.block_samples = 0; }, "block_samples");
+  rejects([](auto& p) { p.hold_samples = -1; }, "hold_samples");
+  rejects([](auto& p) { p.blocks_needed = 0; }, "blocks_needed");
+  rejects([](auto& p) { p.blocks_needed = 16; }, "blocks_needed");  // more than Blocks = 15
+  CHECK_FALSE(schema::validate(NoiseFloorParams<double>{}));
 }

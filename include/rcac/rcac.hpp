@@ -20,3 +20,4 @@
 #include "rcac/core/biquad.hpp"
 #include "rcac/core/delay_line.hpp"
 #include "rcac/core/gain_compression.hpp"
+#include "rcac/core/noise_floor.hpp"

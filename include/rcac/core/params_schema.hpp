@@ -42,6 +42,7 @@
 #include "rcac/core/enum_names.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/gain_compression.hpp"
+#include "rcac/core/noise_floor.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/protection.hpp"
 #include "rcac/core/regressor.hpp"
@@ -543,5 +544,26 @@ constexpr void describe(V& v, GainCompressionParams<S>& p) { describe_gain_compr
 /// The same, read-only.
 template <class V, class S>
 constexpr void describe(V& v, const GainCompressionParams<S>& p) { describe_gain_compression(v, p); }
+
+/// The fields of a noise-floor estimator (NoiseFloorParams).
+template <class V, class P>
+constexpr void describe_noise_floor(V& v, P& p) {
+  using schema::Field;
+  const schema::Bounds pos = schema::positive(), nonneg = schema::nonnegative();
+  v.field("c", p.c, Field{"", pos, "width = c times the estimated standard deviation of the error"});
+  v.field("width_min", p.width_min, Field{"units of e", pos, "lower bound of the width"});
+  v.field("width_max", p.width_max, Field{"units of e", pos, "upper bound of the width, >= width_min"});
+  v.field("initial_width", p.initial_width, Field{"units of e", pos, "the width until blocks_needed blocks are in, in [width_min, width_max]"});
+  v.field("quiet_setpoint", p.quiet_setpoint, Field{"units of r", schema::interval(0.0, false, schema::kInf, false, "must be >= 0"), "|set-point| above it: a manoeuvre, no update (+inf: always quiet)"});
+  v.field("block_samples", p.block_samples, Field{"samples", schema::interval(1.0, false, schema::kInf, true, "must be >= 1"), "quiet samples averaged into one block mean of |e|"});
+  v.field("hold_samples", p.hold_samples, Field{"samples", nonneg, "samples skipped after a manoeuvre"});
+  v.field("blocks_needed", p.blocks_needed, Field{"blocks", schema::interval(1.0, false, schema::kInf, true, "must be >= 1"), "block means before the estimate sets the width, at most the estimator's Blocks"});
+}
+/// A noise-floor estimator (NoiseFloorParams).
+template <class V, class S>
+constexpr void describe(V& v, NoiseFloorParams<S>& p) { describe_noise_floor(v, p); }
+/// The same, read-only.
+template <class V, class S>
+constexpr void describe(V& v, const NoiseFloorParams<S>& p) { describe_noise_floor(v, p); }
 
 }  // namespace rcac
