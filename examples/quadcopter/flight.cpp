@@ -107,6 +107,21 @@ void setup_adaptive(AP& ap, const FlightOptions& o) {
   }
   for (auto& a : p.rate) rate_protection(a, o);
   detail::check(rcac::vehicle::configure_adaptive(ap, p));
+  if (o.dz_width_auto) {
+    // The pitch-rate deadzone's width from the noise floor of its error (NoiseFloor, the
+    // library's defaults: 3 sigma-hat within [0.005, 0.5] rad/s, quiet while |rate set-point| <=
+    // 0.3 rad/s), starting from the configured width.
+    const auto& dz = p.rate[1].deadzone;
+    if (dz.kind == rcac::DeadzoneKind::none)
+      throw FlightError("dz_width", "auto needs a pitch-rate deadzone (--deadzone n1, n2 or n3)");
+    rcac::NoiseFloorParams<S> nf;
+    nf.initial_width = dz.kind == rcac::DeadzoneKind::hard    ? dz.hard.s
+                       : dz.kind == rcac::DeadzoneKind::cubic ? dz.cubic.s1
+                                                              : dz.smooth.s1;
+    nf.width_min = std::min(nf.width_min, nf.initial_width);
+    nf.width_max = std::max(nf.width_max, nf.initial_width);
+    detail::check(ap.rate_loop().axis(1).augmentation().configure_auto_width(true, nf));
+  }
 }
 }  // namespace
 
@@ -121,6 +136,7 @@ FlightSummary fly(const FlightOptions& options, RowSink* sink) {
       throw FlightError("deadzone", "a deadzone needs --controller adaptive");
     if (options.rate_protection != "none")
       throw FlightError("rate_protection", "a drift protection needs --controller adaptive");
+    if (options.dz_width_auto) throw FlightError("dz_width", "auto needs --controller adaptive");
     return options.single_precision ? fly<FixedFloat>(options, sink)
                                     : fly<FixedDouble>(options, sink);
   }

@@ -170,6 +170,9 @@ struct FlightOptions {
   /// Gain compression on G_omega's moment (AttitudeControlParams::gain_compression, PX4's
   /// defaults).
   bool gain_compression = false;
+  /// The pitch-rate deadzone's width set while flying from its error's noise floor
+  /// (RcacAugmentation::configure_auto_width; --dz-width auto).
+  bool dz_width_auto = false;
   /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)

@@ -190,6 +190,13 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
                      "returns to 1 with a 10 s time constant (docs/algorithm.md 6.6): on, off")
           ->check(CLI::IsMember({"on", "off"}))
           ->capture_default_str();
+  c.opt["--dz-width"] =
+      app.add_option("--dz-width", c.dz_width,
+                     "the pitch-rate deadzone's width: fixed (--dz-s or --dz-s1) or auto (3 times "
+                     "the standard deviation of its error, estimated while flying over quiet "
+                     "stretches, from that width on; docs/algorithm.md 6.7)")
+          ->check(CLI::IsMember({"fixed", "auto"}))
+          ->capture_default_str();
   add("--rate-protection", o.rate_protection,
       "one more drift protection on G_omega, every axis (adaptive): none, sigma "
       "(sigma-modification), emod (e-modification), projection (box), covbound (covariance bound)")
@@ -612,6 +619,7 @@ void finish_flight_options(FlightFlags& c) {
   o.supervisor = c.supervisor == "on";
   o.consistency = c.consistency == "on";
   o.gain_compression = c.gain_compression == "on";
+  o.dz_width_auto = c.dz_width == "auto";
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
   if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))

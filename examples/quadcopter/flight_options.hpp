@@ -80,6 +80,7 @@ struct FlightFlags {
   double payload = 0.0;
   std::string step, gate = "on", cascade_hold = "on", supervisor = "on", consistency = "off";
   std::string gain_compression = "off";  ///< --gain-compression
+  std::string dz_width = "fixed";        ///< --dz-width
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);

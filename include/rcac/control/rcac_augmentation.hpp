@@ -72,6 +72,7 @@
 #include <cmath>
 
 #include "rcac/core/deadzone.hpp"
+#include "rcac/core/noise_floor.hpp"
 #include "rcac/core/error.hpp"
 #include "rcac/core/macros.hpp"
 #include "rcac/core/normalization.hpp"
@@ -213,11 +214,35 @@ class ErrorMap {
     if (auto e = deadzone.configure(p.deadzone)) return e;
     if (auto e = normalization.configure(p.normalization)) return e;
     deadzone_ = deadzone;
+    deadzone_params_ = p.deadzone;
     normalization_ = normalization;
     in_cost_ = p.deadzone_in_cost;
     in_regressor_ = p.deadzone_in_regressor;
     return config_ok();
   }
+
+  /// Sets the deadzone's width s, its zero band's half-width (N1: s; N2: s1; N3: s1, with s2
+  /// moved along so that s2 - s1 is kept); no deadzone: nothing to set. A width the deadzone
+  /// refuses changes nothing (its error names the field).
+  ConfigError set_width(Scalar s) noexcept {
+    typename Deadzone<Scalar>::Params p = deadzone_params_;
+    switch (p.kind) {
+      case DeadzoneKind::hard: p.hard.s = s; break;
+      case DeadzoneKind::cubic: p.cubic.s1 = s; break;
+      case DeadzoneKind::smooth:
+        p.smooth.s2 = s + (p.smooth.s2 - p.smooth.s1);
+        p.smooth.s1 = s;
+        break;
+      default: return config_ok();
+    }
+    Deadzone<Scalar> d = deadzone_;
+    if (auto e = d.configure(p)) return e;
+    deadzone_ = d;
+    deadzone_params_ = p;
+    return config_ok();
+  }
+  /// The deadzone's parameters now (after set_width()).
+  const typename Deadzone<Scalar>::Params& deadzone_params() const noexcept { return deadzone_params_; }
 
   // Inlined into the step as the deadzone and normalisation calls it is made of would be: the
   // loops of one autopilot share it, and out of line it costs a call per loop step.
@@ -228,6 +253,7 @@ class ErrorMap {
 
  private:
   Deadzone<Scalar> deadzone_{};
+  typename Deadzone<Scalar>::Params deadzone_params_{};
   Normalization<Scalar> normalization_{};
   bool in_cost_ = true;
   bool in_regressor_ = true;
@@ -311,14 +337,43 @@ class RcacAugmentation {
     gate_ = gate;
     protections_ = protections;
     rejected_ = 0;
+    auto_width_ = false;
     reset();
     return config_ok();
+  }
+
+  /// The deadzone's width from the error's noise floor while flying (NoiseFloor, off until this
+  /// is called with on; configure() switches it off): at every step the estimator takes the
+  /// error e_k (after the gate) and the set-point r_k, and the deadzone's width follows its
+  /// width() (ErrorMap::set_width). p.initial_width is the width until the estimate is ready,
+  /// and again after reset() (take-off). A rejected p changes nothing.
+  ConfigError configure_auto_width(bool on, const NoiseFloorParams<Scalar>& p) noexcept {
+    NoiseFloor<Scalar> nf;
+    if (auto e = nf.configure(p)) return e;
+    if (on) {
+      ErrorMap<Scalar> m = error_map_;
+      if (auto e = m.set_width(p.initial_width)) return e;
+    }
+    noise_floor_ = nf;
+    auto_width_ = on;
+    if (on) static_cast<void>(error_map_.set_width(p.initial_width));
+    return config_ok();
+  }
+  /// The noise-floor estimator that sets the width (configure_auto_width()).
+  const NoiseFloor<Scalar>& noise_floor() const noexcept { return noise_floor_; }
+  /// The deadzone's parameters now (its width moves with configure_auto_width()).
+  const typename Deadzone<Scalar>::Params& deadzone_params() const noexcept {
+    return error_map_.deadzone_params();
   }
 
   /// Take-off: P = P0, theta = theta0, histories and regressor state cleared.
   void reset() noexcept {
     updater_.reset();
     regressor_.reset();
+    if (auto_width_) {
+      noise_floor_.reset();
+      static_cast<void>(error_map_.set_width(noise_floor_.width()));
+    }
     output_ = Scalar(0);
     z_ = Scalar(0);
     status_ = StepStatus::not_configured;
@@ -345,7 +400,8 @@ class RcacAugmentation {
     if (params_.gate.enabled)
       error = gate_(
           error, setpoint, [this] { return frozen_by_any(); }, [this] { sync_freeze(); });
-    // 2. Error map: deadzone and normalisation.
+    // 2. Error map: deadzone (its width from the noise floor, when that is on) and normalisation.
+    if (auto_width_) update_width(error, setpoint);
     const typename ErrorMap<Scalar>::Mapped mapped = error_map_(error);
     z_ = mapped.cost;
     // 3. Regressor.
@@ -441,6 +497,14 @@ class RcacAugmentation {
     return result.u;
   }
 
+  // The noise floor's step; the deadzone is re-configured only when the width moved (once per
+  // block of the estimator at most).
+  void update_width(Scalar error, Scalar setpoint) noexcept {
+    const Scalar w_before = noise_floor_.width();
+    const Scalar w = noise_floor_.update(error, setpoint);
+    if (w < w_before || w > w_before) static_cast<void>(error_map_.set_width(w));
+  }
+
   // Adaptation is frozen while any of the three reasons holds: the gate, hold() (the cascade hold)
   // and suspend() (the supervisor); the updater's freeze follows them from this one place.
   bool frozen_by_any() const noexcept { return gate_.frozen() || held_ || suspended_; }
@@ -466,6 +530,8 @@ class RcacAugmentation {
   Saved saved_[2]{};
   Gate gate_{};
   bool held_ = false;  // hold() from outside
+  NoiseFloor<Scalar> noise_floor_{};
+  bool auto_width_ = false;  // configure_auto_width(true, ...)
 };
 
 }  // namespace rcac::control
