@@ -327,3 +327,90 @@ TEST_CASE("augmentation protections: configure names the rejected parameter and 
   CHECK_FALSE(aug.params().protection.projection);
   CHECK(aug.params().protection.leakage.sigma == Approx(0.01));
 }
+
+// ---------------------------------------------------------------------------------------------
+// The deadzone's width from the noise floor (configure_auto_width, core/noise_floor.hpp).
+
+TEST_CASE("auto width: the deadzone follows 3 sigma of the error and applies it", "[auto_width]") {
+  using A = Aug<double>;
+  for (const rcac::DeadzoneKind kind : {DeadzoneKind::hard, DeadzoneKind::cubic, DeadzoneKind::smooth}) {
+    CAPTURE(int(kind));
+    A::Params p = base_params<double>();
+    p.normalization.kind = NormalizationKind::none;
+    p.deadzone.kind = kind;
+    p.deadzone.hard.s = 0.02;
+    p.deadzone.cubic.s1 = 0.02;
+    p.deadzone.smooth.s1 = 0.02;
+    p.deadzone.smooth.s2 = 0.05;
+    A a;
+    REQUIRE(a.configure(p).ok());
+    NoiseFloorParams<double> nf;
+    nf.initial_width = 0.02;
+    REQUIRE(a.configure_auto_width(true, nf).ok());
+    std::mt19937 rng(11);
+    const double sigma = 0.04;
+    std::normal_distribution<double> g(0.0, sigma);
+    double v = 0.0;
+    for (int i = 0; i < 3000; ++i) {
+      const double e = g(rng);
+      v = 0.9 * a.step_adaptive(e, 0.01, v);
+      // z is the deadzone of the width in force (NoiseFloor's, updated before the map), written
+      // out here for N1; for all kinds, inside the band z = 0.
+      const auto& d = a.deadzone_params();
+      const double s = kind == DeadzoneKind::hard ? d.hard.s : kind == DeadzoneKind::cubic ? d.cubic.s1 : d.smooth.s1;
+      REQUIRE(same(s, a.noise_floor().width()));
+      if (kind == DeadzoneKind::hard) REQUIRE(same(a.performance(), std::abs(e) <= s ? 0.0 : e));
+      if (std::abs(e) <= s) REQUIRE_FALSE(std::abs(a.performance()) > 0.0);  // +0 or -0
+      if (kind == DeadzoneKind::smooth) REQUIRE(d.smooth.s2 - d.smooth.s1 == Approx(0.03).epsilon(1e-12));
+    }
+    REQUIRE(a.noise_floor().ready());
+    CHECK(a.noise_floor().width() == Approx(3.0 * sigma).epsilon(0.12));
+    // Take-off: back to the initial width.
+    a.reset();
+    CHECK(same(a.noise_floor().width(), 0.02));
+    const auto& d = a.deadzone_params();
+    CHECK(same(kind == DeadzoneKind::hard ? d.hard.s : kind == DeadzoneKind::cubic ? d.cubic.s1 : d.smooth.s1, 0.02));
+  }
+}
+
+TEST_CASE("auto width: off by default, a NaN freezes it, bad parameters are refused", "[auto_width]") {
+  using A = Aug<float>;
+  A::Params p = base_params<float>();
+  p.deadzone.kind = DeadzoneKind::hard;
+  p.deadzone.hard.s = 0.02f;
+  A off, on;
+  REQUIRE(off.configure(p).ok());
+  REQUIRE(on.configure(p).ok());
+  // Configured but not on: the width stays, the output is the plain augmentation's.
+  A plain;
+  REQUIRE(plain.configure(p).ok());
+  NoiseFloorParams<float> nf;
+  REQUIRE(off.configure_auto_width(false, nf).ok());
+  REQUIRE(on.configure_auto_width(true, nf).ok());
+  std::mt19937 rng(2);
+  std::normal_distribution<float> g(0.f, 0.05f);
+  float v = 0.f;
+  for (int i = 0; i < 2000; ++i) {
+    const float e = g(rng);
+    const float u0 = plain.step_adaptive(e, 0.f, v), u1 = off.step_adaptive(e, 0.f, v);
+    REQUIRE(same(u0, u1));
+    on.step_adaptive(e, 0.f, v);
+    if (i % 101 == 7) {
+      const NoiseFloor<float> before = on.noise_floor();
+      on.step_adaptive(std::numeric_limits<float>::quiet_NaN(), 0.f, v);
+      REQUIRE(std::memcmp(&before, &on.noise_floor(), sizeof before) == 0);
+    }
+    v = 0.5f * u0;
+  }
+  CHECK(same(off.deadzone_params().hard.s, 0.02f));
+  CHECK(on.deadzone_params().hard.s > 0.1f);  // 3 sigma = 0.15
+  // Bad parameters: named, nothing changes.
+  NoiseFloorParams<float> bad;
+  bad.c = -1.f;
+  const ConfigError e = on.configure_auto_width(true, bad);
+  CHECK(std::string(e.parameter) == "c");
+  CHECK(on.deadzone_params().hard.s > 0.1f);
+  // configure() switches it off.
+  REQUIRE(on.configure(p).ok());
+  CHECK(same(on.deadzone_params().hard.s, 0.02f));
+}
