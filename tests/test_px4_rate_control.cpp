@@ -172,6 +172,18 @@ struct Px4Rig {
   }
 };
 
+// configure() of PX4's rate control changed by `change` fails, naming `field`.
+template <class Change>
+void rejects(Change change, const char* field) {
+  AttitudeControlParams<float> p;
+  follow_px4_rate_control(p);
+  change(p);
+  AttitudeControl<float> c;
+  const ConfigError e = c.configure(p);
+  REQUIRE(e);
+  CHECK(std::string(e.parameter) == field);
+}
+
 double max_abs_diff(const Vec3<float>& a, const Vec3<float>& b) {
   return double((a - b).cwiseAbs().maxCoeff());
 }
@@ -379,15 +391,6 @@ TEST_CASE("px4 rate control: K, FF and the yaw torque low-pass", "[px4]") {
 }
 
 TEST_CASE("px4 rate control: the new fields are validated by name", "[px4]") {
-  const auto rejects = [](auto change, const char* field) {
-    AttitudeControlParams<float> p;
-    follow_px4_rate_control(p);
-    change(p);
-    AttitudeControl<float> c;
-    const ConfigError e = c.configure(p);
-    REQUIRE(e);
-    CHECK(std::string(e.parameter) == field);
-  };
   rejects([](auto& p) { p.rate_k[1] = -1.f; }, "rate_k");
   rejects([](auto& p) { p.rate_ff[0] = std::nanf(""); }, "rate_ff");
   rejects([](auto& p) { p.rate_integrator_reduction = 0.f; }, "rate_integrator_reduction");
@@ -476,15 +479,6 @@ TEST_CASE("px4 rate control: gain compression off leaves the output bit-identica
 }
 
 TEST_CASE("px4 rate control: gain compression's fields are validated by name", "[px4]") {
-  const auto rejects = [](auto change, const char* field) {
-    AttitudeControlParams<float> p;
-    follow_px4_rate_control(p);
-    change(p);
-    AttitudeControl<float> c;
-    const ConfigError e = c.configure(p);
-    REQUIRE(e);
-    CHECK(std::string(e.parameter) == field);
-  };
   rejects([](auto& p) { p.compression.gain_min = 0.f; }, "compression.gain_min");
   rejects([](auto& p) { p.compression.highpass_hz = 300.f; }, "compression.highpass_hz");
   rejects([](auto& p) { p.compression.lowpass_hz = std::nanf(""); }, "compression.lowpass_hz");
