@@ -204,6 +204,10 @@ struct FlightSummary {
   double max_impact_speed_mps = 0.0;  ///< largest vertical speed at a touchdown, m/s
   long non_finite_commands = 0;    ///< steps whose rotor command was not finite
   long supervisor_alarms = 0;      ///< times the supervisor went from nominal to alarm
+  /// With --dz-width auto: the pitch-rate deadzone's width at the end and the noise floor's
+  /// sigma-hat it came from, rad/s (-1: fixed width, not written to the summary).
+  double pitch_deadzone_width = -1.0;
+  double pitch_noise_sigma = -1.0;
   double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
   double realtime_factor = 0.0;    ///< duration_s / wall_time_s
   // metrics.hpp (the same code as the experiment's summary.json):

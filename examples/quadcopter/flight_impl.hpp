@@ -59,6 +59,18 @@ Theta adapted_gains(rcac::vehicle::AdaptiveAutopilot<Scalar>& ap) {
   return t;
 }
 
+/// The pitch-rate deadzone's width now and its noise floor sigma-hat (FlightOptions::dz_width_auto),
+/// rad/s; -1 without augmentations.
+template <class AutopilotT>
+std::array<double, 2> pitch_deadzone_width(AutopilotT&) {
+  return {-1.0, -1.0};
+}
+template <class Scalar>
+std::array<double, 2> pitch_deadzone_width(rcac::vehicle::AdaptiveAutopilot<Scalar>& ap) {
+  const auto& a = ap.rate_loop().axis(1).augmentation();
+  return {double(a.noise_floor().width()), double(a.noise_floor().sigma())};
+}
+
 /// Health of the adaptation's covariance P along the pitch chain (zero without augmentations):
 /// G_omega pitch's trace and smallest eigenvalue (2 x 2, closed form), G_q pitch's P (1 x 1).
 using Health = std::array<double, 3>;
@@ -410,6 +422,11 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.pitch_theta_final = {{theta[kThetaRatePitch], theta[kThetaRatePitch + 1]}};
   if (!std::isfinite(s.J_r) || !std::isfinite(s.J_omega) || !std::isfinite(s.hf_moment_ratio))
     s.finite = false;
+  if (o.dz_width_auto) {
+    const auto w = detail::pitch_deadzone_width(sim->autopilot());
+    s.pitch_deadzone_width = w[0];
+    s.pitch_noise_sigma = w[1];
+  }
   s.pitch_gain_drift = drift.drift();
   s.pitch_gain_growth = drift.growth();
   s.oscillation = detect_oscillation(rate_error, 1.0 / period, o.oscillation);

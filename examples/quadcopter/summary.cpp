@@ -65,6 +65,10 @@ std::string summary_json(const FlightOptions& o, const FlightSummary& s,
   j["final_position_error_m"] = s.final_position_error_m;
   j["non_finite_commands"] = s.non_finite_commands;
   j["supervisor_alarms"] = s.supervisor_alarms;
+  if (s.pitch_deadzone_width >= 0.0) {
+    j["pitch_deadzone_width"] = s.pitch_deadzone_width;
+    j["pitch_noise_sigma"] = s.pitch_noise_sigma;
+  }
   j["wall_time_s"] = s.wall_time_s;
   j["realtime_factor"] = s.realtime_factor;
   j["preset"] = o.preset;
@@ -141,6 +145,9 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightO
   if (s.oscillation.detected)
     std::fprintf(out, "  pitch-rate oscillation at %.2f Hz from %.1f s (peak/floor %.0f)\n",
                  s.oscillation.frequency_hz, s.oscillation.onset_s, s.oscillation.peak_to_floor);
+  if (s.pitch_deadzone_width >= 0.0)
+    std::fprintf(out, "  pitch-rate deadzone width at the end %.4f rad/s (noise floor sigma-hat %.4f rad/s)\n",
+                 s.pitch_deadzone_width, s.pitch_noise_sigma);
   const char* status = outcome.status == "truncated" ? "truncated by --duration" : outcome.status.c_str();
   if (s.duration_s > s.mission_duration_s + 0.5 * s.period_s)
     // --duration past the mission: the vehicle holds its end (hovers at the last waypoint, or
