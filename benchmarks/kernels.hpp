@@ -17,6 +17,7 @@
 #include "flops.hpp"
 #include "rcac/core/deadzone.hpp"
 #include "rcac/core/gain_compression.hpp"
+#include "rcac/core/noise_floor.hpp"
 #include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/regressor.hpp"
@@ -303,17 +304,37 @@ struct MapCase {
   static constexpr int warmup_steps = 2;
 };
 
-/// A three-axis filter with state stepped once per tick (GainCompression): update(u) on a
-/// vector of the table, the first entry of its result kept.
+/// A filter with state stepped once per tick on three values of the table: GainCompression's
+/// update(u) on the three (its first gain kept), NoiseFloor's update(e, r) on the first two (its
+/// width kept).
+template <class Scalar>
+inline Scalar filter_step(rcac::GainCompression<Scalar, 3>& f, const Scalar* u) noexcept {
+  return f.update(Eigen::Matrix<Scalar, 3, 1>(u[0], u[1], u[2]))[0];
+}
+template <class Scalar, int B>
+inline Scalar filter_step(rcac::NoiseFloor<Scalar, B>& f, const Scalar* u) noexcept {
+  return f.update(u[0], u[1]);
+}
+/// The measured set-up: GainCompression's defaults; NoiseFloor in blocks of 16 (so that the
+/// timed calls include block completions, the median's sort: the max of the row), no hold.
+template <class Scalar>
+inline void filter_setup(rcac::GainCompression<Scalar, 3>& f) noexcept { f.reset(); }
+template <class Scalar, int B>
+inline void filter_setup(rcac::NoiseFloor<Scalar, B>& f) noexcept {
+  rcac::NoiseFloorParams<Scalar> p;
+  p.block_samples = 16;
+  p.hold_samples = 0;
+  static_cast<void>(f.configure(p));
+}
+
 template <class Filter>
 inline void filter_body(void* s, const void* in, void* out) noexcept {
   using Scalar = typename Filter::scalar_type;
-  using Vec = Eigen::Matrix<Scalar, 3, 1>;
-  const Scalar* u = static_cast<const Scalar*>(in);
-  *static_cast<Scalar*>(out) = static_cast<Filter*>(s)->update(Vec(u[0], u[1], u[2]))[0];
+  *static_cast<Scalar*>(out) = filter_step(*static_cast<Filter*>(s), static_cast<const Scalar*>(in));
 }
 
 using GainCompression3f = rcac::GainCompression<float, 3>;
+using NoiseFloorf = rcac::NoiseFloor<float>;
 
 template <class Filter>
 struct FilterCase {
@@ -333,7 +354,7 @@ struct FilterCase {
     // the branch a rate loop that oscillates takes.
     for (auto& row : table)
       for (auto& e : row) e = Scalar(0.1) * g.next<Scalar>();
-    state.reset();
+    filter_setup(state);
     idx = 0;
   }
   const void* next() noexcept {
@@ -342,7 +363,8 @@ struct FilterCase {
     return e;
   }
   bool ok() const noexcept { return out <= Scalar(1) && out > Scalar(0); }
-  static constexpr int warmup_steps = 2;
+  // NoiseFloor: 15 blocks of 16 filled, so that every timed block completion sorts all 15.
+  static constexpr int warmup_steps = 256;
 };
 
 }  // namespace rcac_bench
@@ -424,7 +446,8 @@ struct FilterCase {
 
 /// X(name, Filter, kernel, variant, flops): the three-axis per-tick filters (FilterCase).
 #define RCAC_BENCH_FILTER_LIST(X) \
-  X(kernel_gc_f3, rcac_bench::GainCompression3f, "gain_compression", "px4", 42)
+  X(kernel_gc_f3, rcac_bench::GainCompression3f, "gain_compression", "px4", 42) \
+  X(kernel_nf_f, rcac_bench::NoiseFloorf, "noise_floor", "15x16", 1)
 
 #define RCAC_BENCH_DECLARE(name, ...) extern "C" void name(void* s, const void* in, void* out);
 

@@ -38,18 +38,11 @@ RCAC_BENCH_NOINLINE void visit_pid(Visitor& v, KernelFn fn, const char* symbol) 
   v(c);
 }
 
-template <class Map, class Visitor>
+// A scalar map (MapCase) or a per-tick filter (FilterCase).
+template <class Case, class Visitor>
 RCAC_BENCH_NOINLINE void visit_map(Visitor& v, KernelFn fn, const char* symbol, const char* kernel,
                                    const char* variant, long flops) {
-  MapCase<Map> c;
-  c.init(fn, symbol, kernel, variant, flops);
-  v(c);
-}
-
-template <class Filter, class Visitor>
-RCAC_BENCH_NOINLINE void visit_filter(Visitor& v, KernelFn fn, const char* symbol, const char* kernel,
-                                      const char* variant, long flops) {
-  FilterCase<Filter> c;
+  Case c;
   c.init(fn, symbol, kernel, variant, flops);
   v(c);
 }
@@ -122,11 +115,11 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
   RCAC_BENCH_PID_LIST(RCAC_BENCH_VISIT_PID)
 #undef RCAC_BENCH_VISIT_PID
 #define RCAC_BENCH_VISIT_MAP(name, Map, kernel, variant, flops) \
-  visit_map<Map>(v, &name, #name, kernel, variant, flops);
+  visit_map<MapCase<Map>>(v, &name, #name, kernel, variant, flops);
   RCAC_BENCH_MAP_LIST(RCAC_BENCH_VISIT_MAP)
 #undef RCAC_BENCH_VISIT_MAP
 #define RCAC_BENCH_VISIT_FILTER(name, Filter, kernel, variant, flops) \
-  visit_filter<Filter>(v, &name, #name, kernel, variant, flops);
+  visit_map<FilterCase<Filter>>(v, &name, #name, kernel, variant, flops);
   RCAC_BENCH_FILTER_LIST(RCAC_BENCH_VISIT_FILTER)
 #undef RCAC_BENCH_VISIT_FILTER
 }

@@ -401,7 +401,7 @@ class RcacAugmentation {
       error = gate_(
           error, setpoint, [this] { return frozen_by_any(); }, [this] { sync_freeze(); });
     // 2. Error map: deadzone (its width from the noise floor, when that is on) and normalisation.
-    if (auto_width_) update_width(error, setpoint);
+    if (!RCAC_LIKELY(!auto_width_)) update_width(error, setpoint);
     const typename ErrorMap<Scalar>::Mapped mapped = error_map_(error);
     z_ = mapped.cost;
     // 3. Regressor.
@@ -498,8 +498,8 @@ class RcacAugmentation {
   }
 
   // The noise floor's step; the deadzone is re-configured only when the width moved (once per
-  // block of the estimator at most).
-  void update_width(Scalar error, Scalar setpoint) noexcept {
+  // block of the estimator at most). Out of line: off, the flown step keeps one test.
+  RCAC_COLD void update_width(Scalar error, Scalar setpoint) noexcept {
     const Scalar w_before = noise_floor_.width();
     const Scalar w = noise_floor_.update(error, setpoint);
     if (w < w_before || w > w_before) static_cast<void>(error_map_.set_width(w));
