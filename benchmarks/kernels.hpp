@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 
 #include "flops.hpp"
@@ -275,30 +276,41 @@ inline void map_body(void* s, const void* in, void* out) noexcept {
   *static_cast<Scalar*>(out) = (*static_cast<const Map*>(s))(*static_cast<const Scalar*>(in));
 }
 
-/// Flops of the branch most inputs take (the input table spreads over all branches; see docs).
-template <class Map>
-struct MapCase {
-  using Scalar = typename Map::scalar_type;
-  Map state;
-  Scalar table[RCAC_BENCH_TABLE];
+/// What the scalar-map and filter cases share: W uniform values in [-0.1, 0.1) per table entry,
+/// cycled, and the output the kernel writes.
+template <class Scalar, std::size_t W>
+struct TableCase {
+  Scalar table[RCAC_BENCH_TABLE][W];
   Scalar out = Scalar(0);
   int idx = 0;
   CaseInfo info;
   KernelFn fn;
-  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
-            long flops) noexcept {
+  void fill(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops, int n_theta) noexcept {
     fn = kernel;
-    info = {kernel_name, "rcac", scalar_name<Scalar>(), 1, "-", variant, flops, symbol};
+    info = {kernel_name, "rcac", scalar_name<Scalar>(), n_theta, "-", variant, flops, symbol};
     Lcg g;
-    // |z| up to 0.1: covers the zero band, the transition and the identity of the default deadzones
-    // (s1 = 0.02, s2 = 0.05 or s1 + 1/sqrt(3a) ≈ 0.038), and the near-linear range of g.
-    for (auto& e : table) e = Scalar(0.1) * g.next<Scalar>();
+    for (auto& row : table)
+      for (auto& e : row) e = Scalar(0.1) * g.next<Scalar>();
     idx = 0;
   }
   const void* next() noexcept {
-    const Scalar* e = &table[idx];
+    const Scalar* e = table[idx];
     idx = next_index(idx);
     return e;
+  }
+};
+
+/// Flops of the branch most inputs take (the input table spreads over all branches; see docs).
+template <class Map>
+struct MapCase : TableCase<typename Map::scalar_type, 1> {
+  using Scalar = typename Map::scalar_type;
+  Map state;
+  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops) noexcept {
+    // |z| up to 0.1: covers the zero band, the transition and the identity of the default deadzones
+    // (s1 = 0.02, s2 = 0.05 or s1 + 1/sqrt(3a) ≈ 0.038), and the near-linear range of g.
+    this->fill(kernel, symbol, kernel_name, variant, flops, 1);
   }
   bool ok() const noexcept { return true; }
   static constexpr int warmup_steps = 2;
@@ -337,32 +349,17 @@ using GainCompression3f = rcac::GainCompression<float, 3>;
 using NoiseFloorf = rcac::NoiseFloor<float>;
 
 template <class Filter>
-struct FilterCase {
+struct FilterCase : TableCase<typename Filter::scalar_type, 3> {
   using Scalar = typename Filter::scalar_type;
   Filter state;
-  Scalar table[RCAC_BENCH_TABLE][3];
-  Scalar out = Scalar(0);
-  int idx = 0;
-  CaseInfo info;
-  KernelFn fn;
   void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
             long flops) noexcept {
-    fn = kernel;
-    info = {kernel_name, "rcac", scalar_name<Scalar>(), 3, "-", variant, flops, symbol};
-    Lcg g;
     // A moment of |u| up to 0.1 with white noise on it: the compression's gain moves (k < 1),
     // the branch a rate loop that oscillates takes.
-    for (auto& row : table)
-      for (auto& e : row) e = Scalar(0.1) * g.next<Scalar>();
+    this->fill(kernel, symbol, kernel_name, variant, flops, 3);
     filter_setup(state);
-    idx = 0;
   }
-  const void* next() noexcept {
-    const Scalar* e = table[idx];
-    idx = next_index(idx);
-    return e;
-  }
-  bool ok() const noexcept { return out <= Scalar(1) && out > Scalar(0); }
+  bool ok() const noexcept { return this->out <= Scalar(1) && this->out > Scalar(0); }
   // NoiseFloor: 15 blocks of 16 filled, so that every timed block completion sorts all 15.
   static constexpr int warmup_steps = 256;
 };
