@@ -12,10 +12,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 
 #include "flops.hpp"
 #include "rcac/core/deadzone.hpp"
+#include "rcac/core/gain_compression.hpp"
+#include "rcac/core/noise_floor.hpp"
 #include "rcac/core/mimo_updater.hpp"
 #include "rcac/core/normalization.hpp"
 #include "rcac/core/regressor.hpp"
@@ -273,33 +276,92 @@ inline void map_body(void* s, const void* in, void* out) noexcept {
   *static_cast<Scalar*>(out) = (*static_cast<const Map*>(s))(*static_cast<const Scalar*>(in));
 }
 
-/// Flops of the branch most inputs take (the input table spreads over all branches; see docs).
-template <class Map>
-struct MapCase {
-  using Scalar = typename Map::scalar_type;
-  Map state;
-  Scalar table[RCAC_BENCH_TABLE];
+/// What the scalar-map and filter cases share: W uniform values in [-0.1, 0.1) per table entry,
+/// cycled, and the output the kernel writes.
+template <class Scalar, std::size_t W>
+struct TableCase {
+  Scalar table[RCAC_BENCH_TABLE][W];
   Scalar out = Scalar(0);
   int idx = 0;
   CaseInfo info;
   KernelFn fn;
-  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
-            long flops) noexcept {
+  void fill(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops, int n_theta) noexcept {
     fn = kernel;
-    info = {kernel_name, "rcac", scalar_name<Scalar>(), 1, "-", variant, flops, symbol};
+    info = {kernel_name, "rcac", scalar_name<Scalar>(), n_theta, "-", variant, flops, symbol};
     Lcg g;
-    // |z| up to 0.1: covers the zero band, the transition and the identity of the default deadzones
-    // (s1 = 0.02, s2 = 0.05 or s1 + 1/sqrt(3a) ≈ 0.038), and the near-linear range of g.
-    for (auto& e : table) e = Scalar(0.1) * g.next<Scalar>();
+    for (auto& row : table)
+      for (auto& e : row) e = Scalar(0.1) * g.next<Scalar>();
     idx = 0;
   }
   const void* next() noexcept {
-    const Scalar* e = &table[idx];
+    const Scalar* e = table[idx];
     idx = next_index(idx);
     return e;
   }
+};
+
+/// Flops of the branch most inputs take (the input table spreads over all branches; see docs).
+template <class Map>
+struct MapCase : TableCase<typename Map::scalar_type, 1> {
+  using Scalar = typename Map::scalar_type;
+  Map state;
+  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops) noexcept {
+    // |z| up to 0.1: covers the zero band, the transition and the identity of the default deadzones
+    // (s1 = 0.02, s2 = 0.05 or s1 + 1/sqrt(3a) ≈ 0.038), and the near-linear range of g.
+    this->fill(kernel, symbol, kernel_name, variant, flops, 1);
+  }
   bool ok() const noexcept { return true; }
   static constexpr int warmup_steps = 2;
+};
+
+/// A filter with state stepped once per tick on three values of the table: GainCompression's
+/// update(u) on the three (its first gain kept), NoiseFloor's update(e, r) on the first two (its
+/// width kept).
+template <class Scalar>
+inline Scalar filter_step(rcac::GainCompression<Scalar, 3>& f, const Scalar* u) noexcept {
+  return f.update(Eigen::Matrix<Scalar, 3, 1>(u[0], u[1], u[2]))[0];
+}
+template <class Scalar, int B>
+inline Scalar filter_step(rcac::NoiseFloor<Scalar, B>& f, const Scalar* u) noexcept {
+  return f.update(u[0], u[1]);
+}
+/// The measured set-up: GainCompression's defaults; NoiseFloor in blocks of 16 (so that the
+/// timed calls include block completions, the median's sort: the max of the row), no hold.
+template <class Scalar>
+inline void filter_setup(rcac::GainCompression<Scalar, 3>& f) noexcept { f.reset(); }
+template <class Scalar, int B>
+inline void filter_setup(rcac::NoiseFloor<Scalar, B>& f) noexcept {
+  rcac::NoiseFloorParams<Scalar> p;
+  p.block_samples = 16;
+  p.hold_samples = 0;
+  static_cast<void>(f.configure(p));
+}
+
+template <class Filter>
+inline void filter_body(void* s, const void* in, void* out) noexcept {
+  using Scalar = typename Filter::scalar_type;
+  *static_cast<Scalar*>(out) = filter_step(*static_cast<Filter*>(s), static_cast<const Scalar*>(in));
+}
+
+using GainCompression3f = rcac::GainCompression<float, 3>;
+using NoiseFloorf = rcac::NoiseFloor<float>;
+
+template <class Filter>
+struct FilterCase : TableCase<typename Filter::scalar_type, 3> {
+  using Scalar = typename Filter::scalar_type;
+  Filter state;
+  void init(KernelFn kernel, const char* symbol, const char* kernel_name, const char* variant,
+            long flops) noexcept {
+    // A moment of |u| up to 0.1 with white noise on it: the compression's gain moves (k < 1),
+    // the branch a rate loop that oscillates takes.
+    this->fill(kernel, symbol, kernel_name, variant, flops, 3);
+    filter_setup(state);
+  }
+  bool ok() const noexcept { return this->out <= Scalar(1) && this->out > Scalar(0); }
+  // NoiseFloor: 15 blocks of 16 filled, so that every timed block completion sorts all 15.
+  static constexpr int warmup_steps = 256;
 };
 
 }  // namespace rcac_bench
@@ -330,6 +392,10 @@ struct MapCase {
 #define RCAC_BENCH_PID_KERNEL(name, Scalar, Kind)                                    \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
     rcac_bench::pid_body<Scalar, rcac::RegressorKind::Kind>(s, in, out);             \
+  }
+#define RCAC_BENCH_FILTER_KERNEL(name, Filter, ...)                                     \
+  extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
+    rcac_bench::filter_body<Filter>(s, in, out);                                     \
   }
 #define RCAC_BENCH_MAP_KERNEL(name, Map, ...)                                           \
   extern "C" RCAC_BENCH_NOINLINE void name(void* s, const void* in, void* out) { \
@@ -375,6 +441,11 @@ struct MapCase {
   X(kernel_nm_d_algebraic, rcac::AlgebraicNormalization<double>, "normalization", "algebraic", 6) \
   X(kernel_nm_d_erf, rcac::ErfNormalization<double>, "normalization", "erf+libm", 2)
 
+/// X(name, Filter, kernel, variant, flops): the three-axis per-tick filters (FilterCase).
+#define RCAC_BENCH_FILTER_LIST(X) \
+  X(kernel_gc_f3, rcac_bench::GainCompression3f, "gain_compression", "px4", 42) \
+  X(kernel_nf_f, rcac_bench::NoiseFloorf, "noise_floor", "15x16", 1)
+
 #define RCAC_BENCH_DECLARE(name, ...) extern "C" void name(void* s, const void* in, void* out);
 
 extern "C" void kernel_empty(void* s, const void* in, void* out);
@@ -385,3 +456,4 @@ RCAC_BENCH_MIMO_FLOAT_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MIMO_DOUBLE_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_PID_LIST(RCAC_BENCH_DECLARE)
 RCAC_BENCH_MAP_LIST(RCAC_BENCH_DECLARE)
+RCAC_BENCH_FILTER_LIST(RCAC_BENCH_DECLARE)

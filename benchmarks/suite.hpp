@@ -38,10 +38,11 @@ RCAC_BENCH_NOINLINE void visit_pid(Visitor& v, KernelFn fn, const char* symbol) 
   v(c);
 }
 
-template <class Map, class Visitor>
+// A scalar map (MapCase) or a per-tick filter (FilterCase).
+template <class Case, class Visitor>
 RCAC_BENCH_NOINLINE void visit_map(Visitor& v, KernelFn fn, const char* symbol, const char* kernel,
                                    const char* variant, long flops) {
-  MapCase<Map> c;
+  Case c;
   c.init(fn, symbol, kernel, variant, flops);
   v(c);
 }
@@ -59,6 +60,8 @@ RCAC_BENCH_NOINLINE void visit_autopilot(Visitor& v) {
   c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, true);
   v(c);
   c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, false, true);
+  v(c);
+  c.init(&kernel_autopilot_f, "kernel_autopilot_f", false, false, true, true);
   v(c);
 }
 
@@ -112,9 +115,13 @@ void for_each_case(Visitor& v, const SuiteOptions& opt) {
   RCAC_BENCH_PID_LIST(RCAC_BENCH_VISIT_PID)
 #undef RCAC_BENCH_VISIT_PID
 #define RCAC_BENCH_VISIT_MAP(name, Map, kernel, variant, flops) \
-  visit_map<Map>(v, &name, #name, kernel, variant, flops);
+  visit_map<MapCase<Map>>(v, &name, #name, kernel, variant, flops);
   RCAC_BENCH_MAP_LIST(RCAC_BENCH_VISIT_MAP)
 #undef RCAC_BENCH_VISIT_MAP
+#define RCAC_BENCH_VISIT_FILTER(name, Filter, kernel, variant, flops) \
+  visit_map<FilterCase<Filter>>(v, &name, #name, kernel, variant, flops);
+  RCAC_BENCH_FILTER_LIST(RCAC_BENCH_VISIT_FILTER)
+#undef RCAC_BENCH_VISIT_FILTER
 }
 
 /// Runs warm-up steps untimed, then `count` steps each through timer.call(); returns whether every

@@ -77,6 +77,7 @@ quadcopter::FlightOptions flight_options(const FlightSpec& spec) {
   o.rate_control = spec.signal.rate_control;
   o.preset = spec.signal.preset;
   o.rate_hz = spec.signal.rate_hz;
+  o.gain_compression = spec.signal.gain_compression;
   if (!spec.adaptive) return o;
   // The paper's augmentations: no attitude deadzone, no box projections but the configuration's,
   // no leakage on G_v, no supervisor.
@@ -118,6 +119,7 @@ std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string
                                 "--rate-control", o.rate_control,
                                 "--preset",      o.preset,
                                 "--rate",        exact(o.rate_hz)};
+  if (o.gain_compression) a.insert(a.end(), {"--gain-compression", "on"});
   if (!spec.adaptive) return a;
   if (spec.rcac) {
     // The file gives the widths and protections; the configuration the deadzone's kind.
@@ -455,6 +457,8 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
                         {"notch_bw_hz", o.signal.notch_bw_hz},
                         {"latency", o.signal.latency},
                         {"rate_control", o.signal.rate_control}};
+  // Only when on, so that the summary of an experiment without it keeps its bytes.
+  if (o.signal.gain_compression) settings["signal"]["gain_compression"] = true;
   settings["oscillation"] = {{"signal", "pitch-rate error (rate set-point - true pitch rate)"},
                              {"window_s", op.window_s},
                              {"overlap", op.overlap},

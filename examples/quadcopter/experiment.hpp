@@ -77,6 +77,7 @@ struct SignalPath {
   int latency = 2;               ///< command latency, autopilot periods
   std::string rate_control = kPx4Loop.rate_control;  ///< FlightOptions::rate_control ("px4" or "paper")
   std::string loop = kPx4Loop.name;  ///< the --loop these defaults came from (summary.json)
+  bool gain_compression = false;       ///< FlightOptions::gain_compression
 };
 
 /// One run of the experiment, in the experiment's terms (flight_options() makes it a flight).

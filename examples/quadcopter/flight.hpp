@@ -173,6 +173,12 @@ struct FlightOptions {
   /// runs on every gyro sample) or "paper" (rcac's loop of the paper's era: D from the notched
   /// gyro, clamp and conditional anti-windup inside the loop).
   std::string rate_control = "px4";
+  /// Gain compression on G_omega's moment (AttitudeControlParams::gain_compression, PX4's
+  /// defaults).
+  bool gain_compression = false;
+  /// The pitch-rate deadzone's width set while flying from its error's noise floor
+  /// (RcacAugmentation::configure_auto_width; --dz-width auto).
+  bool dz_width_auto = false;
   /// G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P).
   std::array<double, 3> rate_p{{0.15, 0.15, 0.2}};
   double hf_cutoff_hz = kHfCutoffHz;  ///< cutoff of hf_moment_ratio, Hz (metrics.hpp)
@@ -231,6 +237,10 @@ struct FlightSummary {
   double max_impact_speed_mps = 0.0;  ///< largest vertical speed at a touchdown, m/s
   long non_finite_commands = 0;    ///< steps whose rotor command was not finite
   long supervisor_alarms = 0;      ///< times the supervisor went from nominal to alarm
+  /// With --dz-width auto: the pitch-rate deadzone's width at the end and the noise floor's
+  /// sigma-hat it came from, rad/s (-1: fixed width, not written to the summary).
+  double pitch_deadzone_width = -1.0;
+  double pitch_noise_sigma = -1.0;
   double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
   double realtime_factor = 0.0;    ///< duration_s / wall_time_s
   // metrics.hpp (the same code as the experiment's summary.json):

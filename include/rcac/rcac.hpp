@@ -19,3 +19,5 @@
 #include "rcac/core/mimo_regressor.hpp"
 #include "rcac/core/biquad.hpp"
 #include "rcac/core/delay_line.hpp"
+#include "rcac/core/gain_compression.hpp"
+#include "rcac/core/noise_floor.hpp"
