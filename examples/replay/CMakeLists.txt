@@ -3,6 +3,8 @@ add_executable(rcac-replay replay.cpp replay_float.cpp replay_double.cpp mimo_fl
                            flown.cpp)
 # flown.cpp (--rcac-config) reads the quadcopter program's hyperparameter file with the program's
 # reader (examples/quadcopter, quadcopter_rcac_config) and runs the autopilot layer's rate
-# augmentation; the rest of the tool uses the core only.
-target_link_libraries(rcac-replay PRIVATE rcac::core quadcopter_rcac_config CLI11::CLI11 rcac_warnings)
+# augmentation, and --margin the analysis layer's rate-loop model; the rest of the tool uses the
+# core only.
+target_link_libraries(rcac-replay PRIVATE rcac::core rcac::analysis quadcopter_rcac_config CLI11::CLI11
+                                          rcac_warnings)
 install(TARGETS rcac-replay)

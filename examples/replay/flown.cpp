@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "flight_log.hpp"
+#include "rcac/analysis/rate_margin.hpp"
 #include "rcac/autopilot/adaptive_autopilot.hpp"
 #include "rcac_config_impl.hpp"
 
@@ -260,6 +261,39 @@ int run(const Options& o, const FlownOptions& f, int axis, const quadcopter::Rca
               << number_text(f.fixed_kp + double(theta(0)));
   else
     std::cerr << "; total K_p = the loop's fixed K_p + theta_0 (--fixed-kp K prints it)";
+  if (!f.margin_preset.empty()) {
+    // quadcopter margin's model of the axis on PX4's rate controller, at the loop's rate, with
+    // the replay's theta_1 on top of the fixed K_i: the limit the total K_p is to be read against.
+    using namespace rcac::vehicle;
+    const PlantParams plant = f.margin_preset == "x500"      ? x500()
+                              : f.margin_preset == "x500-gz" ? x500_gz()
+                              : f.margin_preset == "sih"     ? px4_sih()
+                                                             : jmavsim();
+    AttitudeControlParams<double> rate;
+    follow_px4_rate_control(rate);
+    rate.gyro_cutoff_hz = f.margin_cutoff_hz;
+    const int ax = axis;
+    const double ti = double(theta(1));
+    if (!(f.margin_cutoff_hz < rate_hz / 2))
+      fail("--gyro-cutoff: must be below half the rate loop's rate (" + number_text(rate_hz / 2) + " Hz)");
+    RateLoopModel m = rate_loop_model(plant, rate, ax, rate_hz, f.margin_latency, 1.0, ti, 10.0);
+    RateKpLimit limit = rate_kp_limit(m, rate.rate_p[ax]);
+    for (int round = 0; round < 2 && limit.found && limit.frequency_hz > 0.5; ++round) {
+      m = rate_loop_model(plant, rate, ax, rate_hz, f.margin_latency, 1.0, ti, limit.frequency_hz);
+      limit = rate_kp_limit(m, rate.rate_p[ax]);
+    }
+    const double kp = (std::isfinite(f.fixed_kp) ? f.fixed_kp : rate.rate_p[ax]) + double(theta(0));
+    std::cerr << "\nrcac-replay: stability limit (quadcopter margin --preset " << f.margin_preset << " --axis "
+              << kAxes[ax] << " --rate " << number_text(rate_hz) << " --gyro-cutoff "
+              << number_text(f.margin_cutoff_hz) << " --latency " << f.margin_latency << " --theta-i "
+              << number_text(ti) << "): ";
+    if (limit.found)
+      std::cerr << "total K_p " << number_text(limit.kp) << " at " << number_text(limit.frequency_hz)
+                << " Hz; the replay's total K_p " << number_text(kp) << " is " << number_text(100.0 * kp / limit.kp)
+                << " % of it" << (std::isfinite(f.fixed_kp) ? "" : " (fixed K_p: PX4's default; --fixed-kp K)");
+    else
+      std::cerr << "not found in the model's search range";
+  }
   std::cerr << "\nrcac-replay: open loop: the replay adapts on the signals the flown controller produced; "
                "it does not show how a flight with these gains would respond\n";
   return 0;

@@ -27,6 +27,11 @@ struct FlownOptions {
   double rate_hz = 0.0;    ///< the rate loop's rate; 0: from the measurement topic's timestamps
   double max_gap_s = 0.0;  ///< a continuous topic older than this is a gap; 0: 3 of its intervals
   double fixed_kp = std::numeric_limits<double>::quiet_NaN();  ///< the loop's fixed K_p (summary)
+  /// The plant preset whose rate-loop stability limit the summary compares the total K_p with
+  /// (x500, x500-gz, sih, jmavsim; `quadcopter margin`'s model); empty: no comparison.
+  std::string margin_preset;
+  double margin_cutoff_hz = 40.0;  ///< the log's IMU_GYRO_CUTOFF for that model, Hz
+  int margin_latency = 2;          ///< its command latency, rate-loop periods
 };
 
 /// Runs the replay; returns the process's exit status (refusals exit through fail()).

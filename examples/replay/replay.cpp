@@ -128,6 +128,20 @@ int main(int argc, char** argv) {
   app.add_option("--fixed-kp", fo.fixed_kp,
                  "with --rcac-config, the loop's fixed proportional gain (e.g. PX4 MC_PITCHRATE_P), for the "
                  "summary's total K_p");
+  app.add_option("--margin", fo.margin_preset,
+                 "with --rcac-config, compare the total K_p with the rate loop's stability limit of this plant "
+                 "preset (x500, x500-gz, sih, jmavsim; quadcopter margin's model on PX4's rate controller at "
+                 "the replay's rate and final theta_1)")
+      ->check(CLI::IsMember({"x500", "x500-gz", "sih", "jmavsim"}))
+      ->type_name("PRESET");
+  app.add_option("--gyro-cutoff", fo.margin_cutoff_hz,
+                 "with --margin, the log's gyro low-pass (PX4 IMU_GYRO_CUTOFF), Hz, 0 (off) to below half the rate")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--latency", fo.margin_latency,
+                 "with --margin, the command latency in rate-loop periods, 0 to 16")
+      ->check(CLI::Range(0, 16))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -148,11 +162,14 @@ int main(int argc, char** argv) {
         fail(std::string(flag) + ": not with --rcac-config (the file gives every setting of the replayed axis)");
     if (fo.u_prev == "column" && fo.u_prev_column.empty()) fail("--u-prev column: needs --u-prev-column TOPIC:FIELD");
     if (fo.u_prev != "column" && app.count("--u-prev-column") > 0) fail("--u-prev-column: needs --u-prev column");
+    for (const char* flag : {"--gyro-cutoff", "--latency"})
+      if (app.count(flag) > 0 && fo.margin_preset.empty()) fail(std::string(flag) + ": needs --margin PRESET");
     fo.config_file = rcac_config.first;
     fo.target = rcac_config.second;
     return replay_flown(o, fo);
   }
-  for (const char* flag : {"--u-prev", "--u-prev-column", "--rate-hz", "--max-gap", "--fixed-kp"})
+  for (const char* flag : {"--u-prev", "--u-prev-column", "--rate-hz", "--max-gap", "--fixed-kp", "--margin",
+                           "--gyro-cutoff", "--latency"})
     if (app.count(flag) > 0)
       fail(std::string(flag) + ": only with --rcac-config (a CSV log's u_prev is its u_prev column)");
   if (o.filter.empty()) fail("--filter: required (or --rcac-config FILE LOOP.AXIS for a flight log)");

@@ -311,3 +311,46 @@ TEST_CASE("rcac-replay reads a ulog2csv folder: hold, gaps, armed-and-flying seg
   shell("rm -rf " + dir);
   std::remove(cfg.c_str());
 }
+
+TEST_CASE("rcac-replay --margin reads the total K_p against quadcopter margin's limit", "[replay][flight]") {
+  const std::string cfg = write_default_config();
+  const std::string dir = temp_path("flight_margin");
+  fly(cfg, "px4", dir);
+  const auto r = run("--rcac-config " + cfg + " rate.pitch " + dir + " -o " + temp_path("m.csv") +
+                     " --fixed-kp 0.15 --margin x500-gz --gyro-cutoff 40");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  // The command the summary names, run by the quadcopter program, prints the same limit.
+  const auto at = r.err.find("(quadcopter margin ");
+  REQUIRE(at != std::string::npos);
+  const auto close = r.err.find("):", at);
+  REQUIRE(close != std::string::npos);
+  const std::string args = r.err.substr(at + 19, close - at - 19);
+  const std::string out = temp_path("margin.txt");
+  REQUIRE(shell(std::string(QUADCOPTER_PROGRAM) + " margin " + args + " --json " + out + " >/dev/null") == 0);
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string json = ss.str();
+  const auto k = json.find("\"kp\": ", json.find("\"limit\""));
+  REQUIRE(k != std::string::npos);
+  const double program_limit = std::strtod(json.c_str() + k + 6, nullptr);
+  const auto t = r.err.find("): total K_p ");
+  REQUIRE(t != std::string::npos);
+  const double replay_limit = std::strtod(r.err.c_str() + t + 13, nullptr);
+  CHECK(replay_limit == Approx(program_limit).epsilon(1e-8));
+  CHECK(replay_limit > 0.5);
+  // Another cut-off, another limit; the margin flags need --margin, and a cut-off at Nyquist is refused.
+  const auto r30 = run("--rcac-config " + cfg + " rate.pitch " + dir + " -o " + temp_path("m.csv") +
+                       " --margin x500-gz --gyro-cutoff 30");
+  REQUIRE(r30.status == 0);
+  const auto t30 = r30.err.find("): total K_p ");
+  REQUIRE(t30 != std::string::npos);
+  CHECK(std::abs(std::strtod(r30.err.c_str() + t30 + 13, nullptr) - replay_limit) > 0.01);
+  CHECK(run("--rcac-config " + cfg + " rate.pitch " + dir + " --latency 3").status == 2);
+  const auto nyq = run("--rcac-config " + cfg + " rate.pitch " + dir + " --margin x500 --gyro-cutoff 400");
+  CHECK(nyq.status == 2);
+  CHECK(nyq.err.find("--gyro-cutoff") != std::string::npos);
+  shell("rm -rf " + dir);
+  std::remove(cfg.c_str());
+}
