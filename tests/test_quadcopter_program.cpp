@@ -197,7 +197,7 @@ TEST_CASE("quadcopter program: J_r and J_omega of the summary agree with the CSV
     CHECK(s.at("J_omega").get<double>() == Approx(std::sqrt(sw / n)).epsilon(1e-12));
     CHECK(s.at("J_r").get<double>() > 0.0);
     CHECK(s.at("seed").get<int>() == 3);
-    CHECK(s.at("preset").get<std::string>() == "x500");
+    CHECK(s.at("preset").get<std::string>() == "x500-gz");  // the default loop's plant
     CHECK(s.at("precision").get<std::string>() == (precision.empty() ? "double" : "float"));
     // Not an adaptive autopilot: the adaptive and theta columns are there and zero, the drift
     // figures are zero, the HF ratio is computed.
