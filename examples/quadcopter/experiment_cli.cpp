@@ -84,12 +84,10 @@ struct ExperimentFlags {
     width("--n3-s1", n3_s1, "N3 (smooth deadzone) half-width s1, rad/s");
     width("--n3-s2", n3_s2, "N3 end of the transition s2 (> s1), rad/s");
     add_signal_path_options(app, o.signal.gyro_cutoff_hz, notch, o.signal.latency, &signal_flags);
-    signal_flags["--rate-control"] =
-        app.add_option("--rate-control", o.signal.rate_control,
-                       "rate controller and gyro path, as quadcopter fly --rate-control: px4 (--gyro-cutoff "
-                       "default 40 Hz) or paper (30 Hz); default: --loop's")
-            ->check(CLI::IsMember({"paper", "px4"}))
-            ->capture_default_str();
+    signal_flags["--rate-control"] = add_rate_control_option(
+        app, o.signal.rate_control,
+        "rate controller and gyro path, as quadcopter fly --rate-control: px4 (--gyro-cutoff "
+        "default 40 Hz) or paper (30 Hz); default: --loop's");
     signal_flags["--loop"] = add_loop_option(app, o.signal.loop);
     signal_flags["--preset"] = add_preset_option(app, o.signal.preset);
     signal_flags["--rate"] = add_rate_option(

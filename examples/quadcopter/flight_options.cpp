@@ -79,6 +79,12 @@ CLI::Option* add_rate_option(CLI::App& app, double& hz, const std::string& help)
   return app.add_option("--rate", hz, help + ", > 0")->check(check::positive())->capture_default_str();
 }
 
+CLI::Option* add_rate_control_option(CLI::App& app, std::string& rate_control, const std::string& help) {
+  return app.add_option("--rate-control", rate_control, help)
+      ->check(CLI::IsMember({"paper", "px4"}))
+      ->capture_default_str();
+}
+
 CLI::Option* add_loop_option(CLI::App& app, std::string& loop) {
   return app
       .add_option("--loop", loop,
@@ -254,14 +260,12 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
       app, o.rate_hz, "autopilot step rate, Hz (rate and attitude loops; G_r, G_v at min(100, rate) Hz)");
   // The gyro path G_omega sees and the command latency (docs/signal_path.md).
   add_signal_path_options(app, o.gyro_cutoff_hz, c.gyro_notch, o.latency, &c.opt);
-  c.opt["--rate-control"] =
-      app.add_option("--rate-control", o.rate_control,
-                     "rate controller and gyro path: px4 (PX4 v1.15: D from the filtered gyro, "
-                     "i_factor, anti-windup from the mixer's saturation, no clamp; G_omega at --rate; "
-                     "--gyro-cutoff default 40 Hz) or paper (the paper's era: D from the notched gyro, "
-                     "clamp and anti-windup in the loop; --gyro-cutoff default 30 Hz); default: --loop's")
-          ->check(CLI::IsMember({"paper", "px4"}))
-          ->capture_default_str();
+  c.opt["--rate-control"] = add_rate_control_option(
+      app, o.rate_control,
+      "rate controller and gyro path: px4 (PX4 v1.15: D from the filtered gyro, "
+      "i_factor, anti-windup from the mixer's saturation, no clamp; G_omega at --rate; "
+      "--gyro-cutoff default 40 Hz) or paper (the paper's era: D from the notched gyro, "
+      "clamp and anti-windup in the loop; --gyro-cutoff default 30 Hz); default: --loop's");
   add("--rate-p", c.rate_p,
       "G_omega's proportional gains (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P): one value "
       "(roll and pitch) or ROLL,PITCH,YAW (default 0.15,0.15,0.2)")

@@ -57,6 +57,8 @@ CLI::Option* add_log_every_option(CLI::App& app, int& n);
 CLI::Option* add_rcac_config_option(CLI::App& app, std::string& file, const std::string& more);
 CLI::Option* add_preset_option(CLI::App& app, std::string& preset);
 CLI::Option* add_rate_option(CLI::App& app, double& hz, const std::string& help);
+/// --rate-control px4|paper (FlightOptions::rate_control) with the caller's help text.
+CLI::Option* add_rate_control_option(CLI::App& app, std::string& rate_control, const std::string& help);
 /// --loop px4|paper: the reference loop whose defaults the flight takes (flight.hpp LoopDefaults).
 CLI::Option* add_loop_option(CLI::App& app, std::string& loop);
 /// Gives each of the preset, the step rate, the rate controller and the gyro cut-off whose flag

@@ -39,12 +39,10 @@ void add_margin_options(CLI::App& app, MarginArgs& a) {
   a.flags["--rate"] = add_rate_option(app, a.rate_hz, "rate-loop rate, Hz (default: --loop's)");
   add_signal_path_options(app, a.cutoff, a.notch, a.latency, &a.flags);
   a.flags["--rate-control"] =
-      app.add_option("--rate-control", a.rate_control,
-                     "the rate loop's D path, as fly --rate-control: px4 (from the filtered gyro, "
-                     "PX4's AlphaFilter; --gyro-cutoff default 40 Hz) or paper (D from the notched "
-                     "gyro; 30 Hz); default: --loop's")
-          ->check(CLI::IsMember({"paper", "px4"}))
-          ->capture_default_str();
+      add_rate_control_option(app, a.rate_control,
+                              "the rate loop's D path, as fly --rate-control: px4 (from the filtered gyro, "
+                              "PX4's AlphaFilter; --gyro-cutoff default 40 Hz) or paper (D from the notched "
+                              "gyro; 30 Hz); default: --loop's");
   app.add_option("--alpha", a.alpha, "scale of the fixed gains (K_i, K_d; K_p is swept), >= 0")
       ->check(check::non_negative())
       ->capture_default_str();
