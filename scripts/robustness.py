@@ -21,7 +21,8 @@ import sys
 # The paper's configuration: every protection the program adds switched off.
 def paper(gate="off", att_box="0", rate_box="0"):
     return ["--controller", "adaptive", "--gate", gate, "--dz-att", "0", "--att-box", att_box,
-            "--rate-box", rate_box, "--vel-leak", "0", "--cascade-hold", "off", "--supervisor", "off"]
+            "--rate-box", rate_box, "--vel-leak", "0", "--cascade-hold", "off", "--supervisor", "off",
+            "--gain-compression", "off"]
 
 
 PAPER = paper()

@@ -455,9 +455,10 @@ TEST_CASE("quadcopter program: a single gyro outlier at 30 s is ridden out by th
   const std::string ideal = " --gyro-cutoff 0 --latency 0";
   REQUIRE(run(common + ideal + " -q --summary '" + path("sj.json") + "'", "sj").status == 0);
   CHECK(read_json(path("sj.json")).at("unplanned_touchdowns").get<long>() == 0);
-  // (--rate-box 0 as well: the default box on the rate gains alone keeps the refit from flipping
-  // the loop's sign, which is not what this checks.)
-  const std::string ungated = " --gate off --rate-box 0";
+  // (--rate-box 0 and --gain-compression off as well: the default box on the rate gains alone
+  // keeps the refit from flipping the loop's sign, and the gain compression damps what follows,
+  // which is not what this checks.)
+  const std::string ungated = " --gate off --rate-box 0 --gain-compression off";
   REQUIRE(run(common + ideal + ungated + " -q --summary '" + path("sq.json") + "'", "sq").status == 0);
   const nlohmann::json off = read_json(path("sq.json"));
   INFO(off.dump());
@@ -467,6 +468,34 @@ TEST_CASE("quadcopter program: a single gyro outlier at 30 s is ridden out by th
   CHECK_FALSE(off.at("completed").get<bool>());
   const Result human = run(common + ideal + ungated, "sh");
   CHECK(human.out.find("HIT THE GROUND") != std::string::npos);
+}
+
+TEST_CASE("quadcopter program: a 20 ms gyro lag on every axis is ridden out by the default adaptive "
+          "autopilot through its gain compression",
+          "[quadcopter_program][robustness]") {
+  // The fault table's row (docs/robustness.md): from 30 s to 40 s every gyro axis reads 16
+  // periods (20 ms) late, which puts the rate loop's limit (quadcopter margin --latency 16: a
+  // total K_p of 0.29) under the adapted gain (the rate box allows 0.35). The fixed gains hold;
+  // the default adaptive autopilot holds only because its gain compression shrinks the moment
+  // while it oscillates: switched off, the same flight hits the ground.
+  const std::string lag = "--gyro-lag all,16,30,40 --seed 1 --allow-incomplete -q";
+  REQUIRE(run("--controller adaptive " + lag + " --summary '" + path("lg1.json") + "'", "lg1").status == 0);
+  const nlohmann::json on = read_json(path("lg1.json"));
+  INFO(on.dump());
+  CHECK(on.at("gain_compression").get<bool>());  // the adaptive default has it
+  CHECK(on.at("unplanned_touchdowns").get<long>() == 0);
+  CHECK(on.at("max_position_error_m").get<double>() < 0.3);
+  REQUIRE(run("--controller adaptive --gain-compression off " + lag + " --summary '" + path("lg0.json") + "'",
+              "lg0")
+              .status == 0);
+  const nlohmann::json off = read_json(path("lg0.json"));
+  INFO(off.dump());
+  CHECK_FALSE(off.at("gain_compression").get<bool>());
+  CHECK(off.at("unplanned_touchdowns").get<long>() >= 1);
+  REQUIRE(run("--controller fixed " + lag + " --summary '" + path("lgf.json") + "'", "lgf").status == 0);
+  const nlohmann::json fixed = read_json(path("lgf.json"));
+  CHECK_FALSE(fixed.at("gain_compression").get<bool>());  // not part of the fixed gains
+  CHECK(fixed.at("unplanned_touchdowns").get<long>() == 0);
 }
 
 TEST_CASE("quadcopter program: a 1 s NaN pitch gyro mid-mission is ridden out by the default "
@@ -503,7 +532,7 @@ TEST_CASE("quadcopter program: an hour of hover at gyro sigma 0.05 — the defau
   // Without the long-flight protections (the paper's configuration) the pitch-rate gains drift
   // past the rate loop's stability limit and the vehicle falls within the hour.
   REQUIRE(run(hour + " --gate off --dz-att 0 --att-box 0 --rate-box 0 --cascade-hold off "
-                     "--allow-incomplete --summary '" + path("h0.json") + "'",
+                     "--gain-compression off --allow-incomplete --summary '" + path("h0.json") + "'",
               "h0")
               .status == 0);
   const nlohmann::json p = read_json(path("h0.json"));

@@ -119,7 +119,8 @@ std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string
                                 "--rate-control", o.rate_control,
                                 "--preset",      o.preset,
                                 "--rate",        exact(o.rate_hz)};
-  if (o.gain_compression) a.insert(a.end(), {"--gain-compression", "on"});
+  // Explicit: the program's default for the adaptive controller is on.
+  a.insert(a.end(), {"--gain-compression", o.gain_compression ? "on" : "off"});
   if (!spec.adaptive) return a;
   if (spec.rcac) {
     // The file gives the widths and protections; the configuration the deadzone's kind.

@@ -215,9 +215,10 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
       app.add_option("--gain-compression", c.gain_compression,
                      "multiply G_omega's moment (fixed and adaptive) by PX4's gain compression, per "
                      "axis a gain in [0.3, 1] that falls while the moment oscillates above 10 Hz and "
-                     "returns to 1 with a 10 s time constant (docs/algorithm.md 6.6): on, off")
-          ->check(CLI::IsMember({"on", "off"}))
-          ->capture_default_str();
+                     "returns to 1 with a 10 s time constant (docs/algorithm.md 6.6): on, off "
+                     "(default: on for the adaptive controller, one of its default protections; off "
+                     "for fixed and with --rcac-config)")
+          ->check(CLI::IsMember({"on", "off"}));
   c.opt["--dz-width"] =
       app.add_option("--dz-width", c.dz_width,
                      "the pitch-rate deadzone's width: fixed (--dz-s or --dz-s1) or auto (3 times "
@@ -651,7 +652,9 @@ void finish_flight_options(FlightFlags& c) {
   o.cascade_hold = c.cascade_hold == "on";
   o.supervisor = c.supervisor == "on";
   o.consistency = c.consistency == "on";
-  o.gain_compression = c.gain_compression == "on";
+  // On by default for the adaptive controller (docs/robustness.md "Gain compression"); the file's
+  // flight (--rcac-config, below) adds nothing of the program's.
+  o.gain_compression = c.given("--gain-compression") ? c.gain_compression == "on" : o.controller == "adaptive";
   o.dz_width_auto = c.dz_width == "auto";
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
@@ -725,6 +728,7 @@ void finish_flight_options(FlightFlags& c) {
     c.o.controller = "adaptive";
     // The file's flight is its hyperparameters with nothing of the program's added (as the gate).
     c.o.supervisor = false;
+    if (!c.given("--gain-compression")) c.o.gain_compression = false;
     c.o.deadzone_over_file = c.given("--deadzone");
     try {
       c.o.rcac = read_rcac_config(c.rcac_config);

@@ -90,7 +90,7 @@ struct FlightFlags {
   double payload = 0.0;
   std::string step, gate = "on", cascade_hold = "on", supervisor = "on", consistency = "off";
   std::string loop = kPx4Loop.name;
-  std::string gain_compression = "off";  ///< --gain-compression
+  std::string gain_compression = "off";  ///< --gain-compression (given(): else the controller's default)
   std::string dz_width = "fixed";        ///< --dz-width
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {

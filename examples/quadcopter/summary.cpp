@@ -77,6 +77,7 @@ std::string summary_json(const FlightOptions& o, const FlightSummary& s,
   j["precision"] = o.single_precision ? "float" : "double";
   j["seed"] = o.seed;
   j["rate_hz"] = o.rate_hz;
+  j["gain_compression"] = o.gain_compression;
   j["signal_path"] = {{"gyro_cutoff_hz", o.gyro_cutoff_hz},
                       {"gyro_notch_hz", o.gyro_notch_hz},
                       {"gyro_notch_bw_hz", o.gyro_notch_bw_hz},
