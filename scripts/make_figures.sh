@@ -13,7 +13,7 @@ run() { scripts/run.sh "$@"; }
 # Debian's python3-matplotlib is for the system interpreter (not a pyenv/venv python3 on PATH).
 PY=${PYTHON:-/usr/bin/python3}
 
-# The order-2 Hilbert mission on the X500 preset, default sensor noise, seed 1.
+# The order-2 Hilbert mission on the default loop (x500-gz), default sensor noise, seed 1.
 run --log "$LOGS/hilbert.csv"
 "$PY" scripts/plot_flight.py mission "$LOGS/hilbert.csv" "$OUT/hilbert_mission.png"
 # Hover step: 1 m up from hover at 10 m, default noise.
