@@ -27,11 +27,10 @@ inline void check(const rcac::ConfigError& e) {
 }
 
 inline rcac::vehicle::PlantParams preset(const std::string& name) {
-  if (name == "x500") return rcac::vehicle::x500();
-  if (name == "x500-gz") return rcac::vehicle::x500_gz();
-  if (name == "sih") return rcac::vehicle::px4_sih();
-  if (name == "jmavsim") return rcac::vehicle::jmavsim();
-  throw FlightError("preset", "unknown preset '" + name + "' (x500, x500-gz, sih, jmavsim)");
+  rcac::vehicle::PlantParams p;
+  if (!rcac::vehicle::plant_preset(name, p))
+    throw FlightError("preset", "unknown preset '" + name + "' (x500, x500-gz, sih, jmavsim)");
+  return p;
 }
 
 inline Vec3<double> vec(const std::array<double, 3>& a) { return Vec3<double>(a[0], a[1], a[2]); }

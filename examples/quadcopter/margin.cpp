@@ -113,16 +113,11 @@ int run_margin(const MarginArgs& args) {
   ap.gyro_notch_hz = notch_hz;
   ap.gyro_notch_bandwidth_hz = notch_bw;
   const int ax = axis == "roll" ? 0 : axis == "pitch" ? 1 : 2;
-  // The rotor lag's describing function at the frequency the loop would oscillate at: found by
-  // iterating the limit from a 10 Hz first guess (two rounds settle it to < 0.1 %).
-  RateLoopModel m = rate_loop_model(plant, ap, ax, rate_hz, latency, alpha, theta_i, 10.0);
   // Searched from the fixed gain (PX4's default 0.15, or alpha of it), a stable point.
   const double kp_start = alpha * ap.rate_p[ax] > 0.0 ? alpha * ap.rate_p[ax] : ap.rate_p[ax];
-  RateKpLimit limit = rate_kp_limit(m, kp_start);
-  for (int round = 0; round < 2 && limit.found && limit.frequency_hz > 0.5; ++round) {
-    m = rate_loop_model(plant, ap, ax, rate_hz, latency, alpha, theta_i, limit.frequency_hz);
-    limit = rate_kp_limit(m, kp_start);
-  }
+  RateLoopModel m;
+  const RateKpLimit limit =
+      settled_rate_kp_limit(plant, ap, ax, rate_hz, latency, alpha, theta_i, kp_start, &m);
 
   if (kps.empty()) {
     const double top = limit.found ? 1.5 * limit.kp : 2.0;

@@ -265,10 +265,8 @@ int run(const Options& o, const FlownOptions& f, int axis, const quadcopter::Rca
     // quadcopter margin's model of the axis on PX4's rate controller, at the loop's rate, with
     // the replay's theta_1 on top of the fixed K_i: the limit the total K_p is to be read against.
     using namespace rcac::vehicle;
-    const PlantParams plant = f.margin_preset == "x500"      ? x500()
-                              : f.margin_preset == "x500-gz" ? x500_gz()
-                              : f.margin_preset == "sih"     ? px4_sih()
-                                                             : jmavsim();
+    PlantParams plant;
+    plant_preset(f.margin_preset, plant);  // the flag's values are the preset names
     AttitudeControlParams<double> rate;
     follow_px4_rate_control(rate);
     rate.gyro_cutoff_hz = f.margin_cutoff_hz;
@@ -276,12 +274,8 @@ int run(const Options& o, const FlownOptions& f, int axis, const quadcopter::Rca
     const double ti = double(theta(1));
     if (!(f.margin_cutoff_hz < rate_hz / 2))
       fail("--gyro-cutoff: must be below half the rate loop's rate (" + number_text(rate_hz / 2) + " Hz)");
-    RateLoopModel m = rate_loop_model(plant, rate, ax, rate_hz, f.margin_latency, 1.0, ti, 10.0);
-    RateKpLimit limit = rate_kp_limit(m, rate.rate_p[ax]);
-    for (int round = 0; round < 2 && limit.found && limit.frequency_hz > 0.5; ++round) {
-      m = rate_loop_model(plant, rate, ax, rate_hz, f.margin_latency, 1.0, ti, limit.frequency_hz);
-      limit = rate_kp_limit(m, rate.rate_p[ax]);
-    }
+    const RateKpLimit limit =
+        settled_rate_kp_limit(plant, rate, ax, rate_hz, f.margin_latency, 1.0, ti, rate.rate_p[ax]);
     const double kp = (std::isfinite(f.fixed_kp) ? f.fixed_kp : rate.rate_p[ax]) + double(theta(0));
     std::cerr << "\nrcac-replay: stability limit (quadcopter margin --preset " << f.margin_preset << " --axis "
               << kAxes[ax] << " --rate " << number_text(rate_hz) << " --gyro-cutoff "

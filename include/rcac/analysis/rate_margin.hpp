@@ -412,4 +412,21 @@ inline RateLoopModel rate_loop_model(const PlantParams& plant, const AttitudeCon
   return m;
 }
 
+/// The stability limit of one axis with the rotor lag's describing function taken at the frequency
+/// the loop oscillates at: rate_loop_model() at a 10 Hz first guess, then at the limit's frequency
+/// (two rounds settle it to < 0.1 %). The search starts from kp_start, a stable gain. `model`, when
+/// given, receives the last model (the one the limit belongs to).
+inline RateKpLimit settled_rate_kp_limit(const PlantParams& plant, const AttitudeControlParams<double>& ap,
+                                         int axis, double rate_hz, int latency, double alpha, double theta_i,
+                                         double kp_start, RateLoopModel* model = nullptr) {
+  RateLoopModel m = rate_loop_model(plant, ap, axis, rate_hz, latency, alpha, theta_i, 10.0);
+  RateKpLimit limit = rate_kp_limit(m, kp_start);
+  for (int round = 0; round < 2 && limit.found && limit.frequency_hz > 0.5; ++round) {
+    m = rate_loop_model(plant, ap, axis, rate_hz, latency, alpha, theta_i, limit.frequency_hz);
+    limit = rate_kp_limit(m, kp_start);
+  }
+  if (model != nullptr) *model = m;
+  return limit;
+}
+
 }  // namespace rcac::vehicle

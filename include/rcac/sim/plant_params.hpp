@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cmath>
+#include <string_view>
 
 #include "rcac/core/error.hpp"
 #include "rcac/core/enum_names.hpp"
@@ -403,6 +404,17 @@ inline RotorGeometry<double> geometry(const PlantParams& p) noexcept {
   g.max_thrust = max_rotor_thrust(p);
   g.yaw_per_thrust = p.yaw_moment_per_thrust;
   return g;
+}
+
+/// The preset named as the programs' --preset names it (x500, x500-gz, sih, jmavsim) into `out`;
+/// false, and `out` unchanged, for another name.
+inline bool plant_preset(std::string_view name, PlantParams& out) {
+  if (name == "x500") out = x500();
+  else if (name == "x500-gz") out = x500_gz();
+  else if (name == "sih") out = px4_sih();
+  else if (name == "jmavsim") out = jmavsim();
+  else return false;
+  return true;
 }
 
 }  // namespace rcac::vehicle
