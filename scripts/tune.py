@@ -31,7 +31,9 @@ Uses Debian's python3 (python3-optuna, python3-cmaes, python3-matplotlib; script
 
 import argparse
 import atexit
+import contextlib
 import copy
+import fcntl
 import json
 import logging
 import math
@@ -421,6 +423,42 @@ def storage_text(args):
     return args.storage or "sqlite:///" + os.path.join(args.out, "study.db")
 
 
+class TrialClaim:
+    """Serialises, among the local workers of one SQLite study, the two moments at which a worker
+    claims a trial: taking a WAITING trial (a re-queued one) and failing a stale RUNNING one.
+    Optuna does both as read-check-write; its row lock (SELECT ... FOR UPDATE) is a no-op in
+    SQLite, so two workers could both take the same waiting trial (both fly it, then one fails to
+    record it: "Trial#N has already finished", a UNIQUE constraint on its parameters) or both
+    fail one stale trial and re-enqueue it twice. An exclusive lock on a file beside the database
+    makes each claim atomic; server databases (PostgreSQL) lock the row themselves and get none."""
+
+    def __init__(self, args):
+        url = storage_url(args)
+        self.path = None
+        if url.startswith("sqlite:///"):
+            self.path = url[len("sqlite:///"):] + ".lock"
+        self.fd = None
+
+    def acquire(self):
+        if self.path is not None and self.fd is None:
+            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            fcntl.flock(self.fd, fcntl.LOCK_EX)
+
+    def release(self):
+        if self.fd is not None:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            self.fd = None
+
+    @contextlib.contextmanager
+    def held(self):
+        self.acquire()
+        try:
+            yield
+        finally:
+            self.release()
+
+
 def make_storage(optuna, args):
     kwargs = {}
     url = storage_url(args)
@@ -520,8 +558,10 @@ def work(args, worker):
     base = base_config(args)
 
     current = []   # the trial being flown, for the message and re-queue after a stop
+    claim = TrialClaim(args)
 
     def objective(trial):
+        claim.release()   # the trial is ours (RUNNING): the next worker may claim one
         current[:] = [trial]
         p = suggest(trial, args.space)
         doc = config_for(base, p)
@@ -552,25 +592,32 @@ def work(args, worker):
     while True:
         if args.max_own_trials > 0 and own >= args.max_own_trials:
             return study
-        optuna.storages.fail_stale_trials(study)
-        running = study.get_trials(deepcopy=False, states=(R,))
         check_stop()
-        if (study.get_trials(deepcopy=False, states=(W,))
-                or len(finished(optuna, study)) + len(running) < args.trials):
-            try:
+        # The claim is held from the count to the trial's start (objective() releases it), so
+        # that a waiting trial this worker counts is the one it takes.
+        claim.acquire()
+        try:
+            optuna.storages.fail_stale_trials(study)
+            running = study.get_trials(deepcopy=False, states=(R,))
+            start = (study.get_trials(deepcopy=False, states=(W,))
+                     or len(finished(optuna, study)) + len(running) < args.trials)
+            if start:
                 study.optimize(objective, callbacks=callbacks, n_trials=1)
-            except Interrupted:
-                # Optuna marked the trial FAIL; its parameters wait for the next run, which flies
-                # them first (as a killed worker's trial is retried).
-                if current and current[0].params:
-                    study.enqueue_trial(current[0].params,
-                                        user_attrs={"interrupted_trial": current[0].number})
-                if args.spawned:
-                    print("%sinterrupted in trial %d (its parameters re-queued)" %
-                          (label, current[0].number) if current else label + "interrupted",
-                          flush=True)
-                raise
-            own += 1
+                own += 1
+        except Interrupted:
+            # Optuna marked the trial FAIL; its parameters wait for the next run, which flies
+            # them first (as a killed worker's trial is retried).
+            if current and current[0].params:
+                study.enqueue_trial(current[0].params,
+                                    user_attrs={"interrupted_trial": current[0].number})
+            if args.spawned:
+                print("%sinterrupted in trial %d (its parameters re-queued)" %
+                      (label, current[0].number) if current else label + "interrupted",
+                      flush=True)
+            raise
+        finally:
+            claim.release()
+        if start:
             continue
         if not running:
             return study
