@@ -174,6 +174,11 @@ class Param:
         self.low, self.high, self.log, self.choices = low, high, log, choices
 
 
+# The smallest pitch-rate deadzone width the width rule allows on the reference vehicle, rad/s
+# (the program's default fixed width, `quadcopter fly --help` --dz-s; docs/results.md).
+DEADZONE_RULE_WIDTH = 0.15
+
+
 def search_space(space):
     """The parameters of a trial, in the order they are suggested: the rate loop (every axis alike,
     as the PX4 set keeps them) and the pitch-rate deadzone; with space 'all' also P0 and R_u of the
@@ -186,11 +191,13 @@ def search_space(space):
         # The flown filter is (0, N): the search sets its last tap.
         Param("rate.n", [Target(u + "filter", -1) for u in rate], -100.0, -0.5),
         Param("pitch.deadzone", [Target(dz + "kind")], choices=["none", "n1", "n2", "n3"]),
-        # Up to 10 sigma of the search's gyro noise (0.05 rad/s; docs/results.md sets 3 sigma).
-        # One width for every kind (s of N1, s1 of N2 and N3); N3's end s2 = 2.5 s1 and N2's a as
-        # in the paper's figures (s1 = 0.02 -> s2 = 0.05), so the kinds are compared at equal widths.
+        # From the width rule's width (DEADZONE_RULE_WIDTH, docs/results.md "The deadzone width":
+        # narrower, N1 and N3 oscillate in some of the map's conditions the search does not fly,
+        # gusts among them) to 0.5 rad/s. One width for every kind (s of N1, s1 of N2 and N3);
+        # N3's end s2 = 2.5 s1 and N2's a as in the paper's figures (s1 = 0.02 -> s2 = 0.05), so
+        # the kinds are compared at equal widths.
         Param("pitch.dz_s1", [Target(dz + "n1.s"), Target(dz + "n2.s1"), Target(dz + "n3.s1"),
-                              Target(dz + "n3.s2", scale=2.5)], 0.002, 0.5, log=True),
+                              Target(dz + "n3.s2", scale=2.5)], DEADZONE_RULE_WIDTH, 0.5, log=True),
     ]
     if space == "all":
         for loop in ("position", "velocity", "attitude"):

@@ -867,4 +867,90 @@ TEST_CASE("quadcopter program: a usage error of every subcommand exits 2 with on
   }
 }
 
+TEST_CASE("quadcopter program: the pitch-rate deadzone's width is set on line by default, the "
+          "width rule's or the paper's one flag away",
+          "[quadcopter_program][deadzone_width]") {
+  const auto summary = [](const std::string& args, const std::string& tag) {
+    const std::string file = path(tag + ".json");
+    const Result r = run("--controller adaptive --duration 20 -q " + args + " --summary '" + file + "'", tag);
+    INFO(args << ": " << r.err);
+    REQUIRE(r.status == 0);
+    return read_json(file);
+  };
+  // --dz-width paper flies the paper's widths: the flight of those widths given as fixed ones.
+  const auto paper = summary("--deadzone n3 --dz-width paper", "dzp");
+  const auto fixed = summary("--deadzone n3 --dz-width fixed --dz-s1 0.02 --dz-a 1000 --dz-s2 0.05", "dzf");
+  CHECK(paper.at("J_r").get<double>() == fixed.at("J_r").get<double>());
+  CHECK(paper.at("J_omega").get<double>() == fixed.at("J_omega").get<double>());
+  CHECK_FALSE(paper.contains("pitch_deadzone_width"));  // fixed: no on-line width
+  // The default with a deadzone: the width set on line, starting from the rule's.
+  const auto dflt = summary("--deadzone n1", "dza");
+  REQUIRE(dflt.contains("pitch_deadzone_width"));
+  CHECK(dflt.at("pitch_deadzone_width").get<double>() > 0.0);
+  CHECK(dflt.at("J_r").get<double>() != summary("--deadzone n1 --dz-width fixed", "dzx").at("J_r").get<double>());
+  // Without a deadzone there is nothing to set (and the default does not ask for one).
+  CHECK_FALSE(summary("", "dzn").contains("pitch_deadzone_width"));
+  check_bad_flags({
+      {"--controller adaptive --deadzone n1 --dz-width paper --dz-s 0.1", "--dz-s"},
+      {"--controller adaptive --dz-width wide", "--dz-width"},
+      {"--controller adaptive --dz-width auto", "dz_width"},
+  });
+}
+
+TEST_CASE("quadcopter program: the summary's pitch_error_sigma is the noise floor of the rate loop's "
+          "error in the hover",
+          "[quadcopter_program][deadzone_width]") {
+  // Against the plain standard deviation of the logged error e_w_pitch (set-point - filtered
+  // gyro) over the last 20 s: for an error close to Gaussian the two agree.
+  const std::string log = path("ef.csv"), js = path("ef.json");
+  REQUIRE(run("--controller fixed --gyro-noise 0.05 --duration 200 --seed 9 -q --log '" + log +
+                  "' --summary '" + js + "'",
+              "ef")
+              .status == 0);
+  const double sigma_hat = read_json(js).at("pitch_error_sigma").get<double>();
+  const Csv c = read_csv(log);
+  double sum = 0.0, sum2 = 0.0;
+  long n = 0;
+  for (std::size_t i = 0; i < c.rows.size(); ++i) {
+    if (c.at(i, "t") < 180.0) continue;
+    const double e = c.at(i, "e_w_pitch");
+    sum += e;
+    sum2 += e * e;
+    ++n;
+  }
+  REQUIRE(n > 10000);
+  const double sd = std::sqrt(sum2 / double(n) - (sum / double(n)) * (sum / double(n)));
+  INFO("sigma-hat " << sigma_hat << ", sd " << sd);
+  CHECK(sigma_hat > 0.85 * sd);
+  CHECK(sigma_hat < 1.15 * sd);
+  // A flight that lands at the end of its mission has no hover: no value.
+  REQUIRE(run("--controller fixed --order 1 -q --summary '" + js + "'", "ef2").status == 0);
+  CHECK_FALSE(read_json(js).contains("pitch_error_sigma"));
+}
+
+TEST_CASE("quadcopter program: the width rule in flight: N1 at the paper's width oscillates where "
+          "the rule's width and the on-line width do not",
+          "[quadcopter_program][deadzone_width]") {
+  // The paper's configuration (quadcopter experiment's adaptive-n1 run), gyro sigma 0.01 rad/s,
+  // 1.5 m/s gusts, 400 s: a cell of the width map (docs/results.md) where N1 needs the rule's
+  // width, on seeds the map does not fly.
+  const std::string paper_config =
+      "--float --controller adaptive --dz-att 0 --att-box 0 --rate-box 0 --vel-leak 0 --supervisor off "
+      "--gain-compression off --gyro-noise 0.01 --gust 1.5 --duration 400 --allow-incomplete -q "
+      "--deadzone n1 ";
+  for (int seed : {7, 8}) {
+    const auto fly = [&](const std::string& width, const std::string& tag) {
+      const std::string file = path(tag + ".json");
+      REQUIRE(run(paper_config + width + " --seed " + std::to_string(seed) + " --summary '" + file + "'", tag)
+                  .status == 0);
+      const auto j = read_json(file);
+      return j.at("oscillation").at("detected").get<bool>() || j.at("unplanned_touchdowns").get<long>() > 0;
+    };
+    INFO("seed " << seed);
+    CHECK(fly("--dz-width paper", "wr_paper"));
+    CHECK_FALSE(fly("--dz-width fixed", "wr_rule"));
+    CHECK_FALSE(fly("--dz-width auto --dz-s 0.02", "wr_auto"));
+  }
+}
+
 #endif

@@ -87,6 +87,7 @@ quadcopter::FlightOptions flight_options(const FlightSpec& spec) {
   o.vel_leak = 0.0;
   o.supervisor = false;
   o.deadzone = deadzone_name(spec.deadzone.kind);
+  o.dz_width_auto = spec.dz_width_auto;
   const auto& dz = spec.deadzone;
   o.dz_s = double(dz.hard.s);
   o.dz_s1 = double(dz.kind == DeadzoneKind::smooth ? dz.smooth.s1 : dz.cubic.s1);
@@ -131,6 +132,8 @@ std::vector<std::string> fly_arguments(const FlightSpec& spec, const std::string
     a.insert(a.end(), {"--deadzone", o.deadzone, "--dz-s", exact(o.dz_s), "--dz-s1", exact(o.dz_s1), "--dz-a",
                        exact(o.dz_a), "--dz-s2", exact(o.dz_s2)});
   }
+  // Explicit: the program's default is auto for a deadzone given without --rcac-config.
+  a.insert(a.end(), {"--dz-width", o.dz_width_auto ? "auto" : "fixed"});
   if (o.rate_p0 > 0) a.insert(a.end(), {"--rate-p0", exact(o.rate_p0)});
   a.insert(a.end(), {"--rate-protection", o.rate_protection});
   if (o.rate_protection == "sigma") a.insert(a.end(), {"--sigma-mod", exact(o.sigma_mod)});
@@ -182,11 +185,12 @@ FlightResult fly(const FlightSpec& spec, quadcopter::RowSink* log, std::string* 
 // ------------------------------------------------------------------------------------------
 // The experiment table
 
-DeadzoneParams::DeadzoneParams() {
-  dz.hard.s = Scalar(0.02);
-  dz.cubic.s1 = Scalar(0.02);
-  dz.smooth.s1 = Scalar(0.02);
-  dz.smooth.s2 = Scalar(0.05);
+DeadzoneParams::DeadzoneParams() { dz = vehicle::rate_deadzone_widths<Scalar>(); }
+
+DeadzoneParams DeadzoneParams::paper() {
+  DeadzoneParams p;
+  p.dz = Deadzone<Scalar>::Params{};
+  return p;
 }
 
 FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const ExperimentOptions& o) {
@@ -195,6 +199,7 @@ FlightSpec spec_for(int config, double alpha, std::uint64_t seed, const Experime
   s.adaptive = c.adaptive;
   s.deadzone = o.deadzone.dz;
   s.deadzone.kind = c.deadzone;
+  s.dz_width_auto = o.dz_width == "auto" && c.deadzone != DeadzoneKind::none;
   s.protection = c.protection;
   s.protection_settings = o.protection;
   s.signal = o.signal;
@@ -445,7 +450,8 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
                           {"n2_s1", shortest_double(dz.cubic.s1)},
                           {"n2_a", shortest_double(dz.cubic.a)},
                           {"n3_s1", shortest_double(dz.smooth.s1)},
-                          {"n3_s2", shortest_double(dz.smooth.s2)}};
+                          {"n3_s2", shortest_double(dz.smooth.s2)},
+                          {"width", o.dz_width}};
   settings["protection"] = {{"sigma", o.protection.sigma},
                             {"e_sigma", o.protection.e_sigma},
                             {"box", o.protection.box},
@@ -490,6 +496,7 @@ std::string summary_json(const std::vector<RunRecord>& runs, const ExperimentOpt
                       {"peak_to_floor", osc.peak_to_floor}}},
                     {"unplanned_touchdowns", f.unplanned_touchdowns},
                     {"finite", f.finite},
+                    {"pitch_deadzone_width", f.pitch_deadzone_width >= 0.0 ? Json(f.pitch_deadzone_width) : Json(nullptr)},
                     {"fly", fly_arguments(spec_for(r.config, r.alpha, r.seed, o), o.rcac_config)}});
   }
   const auto stats = [](const std::vector<double>& v) {

@@ -87,6 +87,9 @@ struct FlightSpec {
   ProtectionSettings protection_settings{};
   SignalPath signal{};
   Deadzone<Scalar>::Params deadzone{};  ///< on G_omega's pitch axis (kind none: no deadzone)
+  /// The deadzone's width set on line from its error's noise floor, starting from `deadzone`'s
+  /// (FlightOptions::dz_width_auto; a configuration without deadzone ignores it).
+  bool dz_width_auto = false;
   double alpha = 1.0;                   ///< of every loop's fixed-gain output
   std::uint64_t seed = 1;
   double gyro_noise = 0.01;             ///< rad/s, sigma per axis
@@ -153,10 +156,12 @@ inline constexpr Configuration kConfigurations[] = {
 inline constexpr int kNumConfigs = int(sizeof kConfigurations / sizeof kConfigurations[0]);
 
 /// Parameters of the three deadzones (each run uses the one its configuration names).
-/// Defaults: s = s1 = 0.02 rad/s (the paper's figures), N2 a = 1000 (d = 0.018 rad/s), N3 s2 =
-/// 0.05 rad/s.
+/// Defaults: the width rule's (rcac::vehicle::rate_deadzone_widths(): s = s1 =
+/// kRateDeadzoneWidth, N2 a = 1000, N3 s2 = 2 s1); paper() gives the paper's figures (s = s1 =
+/// 0.02 rad/s, a = 1000, s2 = 0.05 rad/s: the library's Deadzone defaults).
 struct DeadzoneParams {
   DeadzoneParams();
+  static DeadzoneParams paper();
   Deadzone<Scalar>::Params dz{};
 };
 
@@ -172,6 +177,9 @@ struct ExperimentOptions {
   int log_every = 4;
   double rate_p0 = 0.0;             ///< P0 of G_omega's augmentation; <= 0: docs/algorithm.md §9
   DeadzoneParams deadzone{};
+  /// --dz-width: "auto" (the deadzones' width set on line from their start `deadzone`), "fixed"
+  /// (`deadzone` as given) or "paper" (DeadzoneParams::paper(), fixed).
+  std::string dz_width = "auto";
   ProtectionSettings protection{};
   SignalPath signal{};
   int shard = 1, shards = 1;        ///< --shard I/N: fly run k only if k mod N = I - 1

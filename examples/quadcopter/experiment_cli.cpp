@@ -34,6 +34,8 @@ struct ExperimentFlags {
   ExperimentOptions o;
   std::string seeds = "1,2,3", log_seeds, shard = "1/1";
   std::string gain_compression = "off";
+  std::string dz_width = "auto";
+  CLI::Option* dz_width_option = nullptr;
   double n1_s = 0.02, n2_s1 = 0.02, n2_a = 1000, n3_s1 = 0.02, n3_s2 = 0.05;
   std::vector<double> notch;
   std::vector<CLI::Option*> widths;
@@ -83,6 +85,16 @@ struct ExperimentFlags {
     width("--n2-a", n2_a, "N2 curvature a, 1/(rad/s)^2");
     width("--n3-s1", n3_s1, "N3 (smooth deadzone) half-width s1, rad/s");
     width("--n3-s2", n3_s2, "N3 end of the transition s2 (> s1), rad/s");
+    dz_width_option =
+        app.add_option("--dz-width", dz_width,
+                       "the deadzones' widths: auto (set on line from the noise floor of the "
+                       "pitch-rate error, 3 sigma-hat, starting from --n1-s ... --n3-s2; "
+                       "docs/algorithm.md 6.7), fixed (--n1-s ... --n3-s2, whose defaults are the "
+                       "width rule's, docs/results.md \"The deadzone width\") or paper (the paper's "
+                       "0.02 rad/s, N2 a 1000, N3 s2 0.05, fixed); default auto, fixed with "
+                       "--rcac-config")
+            ->check(CLI::IsMember({"auto", "fixed", "paper"}))
+            ->capture_default_str();
     add_signal_path_options(app, o.signal.gyro_cutoff_hz, notch, o.signal.latency, &signal_flags);
     signal_flags["--rate-control"] = add_rate_control_option(
         app, o.signal.rate_control,
@@ -143,6 +155,12 @@ struct ExperimentFlags {
     std::string width_flag;
     for (const CLI::Option* w : widths)
       if (w->count() > 0 && width_flag.empty()) width_flag = w->get_name();
+    o.dz_width = dz_width_option->count() > 0 ? dz_width : o.rcac_config.empty() ? "auto" : "fixed";
+    if (o.dz_width == "paper") {
+      if (!width_flag.empty()) throw UsageError(width_flag + ": not with --dz-width paper (the paper's widths)");
+      if (!o.rcac_config.empty()) throw UsageError("--dz-width paper: not with --rcac-config (the file gives the widths)");
+      o.deadzone = DeadzoneParams::paper();
+    }
     const std::string error = finish_options(o, width_flag);
     if (!error.empty()) throw UsageError(error);
   }

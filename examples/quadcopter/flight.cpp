@@ -15,6 +15,9 @@
 namespace quadcopter {
 
 static_assert(kMaxLatency == rcac::vehicle::kMaxCommandLatency, "flight.hpp: kMaxLatency");
+static_assert(!(kDeadzoneWidth < rcac::vehicle::kRateDeadzoneWidth) &&
+                  !(kDeadzoneWidth > rcac::vehicle::kRateDeadzoneWidth),
+              "flight.hpp: kDeadzoneWidth");
 
 using FixedDouble = rcac::vehicle::Autopilot<double>;
 using FixedFloat = rcac::vehicle::Autopilot<float>;

@@ -45,6 +45,11 @@ struct StepOptions {
   double time = 1.0;  ///< s after the start, when the setpoint steps
 };
 
+/// The pitch-rate deadzone's default half-width, rad/s: the library's width rule for the
+/// reference vehicle (rcac::vehicle::kRateDeadzoneWidth, equal by a static_assert in flight.cpp;
+/// this header stays free of the library's).
+inline constexpr double kDeadzoneWidth = 0.15;
+
 struct FlightOptions {
   /// x500 | x500-gz | sih | jmavsim; the reference loop's plant is x500-gz (PX4's Gazebo X500),
   /// the paper-era loop's x500 (base link only; apply_loop()).
@@ -57,10 +62,12 @@ struct FlightOptions {
   /// null: the library's defaults with `deadzone` on the pitch rate axis. When set, it gives every
   /// augmentation parameter and `deadzone`/dz_* are not used.
   std::shared_ptr<const RcacHyperparameters> rcac;
-  double dz_s = 0.02;    ///< n1: s
-  double dz_s1 = 0.02;   ///< n2, n3: s1
-  double dz_a = 1000.0;  ///< n2: a
-  double dz_s2 = 0.05;   ///< n3: s2
+  // The width rule's widths (kDeadzoneWidth); --dz-width paper: the paper's (the library's
+  // Deadzone defaults, 0.02 / 0.02 a 1000 / 0.02-0.05 rad/s).
+  double dz_s = kDeadzoneWidth;         ///< n1: s
+  double dz_s1 = kDeadzoneWidth;        ///< n2, n3: s1
+  double dz_a = 1000.0;                 ///< n2: a
+  double dz_s2 = 2.0 * kDeadzoneWidth;  ///< n3: s2
   /// The rate loop's plausibility gate (adaptive only; rcac::vehicle::rate_gate()): on by default.
   bool gate = true;
   /// AutopilotParams::cascade_hold (adaptive only): on by default.
@@ -241,6 +248,10 @@ struct FlightSummary {
   /// sigma-hat it came from, rad/s (-1: fixed width, not written to the summary).
   double pitch_deadzone_width = -1.0;
   double pitch_noise_sigma = -1.0;
+  /// The noise floor sigma-hat of the pitch-rate loop's error (set-point - filtered gyro) over
+  /// the hover after the mission (its last 20 s at 800 Hz; NoiseFloor, the library's defaults),
+  /// rad/s, in every flight with such a hover (-1: none, not written to the summary).
+  double pitch_error_sigma = -1.0;
   double wall_time_s = 0.0;        ///< the flight loop (including the log), not the set-up
   double realtime_factor = 0.0;    ///< duration_s / wall_time_s
   // metrics.hpp (the same code as the experiment's summary.json):

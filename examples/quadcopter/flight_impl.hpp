@@ -14,6 +14,7 @@
 #include "metrics.hpp"
 #include "px4_log.hpp"
 #include "rcac/autopilot/adaptive_autopilot.hpp"
+#include "rcac/core/noise_floor.hpp"
 #include "rcac/sim/sim.hpp"
 
 namespace quadcopter {
@@ -407,6 +408,16 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   std::vector<double> rate_error;  // omega_sp,pitch - omega_pitch, per step: the oscillation measure
   rate_error.reserve(std::size_t(max_steps));
   PitchGainDrift drift(planned_steps);
+  // The noise floor of the pitch-rate loop's own error (rate set-point - filtered gyro, the error
+  // a pitch-rate deadzone sees) over the flight's quiet stretches: the library's estimator with
+  // its defaults (docs/algorithm.md 6.7) over its last 255 blocks of 64 quiet steps (20 s at
+  // 800 Hz): the measured quantity the deadzone width rule is stated in (docs/results.md).
+  rcac::NoiseFloor<double, 255> error_floor;
+  {
+    rcac::NoiseFloorParams<double> fp;
+    fp.blocks_needed = 5;
+    detail::check(error_floor.configure(fp));
+  }
   detail::Theta theta{};
   bool airborne = !sim->plant().landed(), took_off = airborne;
   std::uint8_t supervisor_state = 0;
@@ -424,6 +435,8 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     sum_r += e_r;
     sum_w += e_w * e_w;
     rate_error.push_back(e_w);
+    if (!stepping && t >= planned)  // the hover after the mission
+      error_floor.update(double(r.log.rate.error[1]), double(r.log.rate.setpoint[1]));
     s.max_position_error_m = std::max(s.max_position_error_m, std::sqrt(e_r));
     if (!r.command.allFinite()) ++s.non_finite_commands;
     const bool landed_now = sim->plant().landed();
@@ -472,6 +485,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   s.pitch_theta_final = {{theta[kThetaRatePitch], theta[kThetaRatePitch + 1]}};
   if (!std::isfinite(s.J_r) || !std::isfinite(s.J_omega) || !std::isfinite(s.hf_moment_ratio))
     s.finite = false;
+  if (error_floor.ready()) s.pitch_error_sigma = error_floor.sigma();
   if (o.dz_width_auto) {
     const auto w = detail::pitch_deadzone_width(sim->autopilot());
     s.pitch_deadzone_width = w[0];

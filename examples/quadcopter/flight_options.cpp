@@ -221,11 +221,13 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
           ->check(CLI::IsMember({"on", "off"}));
   c.opt["--dz-width"] =
       app.add_option("--dz-width", c.dz_width,
-                     "the pitch-rate deadzone's width: fixed (--dz-s or --dz-s1) or auto (3 times "
-                     "the standard deviation of its error, estimated while flying over quiet "
-                     "stretches, from that width on; docs/algorithm.md 6.7)")
-          ->check(CLI::IsMember({"fixed", "auto"}))
-          ->capture_default_str();
+                     "the pitch-rate deadzone's width: auto (3 times the standard deviation of its "
+                     "error, estimated while flying over quiet stretches, from --dz-s or --dz-s1 "
+                     "on; docs/algorithm.md 6.7), fixed (--dz-s, --dz-s1, --dz-a, --dz-s2, whose "
+                     "defaults are the width rule's, docs/results.md \"The deadzone width\") or "
+                     "paper (the paper's 0.02 rad/s, n2 a 1000, n3 s2 0.05, fixed) (default: auto "
+                     "with --deadzone n1, n2 or n3; fixed with --rcac-config)")
+          ->check(CLI::IsMember({"auto", "fixed", "paper"}));
   add("--rate-protection", o.rate_protection,
       "one more drift protection on G_omega, every axis (adaptive): none, sigma "
       "(sigma-modification), emod (e-modification), projection (box), covbound (covariance bound)")
@@ -655,7 +657,23 @@ void finish_flight_options(FlightFlags& c) {
   // On by default for the adaptive controller (docs/robustness.md "Gain compression"); the file's
   // flight (--rcac-config, below) adds nothing of the program's.
   o.gain_compression = c.given("--gain-compression") ? c.gain_compression == "on" : o.controller == "adaptive";
-  o.dz_width_auto = c.dz_width == "auto";
+  {
+    // The width: auto unless asked otherwise (a flight without a pitch-rate deadzone has none to
+    // set), fixed for the file's flight, which adds nothing of the program's.
+    const bool given = c.given("--dz-width");
+    const std::string width = given ? c.dz_width : c.given("--rcac-config") ? "fixed" : "auto";
+    o.dz_width_auto = width == "auto" && (given || o.deadzone != "none");
+    if (width == "paper") {
+      for (const char* flag : {"--dz-s", "--dz-s1", "--dz-a", "--dz-s2"})
+        if (c.given(flag)) fail(std::string(flag) + ": not with --dz-width paper (the paper's widths)");
+      if (c.given("--rcac-config")) fail("--dz-width paper: not with --rcac-config (the file gives the widths)");
+      const rcac::Deadzone<double>::Params paper{};
+      o.dz_s = paper.hard.s;
+      o.dz_s1 = paper.cubic.s1;
+      o.dz_a = paper.cubic.a;
+      o.dz_s2 = paper.smooth.s2;
+    }
+  }
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
   if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))

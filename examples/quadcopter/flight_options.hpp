@@ -91,7 +91,7 @@ struct FlightFlags {
   std::string step, gate = "on", cascade_hold = "on", supervisor = "on", consistency = "off";
   std::string loop = kPx4Loop.name;
   std::string gain_compression = "off";  ///< --gain-compression (given(): else the controller's default)
-  std::string dz_width = "fixed";        ///< --dz-width
+  std::string dz_width = "auto";         ///< --dz-width (given(): else auto, fixed with --rcac-config)
   std::map<std::string, CLI::Option*> opt;  // by flag, for "was it given"
   bool given(const std::string& flag) const {
     const auto it = opt.find(flag);

@@ -69,6 +69,7 @@ std::string summary_json(const FlightOptions& o, const FlightSummary& s,
     j["pitch_deadzone_width"] = s.pitch_deadzone_width;
     j["pitch_noise_sigma"] = s.pitch_noise_sigma;
   }
+  if (s.pitch_error_sigma >= 0.0) j["pitch_error_sigma"] = s.pitch_error_sigma;
   j["wall_time_s"] = s.wall_time_s;
   j["realtime_factor"] = s.realtime_factor;
   j["preset"] = o.preset;
@@ -149,6 +150,9 @@ void print_summary(const FlightOptions& o, const FlightSummary& s, const FlightO
   if (s.pitch_deadzone_width >= 0.0)
     std::fprintf(out, "  pitch-rate deadzone width at the end %.4f rad/s (noise floor sigma-hat %.4f rad/s)\n",
                  s.pitch_deadzone_width, s.pitch_noise_sigma);
+  if (s.pitch_error_sigma >= 0.0)
+    std::fprintf(out, "  pitch-rate error noise floor in the hover: sigma-hat %.4f rad/s\n",
+                 s.pitch_error_sigma);
   const char* status = outcome.status == "truncated" ? "truncated by --duration" : outcome.status.c_str();
   if (s.duration_s > s.mission_duration_s + s.period_s)
     // --duration past the mission: the vehicle holds its end (hovers at the last waypoint, or

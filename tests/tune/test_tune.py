@@ -341,6 +341,8 @@ def case_space(program, out):
     # The documents of the ends of every range are read by the program.
     base = json.loads(subprocess.run([program, "--write-rcac-config", "-"], stdout=subprocess.PIPE,
                                      check=True, text=True).stdout)
+    check(base["rate"]["pitch"]["deadzone"]["n1"]["s"] == tune.DEADZONE_RULE_WIDTH,
+          "the width search starts at the program's default width, the width rule's")
     for end in ("low", "high"):
         p = {q.name: (q.choices[-1] if q.choices else getattr(q, end)) for q in tune.search_space("all")}
         f = os.path.join(out, end + ".json")

@@ -96,8 +96,26 @@ typename RateRcac<Scalar>::GateParams rate_gate(Scalar dt) noexcept {
   return g;
 }
 
+/// Half-width (rad/s) of a deadzone on G_omega by the width rule of docs/results.md ("The
+/// deadzone width"): TBD.
+inline constexpr double kRateDeadzoneWidth = 0.15;
+
+/// The three deadzones' parameters at the rule's width: N1 s, N2 s1 and N3 s1 =
+/// kRateDeadzoneWidth, N2 a = 1000, N3 s2 = 2 s1 (kind none: deadzone_on_pitch() chooses one).
+template <class Scalar>
+typename Deadzone<Scalar>::Params rate_deadzone_widths() noexcept {
+  typename Deadzone<Scalar>::Params dz;
+  dz.kind = DeadzoneKind::none;
+  dz.hard.s = Scalar(kRateDeadzoneWidth);
+  dz.cubic.s1 = Scalar(kRateDeadzoneWidth);
+  dz.cubic.a = Scalar(1000);
+  dz.smooth.s1 = Scalar(kRateDeadzoneWidth);
+  dz.smooth.s2 = Scalar(2 * kRateDeadzoneWidth);
+  return dz;
+}
+
 /// docs/algorithm.md §9 for every axis, with each regressor's dt the period of its loop under `ap`'s
-/// loop rates.
+/// loop rates; G_omega's deadzones (kind none) at the width rule's widths (rate_deadzone_widths()).
 template <class Scalar>
 AdaptiveParams<Scalar> default_adaptive_params(const AutopilotParams<Scalar>& ap) noexcept {
   AdaptiveParams<Scalar> p;
@@ -108,6 +126,7 @@ AdaptiveParams<Scalar> default_adaptive_params(const AutopilotParams<Scalar>& ap
   for (auto& a : p.attitude) detail::rcac_defaults(a, Scalar(-0.1), Scalar(1), Scalar(0.001), dq, false);
   for (auto& a : p.rate) {
     detail::rcac_defaults(a, Scalar(-10), Scalar(1.1e-3), Scalar(0.1), dw, true);
+    a.deadzone = rate_deadzone_widths<Scalar>();
     a.gate = rate_gate(dw);
   }
   return p;
