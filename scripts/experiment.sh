@@ -14,10 +14,11 @@ figs=${2:-docs/figures/results}
 scripts/deps.sh run plots
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRCAC_BUILD_TESTS=OFF -DRCAC_BUILD_BENCHMARKS=OFF -DRCAC_BUILD_EXAMPLES=ON >/dev/null
 cmake --build build --target quadcopter -j2
-# The settings of docs/results.md.
+# The settings of docs/results.md: the deadzones at the width rule's fixed widths (the defaults:
+# N1 s 0.15, N2 s1 0.15 a 1000, N3 s1 0.15 s2 0.3 rad/s).
 build/examples/quadcopter/quadcopter experiment --out "$results" \
-  --alpha 1,0.5 --seeds 1-5 --duration 400 --gyro-noise 0.05 \
-  --n1-s 0.15 --n2-s1 0.15 --n2-a 1000 --n3-s1 0.15 --n3-s2 0.3 --log-every 8 --log-seeds 1
+  --alpha 1,0.5 --seeds 1-5 --duration 400 --gyro-noise 0.05 --dz-width fixed \
+  --log-every 8 --log-seeds 1
 # Debian's python3 (where python3-matplotlib is), not one earlier on PATH.
 "${PYTHON:-/usr/bin/python3}" scripts/plot_experiment.py "$results" --out "$figs"
 # The margin figure: seed 1's drifting total pitch-rate K_p against the loop's stability limit

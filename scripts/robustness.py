@@ -265,7 +265,7 @@ SOAK_CONFIGS = [
     ("fixed", ["--controller", "fixed"]),
     ("fixed + gyro check", ["--controller", "fixed", "--gyro-check", "on"]),
     ("adaptive (paper)", PAPER),
-    ("paper + n1 (3 sigma) on pitch rate", PAPER + ["--deadzone", "n1", "--dz-s", "0.15"]),
+    ("paper + n1 (3 sigma) on pitch rate", PAPER + ["--deadzone", "n1", "--dz-s", "0.15", "--dz-width", "fixed"]),
     ("adaptive (default)", ["--controller", "adaptive"]),
 ]
 SOAK_FLIGHTS = [("hover", ["--step", "x:0"]), ("order-6 mission", ["--order", "6"])]

@@ -880,14 +880,15 @@ TEST_CASE("quadcopter program: the pitch-rate deadzone's width is set on line by
   // --dz-width paper flies the paper's widths: the flight of those widths given as fixed ones.
   const auto paper = summary("--deadzone n3 --dz-width paper", "dzp");
   const auto fixed = summary("--deadzone n3 --dz-width fixed --dz-s1 0.02 --dz-a 1000 --dz-s2 0.05", "dzf");
-  CHECK(paper.at("J_r").get<double>() == fixed.at("J_r").get<double>());
-  CHECK(paper.at("J_omega").get<double>() == fixed.at("J_omega").get<double>());
+  // (Compared as their shortest round-trip texts: equal texts, equal doubles.)
+  CHECK(paper.at("J_r").dump() == fixed.at("J_r").dump());
+  CHECK(paper.at("J_omega").dump() == fixed.at("J_omega").dump());
   CHECK_FALSE(paper.contains("pitch_deadzone_width"));  // fixed: no on-line width
   // The default with a deadzone: the width set on line, starting from the rule's.
   const auto dflt = summary("--deadzone n1", "dza");
   REQUIRE(dflt.contains("pitch_deadzone_width"));
   CHECK(dflt.at("pitch_deadzone_width").get<double>() > 0.0);
-  CHECK(dflt.at("J_r").get<double>() != summary("--deadzone n1 --dz-width fixed", "dzx").at("J_r").get<double>());
+  CHECK(dflt.at("J_r").dump() != summary("--deadzone n1 --dz-width fixed", "dzx").at("J_r").dump());
   // Without a deadzone there is nothing to set (and the default does not ask for one).
   CHECK_FALSE(summary("", "dzn").contains("pitch_deadzone_width"));
   check_bad_flags({
