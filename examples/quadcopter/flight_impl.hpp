@@ -435,7 +435,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     sum_r += e_r;
     sum_w += e_w * e_w;
     rate_error.push_back(e_w);
-    if (!stepping && t >= planned)  // the hover after the mission
+    if (!stepping && !lands && t >= planned)  // the hover after the mission (none if it lands)
       error_floor.update(double(r.log.rate.error[1]), double(r.log.rate.setpoint[1]));
     s.max_position_error_m = std::max(s.max_position_error_m, std::sqrt(e_r));
     if (!r.command.allFinite()) ++s.non_finite_commands;
