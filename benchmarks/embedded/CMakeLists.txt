@@ -98,3 +98,23 @@ if(RCAC_TARGET_NAME STREQUAL "cortex-m4")
       -Wfloat-equal -Werror)
   endforeach()
 endif()
+
+# ---- the processor-in-the-loop image (pil/pil.cpp; scripts/pil.sh, docs/benchmarks.md) ----
+# Not part of `all`: run_embedded.sh and the gate build the benchmark images only. The flags are the
+# toolchain file's, as for the benchmark images; RCAC_PIL_FP_CONTRACT (e.g. off) adds
+# -ffp-contract=<value>, to compare the flown arithmetic (GCC fuses a*b+c into vfma by default) with
+# the host's.
+set(RCAC_PIL_FP_CONTRACT "" CACHE STRING "-ffp-contract value for the PIL image (empty: GCC's default)")
+add_executable(rcac_pil_${RCAC_TARGET_NAME}.elf EXCLUDE_FROM_ALL
+  ${CMAKE_CURRENT_SOURCE_DIR}/startup.S ${CMAKE_CURRENT_SOURCE_DIR}/pil/pil.cpp)
+set_target_properties(rcac_pil_${RCAC_TARGET_NAME}.elf PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/linker.ld)
+target_include_directories(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE ${RCAC_ROOT}/include)
+target_include_directories(rcac_pil_${RCAC_TARGET_NAME}.elf SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})
+target_compile_options(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion
+  -Wold-style-cast -Wfloat-equal -Werror -ffunction-sections -fdata-sections>
+  $<$<BOOL:${RCAC_PIL_FP_CONTRACT}>:-ffp-contract=${RCAC_PIL_FP_CONTRACT}>)
+target_link_options(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE
+  -nostartfiles -T ${CMAKE_CURRENT_SOURCE_DIR}/linker.ld --specs=nano.specs -Wl,--gc-sections
+  -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/rcac_pil_${RCAC_TARGET_NAME}.map)
