@@ -113,8 +113,10 @@ target_include_directories(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE ${RCAC_ROOT}
 target_include_directories(rcac_pil_${RCAC_TARGET_NAME}.elf SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})
 target_compile_options(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion
-  -Wold-style-cast -Wfloat-equal -Werror -ffunction-sections -fdata-sections>
-  $<$<BOOL:${RCAC_PIL_FP_CONTRACT}>:-ffp-contract=${RCAC_PIL_FP_CONTRACT}>)
+  -Wold-style-cast -Wfloat-equal -Werror -ffunction-sections -fdata-sections>)
+if(NOT RCAC_PIL_FP_CONTRACT STREQUAL "")
+  target_compile_options(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE -ffp-contract=${RCAC_PIL_FP_CONTRACT})
+endif()
 target_link_options(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE
   -nostartfiles -T ${CMAKE_CURRENT_SOURCE_DIR}/linker.ld --specs=nano.specs -Wl,--gc-sections
   -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/rcac_pil_${RCAC_TARGET_NAME}.map)

@@ -15,8 +15,11 @@ add_library(quadcopter_rcac_config STATIC rcac_config.cpp)
 target_include_directories(quadcopter_rcac_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadcopter_rcac_config PUBLIC rcac::autopilot
                       PRIVATE rcac_warnings nlohmann_json::nlohmann_json)
-add_library(quadcopter_experiment STATIC flight.cpp experiment.cpp experiment_shard.cpp px4_log.cpp)
-target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+add_library(quadcopter_experiment STATIC flight.cpp experiment.cpp experiment_shard.cpp px4_log.cpp
+            pil_link.cpp)
+# benchmarks/embedded: pil/pil_protocol.hpp, the processor-in-the-loop wire format the image shares.
+target_include_directories(quadcopter_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${PROJECT_SOURCE_DIR}/benchmarks/embedded)
 target_link_libraries(quadcopter_experiment PUBLIC rcac::sim quadcopter_rcac_config Threads::Threads
                       PRIVATE rcac_warnings nlohmann_json::nlohmann_json)
 add_executable(quadcopter main.cpp flight_options.cpp experiment_cli.cpp summary.cpp margin.cpp)

@@ -23,6 +23,7 @@
 
 #include "metrics.hpp"
 #include "oscillation.hpp"
+#include "pil_link.hpp"
 #include "rcac_config.hpp"
 
 namespace rcac_examples {
@@ -187,6 +188,10 @@ struct FlightOptions {
   std::string px4_log;
   OscillationParams oscillation{};    ///< the oscillation measure's settings (oscillation.hpp)
   bool spectrum = false;              ///< keep the pitching moment's binned spectrum in FlightSummary
+  /// Processor in the loop (`--pil ELF`, pil_link.hpp): the autopilot's commands come from the
+  /// image under QEMU, which gets every tick's sensor sample; the host's float autopilot runs on
+  /// the same samples and its commands are compared with the image's. Needs single_precision.
+  PilOptions pil;
 };
 
 /// The two reference loops the programs fly (`--loop`; docs/signal_path.md §2a). "px4", the

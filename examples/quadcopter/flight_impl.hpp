@@ -8,10 +8,13 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "flight.hpp"
 #include "metrics.hpp"
+#include "pil/pil_protocol.hpp"
+#include "pil_link.hpp"
 #include "px4_log.hpp"
 #include "rcac/autopilot/adaptive_autopilot.hpp"
 #include "rcac/sim/sim.hpp"
@@ -217,6 +220,117 @@ Px4LogTick px4_tick(double t, const rcac::vehicle::SimulationRecord<Scalar>& r, 
 
 inline bool attitude_step(const StepOptions& s) { return s.axis == "roll" || s.axis == "pitch"; }
 
+// ---- processor in the loop (FlightOptions::pil) ----
+
+/// The adaptive autopilot's augmentation parameters as configured (false: no augmentations).
+template <class AutopilotT>
+bool configured_adaptive(AutopilotT&, rcac::vehicle::AdaptiveParams<float>&) {
+  return false;
+}
+inline bool configured_adaptive(rcac::vehicle::AdaptiveAutopilot<float>& ap,
+                                rcac::vehicle::AdaptiveParams<float>& p) {
+  for (int i = 0; i < 3; ++i) {
+    const auto k = std::size_t(i);
+    p.position[k] = ap.position_loop().axis(i).augmentation().params();
+    p.velocity[k] = ap.velocity_loop().axis(i).augmentation().params();
+    p.attitude[k] = ap.attitude_loop().axis(i).augmentation().params();
+    p.rate[k] = ap.rate_loop().axis(i).augmentation().params();
+  }
+  return true;
+}
+
+/// What the adaptation did on a tick: augmentations that updated theta (of the loops that ran,
+/// `ran` as AutopilotLog::ran), rate axes whose plausibility gate holds adaptation frozen, and
+/// augmentations held by the cascade hold or suspended by the supervisor (zero without
+/// augmentations).
+struct AdaptationState {
+  int updates = 0, gate_frozen = 0, held = 0, suspended = 0;
+};
+template <class AutopilotT>
+AdaptationState adaptation_state(AutopilotT&, unsigned) {
+  return {};
+}
+inline AdaptationState adaptation_state(rcac::vehicle::AdaptiveAutopilot<float>& ap, unsigned ran) {
+  AdaptationState s;
+  const auto count = [&](const auto& a, bool ran_now) {
+    if (ran_now && a.status() == rcac::StepStatus::updated) ++s.updates;
+    if (a.held()) ++s.held;
+    if (a.suspended()) ++s.suspended;
+  };
+  for (int i = 0; i < 3; ++i) {
+    count(ap.position_loop().axis(i).augmentation(), (ran & 1u) != 0);
+    count(ap.velocity_loop().axis(i).augmentation(), (ran & 2u) != 0);
+    count(ap.attitude_loop().axis(i).augmentation(), (ran & 4u) != 0);
+    count(ap.rate_loop().axis(i).augmentation(), (ran & 8u) != 0);
+    if (ap.rate_loop().axis(i).augmentation().gate_frozen()) ++s.gate_frozen;
+  }
+  return s;
+}
+
+/// The per-tick table of a PIL flight (FlightOptions::pil.ticks).
+inline const std::vector<std::string>& pil_columns() {
+  static const std::vector<std::string> c = {
+      "tick", "t", "instructions", "ran", "landed", "updates", "gate_frozen", "held", "suspended",
+      "sup_state", "rate_suspect", "saturated", "equal", "u0", "u1", "u2", "u3",
+      "host_u0", "host_u1", "host_u2", "host_u3"};
+  return c;
+}
+
+/// The image's end of a PIL flight: the link, the tick being flown and the comparison with the
+/// host's command. hook() is the Simulation's command hook; it cannot throw (Simulation::step is
+/// noexcept), so a failure is kept in `error` and the flight stops after the step.
+struct PilRun {
+  explicit PilRun(const PilOptions& o) : link(o), trace_tick(o.trace_tick) {}
+  PilLink link;
+  long trace_tick;
+  std::uint32_t calibration = 0;
+  long tick = 0;
+  long instructions = 0;
+  bool equal = true;
+  rcac::vehicle::RotorCommand<float> host = rcac::vehicle::RotorCommand<float>::Zero();
+  rcac::vehicle::RotorCommand<float> image = rcac::vehicle::RotorCommand<float>::Zero();
+  long mismatches = 0;
+  long first_mismatch = -1;
+  long max_instructions = -1;
+  long max_tick = -1;
+  std::string error;
+
+  static void hook(void* context, const rcac::vehicle::Estimate<float>& e,
+                   const rcac::vehicle::TrajectorySetpoint<float>& sp,
+                   rcac::vehicle::RotorCommand<float>& u) noexcept {
+    auto& p = *static_cast<PilRun*>(context);
+    if (!p.error.empty()) return;
+    std::uint32_t w[rcac_pil::kSampleWords];
+    std::uint32_t reply[rcac_pil::kReplyWords];
+    rcac_pil::pack_sample(e, sp, w);
+    try {
+      if (p.tick == p.trace_tick) p.link.trace(true);
+      p.link.exchange(w, reply);
+      if (p.tick == p.trace_tick) p.link.trace(false);
+    } catch (const std::exception& x) {
+      p.error = x.what();
+      return;
+    }
+    p.host = u;
+    p.equal = true;
+    for (int i = 0; i < 4; ++i) {
+      p.image[i] = rcac_pil::from_bits(reply[i]);
+      if (rcac_pil::bits(p.image[i]) != rcac_pil::bits(u[i])) p.equal = false;
+    }
+    // SysTick counts 25.6 per instruction under -icount shift=10 (harness.cpp).
+    p.instructions = std::lround(double(std::int64_t(reply[4]) - std::int64_t(p.calibration)) / 25.6);
+    if (!p.equal) {
+      if (p.first_mismatch < 0) p.first_mismatch = p.tick;
+      ++p.mismatches;
+    }
+    if (p.instructions > p.max_instructions) {
+      p.max_instructions = p.instructions;
+      p.max_tick = p.tick;
+    }
+    u = p.image;  // the plant flies the target's command
+  }
+};
+
 }  // namespace detail
 
 template <class AutopilotT>
@@ -356,6 +470,36 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     sim->reset();  // at rest on the ground at home
   }
 
+  // Processor in the loop: the image gets the autopilot's configuration as the host has it now
+  // (after configure, the setup hook and reset), then every tick's sample.
+  std::unique_ptr<detail::PilRun> pil;
+  std::unique_ptr<CsvWriter> pil_ticks;
+  if (!o.pil.elf.empty()) {
+    if constexpr (std::is_same<Scalar, float>::value) {
+      if (o.dz_width_auto) throw FlightError("pil", "--dz-width auto is not sent to the image");
+      AutopilotParams<float> apf = sim->autopilot().params();
+      AdaptiveParams<float> adf;
+      const bool adaptive = detail::configured_adaptive(sim->autopilot(), adf);
+      std::vector<std::uint32_t> words(rcac_pil::kMaxConfigWords);
+      const int n = rcac_pil::config_words<true>(words.data(), int(words.size()), apf, adaptive ? &adf : nullptr);
+      if (n < 0) throw FlightError("pil", "the configuration does not fit the image's buffer");
+      words.resize(std::size_t(n));
+      try {
+        if (!o.pil.ticks.empty()) {
+          pil_ticks = std::make_unique<CsvWriter>(o.pil.ticks);
+          pil_ticks->begin(detail::pil_columns());
+        }
+        pil = std::make_unique<detail::PilRun>(o.pil);
+        pil->calibration = pil->link.configure(adaptive ? rcac_pil::kAdaptive : rcac_pil::kFixed, words);
+      } catch (const std::exception& e) {
+        throw FlightError("pil", e.what());
+      }
+      sim->set_command_hook(&detail::PilRun::hook, pil.get());
+    } else {
+      throw FlightError("pil", "the image runs the float autopilot: needs --float");
+    }
+  }
+
   if (o.log_every < 1) throw FlightError("log_every", "must be >= 1");
   const double duration = o.duration > 0.0 ? o.duration : planned;
   if (!(std::isfinite(duration) && duration > 0.0))
@@ -390,6 +534,7 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
   }
 
   std::vector<double> values;
+  std::vector<double> pil_row;
   if (sink != nullptr) {
     std::vector<std::string> names;
     detail::visit_row(SimulationRecord<Scalar>{}, detail::Theta{}, detail::Health{}, max_thrust,
@@ -419,6 +564,22 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     const TrajectorySetpoint<double> setpoint =
         stepping ? detail::step_setpoint(o.step, hover, gravity, t) : mission->setpoint(t);
     const SimulationRecord<Scalar> r = sim->step(setpoint);
+    if (pil) {
+      if (!pil->error.empty()) throw FlightError("pil", pil->error);
+      if (pil_ticks) {
+        const detail::AdaptationState a = detail::adaptation_state(sim->autopilot(), r.log.ran);
+        pil_row.clear();
+        pil_row.insert(pil_row.end(), {double(pil->tick), t, double(pil->instructions), double(r.log.ran),
+                                     r.log.landed ? 1.0 : 0.0, double(a.updates), double(a.gate_frozen),
+                                     double(a.held), double(a.suspended), double(r.log.supervisor_state),
+                                     double(r.log.rate_suspect), r.log.mixer_saturated ? 1.0 : 0.0,
+                                     pil->equal ? 1.0 : 0.0});
+        for (int i = 0; i < 4; ++i) pil_row.push_back(double(pil->image[i]));
+        for (int i = 0; i < 4; ++i) pil_row.push_back(double(pil->host[i]));
+        pil_ticks->row(pil_row);
+      }
+      ++pil->tick;
+    }
     const double e_r = (r.truth.position - r.setpoint.position).squaredNorm();
     const double e_w = double(r.log.rate.setpoint[1]) - r.truth.rates[1];
     sum_r += e_r;
@@ -456,6 +617,21 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
     }
   }
   const auto t1 = std::chrono::steady_clock::now();
+  if (pil) {
+    try {
+      pil->link.finish();
+      if (pil_ticks) pil_ticks->close();
+    } catch (const std::exception& e) {
+      throw FlightError("pil", e.what());
+    }
+    std::fprintf(stderr, "PIL: %ld ticks on %s; the worst %ld instructions (tick %ld); ", pil->tick,
+                 o.pil.cpu.c_str(), pil->max_instructions, pil->max_tick);
+    if (pil->mismatches == 0)
+      std::fprintf(stderr, "every command bit-identical to the host's\n");
+    else
+      std::fprintf(stderr, "%ld commands differ from the host's, the first at tick %ld\n",
+                   pil->mismatches, pil->first_mismatch);
+  }
   if (px4) {
     try {
       px4->close();

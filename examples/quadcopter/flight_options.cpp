@@ -371,6 +371,24 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
       "write the flight as PX4's ulog2csv would (one quadcopter_<topic>_0.csv per topic, every rate-loop "
       "tick) into folder DIR, for rcac-replay (docs/replay.md)")
       ->type_name("DIR");
+  // Processor in the loop (pil_link.hpp, docs/benchmarks.md "Processor in the loop").
+  add("--pil", o.pil.elf,
+      "fly the autopilot's commands from the PIL image ELF (benchmarks/embedded/pil) under QEMU, which gets "
+      "every tick's sensor sample; the host's float autopilot runs alongside and the commands are compared "
+      "bit for bit (needs --float)")
+      ->type_name("ELF")
+      ->check(check::existing_file());
+  add("--pil-machine", o.pil.machine, "QEMU -machine of the PIL image")->capture_default_str();
+  add("--pil-cpu", o.pil.cpu, "QEMU -cpu of the PIL image")->capture_default_str();
+  add("--pil-qemu", o.pil.qemu, "the emulator")->capture_default_str();
+  add("--pil-ticks", o.pil.ticks,
+      "write every tick's instruction count, what the tick did and both commands to FILE (CSV)")
+      ->type_name("FILE");
+  add("--pil-trace-tick", o.pil.trace_tick,
+      "log the executed instructions of tick N (from 0) into --pil-trace's file (QEMU -singlestep: slower)")
+      ->type_name("N")
+      ->check(check::range(0, 1 << 30));
+  add("--pil-trace", o.pil.trace, "the file of --pil-trace-tick's execution log")->type_name("FILE");
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")->type_name("FILE");
   c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
   c.opt["--allow-incomplete"] =
@@ -485,6 +503,7 @@ std::string flag_for(const std::string& p, const FlightFlags& c) {
       {"step_rate_hz", "--rate"},
       {"log_every", "--log-every"},
       {"px4_log", "--px4-log"},
+      {"pil", "--pil"},
       {"position_rate_hz", "--rate"},
       {"velocity_rate_hz", "--rate"},
       {"attitude_rate_hz", "--rate"},
@@ -656,6 +675,10 @@ void finish_flight_options(FlightFlags& c) {
   // flight (--rcac-config, below) adds nothing of the program's.
   o.gain_compression = c.given("--gain-compression") ? c.gain_compression == "on" : o.controller == "adaptive";
   o.dz_width_auto = c.dz_width == "auto";
+  for (const char* f : {"--pil-machine", "--pil-cpu", "--pil-qemu", "--pil-ticks", "--pil-trace-tick", "--pil-trace"})
+    if (c.given(f) && !c.given("--pil")) fail(std::string(f) + ": needs --pil");
+  if (c.given("--pil-trace-tick") != c.given("--pil-trace"))
+    fail("--pil-trace-tick: goes with --pil-trace FILE");
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
   if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))

@@ -57,6 +57,12 @@ class Simulation {
  public:
   using Scalar = typename AutopilotT::scalar_type;
   using Record = SimulationRecord<Scalar>;
+  /// Called on every step with the autopilot's input (as the autopilot received it) and its
+  /// command, before the command goes out; it may replace the command. A processor-in-the-loop
+  /// flight (examples/quadcopter/pil_link.hpp) sends the input to the target and flies the
+  /// target's command.
+  using CommandHook = void (*)(void* context, const Estimate<Scalar>& estimate,
+                               const TrajectorySetpoint<Scalar>& setpoint, RotorCommand<Scalar>& command);
 
   /// Configures every part; `ap.geometry` (and, if asked, the hover thrust) come from the plant.
   ConfigError configure(const SimulationParams& p, AutopilotParams<Scalar> ap) noexcept {
@@ -129,8 +135,10 @@ class Simulation {
     r.setpoint = sp;
     r.estimate = sensors_.measure(plant_);
     faults_.apply(r.estimate, time_);
-    const RotorCommand<Scalar> u =
-        autopilot_.step(cast(r.estimate), cast(sp), &r.log);
+    const Estimate<Scalar> est = cast(r.estimate);
+    const TrajectorySetpoint<Scalar> set = cast(sp);
+    RotorCommand<Scalar> u = autopilot_.step(est, set, &r.log);
+    if (hook_ != nullptr) hook_(hook_context_, est, set, u);
     r.command = faults_.apply(latency_.push(u.template cast<double>()), time_);
     const double h = plant_.params().dt;
     if (time_varying(params_.change))
@@ -141,6 +149,12 @@ class Simulation {
     }
     time_ += period_;
     return r;
+  }
+
+  /// Installs `hook` (null: none), called with `context`.
+  void set_command_hook(CommandHook hook, void* context) noexcept {
+    hook_ = hook;
+    hook_context_ = context;
   }
 
   AutopilotT& autopilot() noexcept { return autopilot_; }
@@ -179,6 +193,8 @@ class Simulation {
   Faults faults_{};
   AutopilotT autopilot_{};
   DelayLine<RotorCommand<double>, kMaxCommandLatency> latency_{};
+  CommandHook hook_ = nullptr;
+  void* hook_context_ = nullptr;
   int substeps_ = 1;
   double period_ = 0.0025;
   double time_ = 0.0;

@@ -1,0 +1,57 @@
+// quadcopter program: the host's end of a processor-in-the-loop flight (`quadcopter fly --pil ELF`;
+// docs/benchmarks.md "Processor in the loop"). PilLink starts qemu-system-arm on the PIL image
+// (benchmarks/embedded/pil/pil.cpp) in a fresh folder holding two named pipes, pil.in and pil.out,
+// which the image opens through semihosting, and exchanges the words of
+// benchmarks/embedded/pil/pil_protocol.hpp with it. With a trace tick it also opens QEMU's monitor
+// and switches QEMU's execution log on for that one tick (for llvm-mca's cycle estimate of it:
+// scripts/pil.sh).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace quadcopter {
+
+struct PilOptions {
+  std::string elf;                       ///< the PIL image; "": no PIL flight
+  std::string machine = "mps2-an500";    ///< QEMU -machine (RCAC_QEMU_MACHINE of the toolchain file)
+  std::string cpu = "cortex-m7";         ///< QEMU -cpu (RCAC_QEMU_CPU)
+  std::string qemu = "qemu-system-arm";  ///< the emulator
+  std::string ticks;                     ///< per-tick CSV (pil_ticks_columns()); "": none
+  long trace_tick = -1;                  ///< tick whose executed instructions QEMU logs; -1: none
+  std::string trace;                     ///< the log's file (with trace_tick)
+};
+
+/// One running image. Every failure (QEMU missing or exiting, a pipe error, a message the
+/// protocol does not expect) throws std::runtime_error with what happened and QEMU's output.
+class PilLink {
+ public:
+  explicit PilLink(const PilOptions& o);
+  ~PilLink();
+  PilLink(const PilLink&) = delete;
+  PilLink& operator=(const PilLink&) = delete;
+
+  /// Sends the configuration words (after the header) and waits for the image's answer; returns
+  /// the calibration (SysTick ticks of the empty call). Throws if the image rejected it.
+  std::uint32_t configure(std::uint32_t controller, const std::vector<std::uint32_t>& words);
+  /// One tick: sends kSampleWords words, receives kReplyWords.
+  void exchange(const std::uint32_t* sample, std::uint32_t* reply);
+  /// Ends the run (kEnd) and waits for QEMU to exit with status 0.
+  void finish();
+  /// Switches QEMU's execution log on (before a tick) or off (after it); needs trace_tick.
+  void trace(bool on);
+
+ private:
+  void send(const std::uint32_t* w, int n);
+  void receive(std::uint32_t* w, int n);
+  void monitor_command(const std::string& command);
+  [[noreturn]] void fail(const std::string& what);
+  std::string dir_;
+  int pid_ = -1;
+  int in_ = -1;       // host -> image
+  int out_ = -1;      // image -> host
+  int monitor_ = -1;  // QEMU's human monitor (with trace_tick)
+};
+
+}  // namespace quadcopter
