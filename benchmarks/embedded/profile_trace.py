@@ -23,7 +23,8 @@ dispatched, its stall included). The stream is adapted where the model or its as
 change keeping the instruction's pipeline class: vcmpe becomes vcmp and a compare with #0 a compare with
 itself (the model has neither form); `it` becomes a nop and the instructions it predicates lose their condition
 (the model has no IT); bl becomes b (the model charges a call 100 cycles as an unknown); `ldr pc, [sp], #4`
-becomes `pop {pc}` (llvm-mca 14 crashes on it); branch targets become one label (the stream already is the
+becomes `pop {pc}` (llvm-mca 14 crashes on it); a load or store with a negative offset or a writeback
+loses its `.w` (its assembler rejects, or llvm-mca 14 crashes on, that spelling of the same encoding); branch targets become one label (the stream already is the
 executed path). What the model leaves out, the report says.
 """
 import argparse
@@ -152,7 +153,9 @@ def model_source(pcs, ins):
             base, dot, rest = op.partition(".")
             op = re.sub(CONDITION + "$", "", base) + dot + rest
             predicated -= 1
-        if op.endswith(".w") and re.search(r"#-\d+\]", args):
+        # A negative offset or a writeback (pre- or post-indexed): llvm-mca's assembler rejects the
+        # .w spelling or crashes on it (the same 32-bit encoding is chosen without it).
+        if op.endswith(".w") and (re.search(r"#-\d+\]", args) or re.search(r"\]!$|\], #-?\d+$", args)):
             op = op[:-2]
         if op.startswith("vcmpe"):
             op = "vcmp" + op[5:]

@@ -280,9 +280,11 @@ inline const std::vector<std::string>& pil_columns() {
 /// host's command. hook() is the Simulation's command hook; it cannot throw (Simulation::step is
 /// noexcept), so a failure is kept in `error` and the flight stops after the step.
 struct PilRun {
-  explicit PilRun(const PilOptions& o) : link(o), trace_tick(o.trace_tick) {}
+  explicit PilRun(const PilOptions& o) : link(o), replay_tick(o.replay_tick), replay_path(o.replay) {}
   PilLink link;
-  long trace_tick;
+  long replay_tick;
+  std::string replay_path;
+  std::vector<std::uint32_t> config;  ///< the configuration message (header and words)
   std::uint32_t calibration = 0;
   long tick = 0;
   long instructions = 0;
@@ -304,9 +306,8 @@ struct PilRun {
     std::uint32_t reply[rcac_pil::kReplyWords];
     rcac_pil::pack_sample(e, sp, w);
     try {
-      if (p.tick == p.trace_tick) p.link.trace(true);
+      if (p.tick == p.replay_tick) p.write_replay(w);
       p.link.exchange(w, reply);
-      if (p.tick == p.trace_tick) p.link.trace(false);
     } catch (const std::exception& x) {
       p.error = x.what();
       return;
@@ -328,6 +329,22 @@ struct PilRun {
       p.max_tick = p.tick;
     }
     u = p.image;  // the plant flies the target's command
+  }
+
+  /// The stream that replays this tick alone: the configuration, kRestore with the image's state
+  /// now, the sample, kEnd.
+  void write_replay(const std::uint32_t* sample) {
+    std::vector<std::uint32_t> s = config;
+    const std::vector<std::uint32_t> state = link.dump();
+    s.push_back(rcac_pil::kRestore);
+    s.push_back(std::uint32_t(state.size()));
+    s.insert(s.end(), state.begin(), state.end());
+    s.insert(s.end(), sample, sample + rcac_pil::kSampleWords);
+    s.push_back(rcac_pil::kEnd);
+    std::FILE* f = std::fopen(replay_path.c_str(), "wb");
+    if (f == nullptr) throw std::runtime_error(replay_path + ": cannot create");
+    const bool ok = std::fwrite(s.data(), 4, s.size(), f) == s.size();
+    if (std::fclose(f) != 0 || !ok) throw std::runtime_error(replay_path + ": write error");
   }
 };
 
@@ -490,6 +507,9 @@ FlightSummary fly(const FlightOptions& o, RowSink* sink,
           pil_ticks->begin(detail::pil_columns());
         }
         pil = std::make_unique<detail::PilRun>(o.pil);
+        pil->config = {rcac_pil::kConfigMagic, adaptive ? rcac_pil::kAdaptive : rcac_pil::kFixed,
+                       std::uint32_t(words.size())};
+        pil->config.insert(pil->config.end(), words.begin(), words.end());
         pil->calibration = pil->link.configure(adaptive ? rcac_pil::kAdaptive : rcac_pil::kFixed, words);
       } catch (const std::exception& e) {
         throw FlightError("pil", e.what());

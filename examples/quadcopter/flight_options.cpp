@@ -384,11 +384,12 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
   add("--pil-ticks", o.pil.ticks,
       "write every tick's instruction count, what the tick did and both commands to FILE (CSV)")
       ->type_name("FILE");
-  add("--pil-trace-tick", o.pil.trace_tick,
-      "log the executed instructions of tick N (from 0) into --pil-trace's file (QEMU -singlestep: slower)")
+  add("--pil-replay-tick", o.pil.replay_tick,
+      "write the input stream that replays tick N (from 0) alone on the image (configuration, the image's "
+      "state before the tick, its sample) to --pil-replay's file")
       ->type_name("N")
       ->check(check::range(0, 1 << 30));
-  add("--pil-trace", o.pil.trace, "the file of --pil-trace-tick's execution log")->type_name("FILE");
+  add("--pil-replay", o.pil.replay, "the file of --pil-replay-tick's stream")->type_name("FILE");
   add("--summary", c.summary_path, "write the JSON summary to FILE (- for stdout)")->type_name("FILE");
   c.opt["--quiet"] = app.add_flag("-q,--quiet", c.quiet, "do not print the human summary");
   c.opt["--allow-incomplete"] =
@@ -675,10 +676,10 @@ void finish_flight_options(FlightFlags& c) {
   // flight (--rcac-config, below) adds nothing of the program's.
   o.gain_compression = c.given("--gain-compression") ? c.gain_compression == "on" : o.controller == "adaptive";
   o.dz_width_auto = c.dz_width == "auto";
-  for (const char* f : {"--pil-machine", "--pil-cpu", "--pil-qemu", "--pil-ticks", "--pil-trace-tick", "--pil-trace"})
+  for (const char* f : {"--pil-machine", "--pil-cpu", "--pil-qemu", "--pil-ticks", "--pil-replay-tick", "--pil-replay"})
     if (c.given(f) && !c.given("--pil")) fail(std::string(f) + ": needs --pil");
-  if (c.given("--pil-trace-tick") != c.given("--pil-trace"))
-    fail("--pil-trace-tick: goes with --pil-trace FILE");
+  if (c.given("--pil-replay-tick") != c.given("--pil-replay"))
+    fail("--pil-replay-tick: goes with --pil-replay FILE");
   if (c.given("--dz-att") && !(o.dz_att >= 0.0 && std::isfinite(o.dz_att)))
     fail("--dz-att: must be finite and >= 0");
   if (c.given("--att-box") && !(o.att_box >= 0.0 && std::isfinite(o.att_box)))

@@ -4,9 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,20 +47,7 @@ PilLink::PilLink(const PilOptions& o) {
   std::vector<std::string> args = {o.qemu, "-machine", o.machine, "-cpu", o.cpu, "-nographic",
                                    "-serial", "none", "-semihosting-config", "enable=on,target=native",
                                    "-icount", "shift=10,align=off,sleep=off"};
-  if (o.trace_tick >= 0) {
-    // One instruction per translation block and an execution log that stays off until trace(true)
-    // (profile.sh's -singlestep -d exec,nochain, for one tick only).
-    std::string trace = o.trace;
-    if (!trace.empty() && trace[0] != '/') {
-      char* cwd = getcwd(nullptr, 0);
-      trace = std::string(cwd) + "/" + trace;
-      std::free(cwd);
-    }
-    args.insert(args.end(), {"-singlestep", "-D", trace, "-monitor",
-                             "unix:" + dir_ + "/monitor.sock,server=on,wait=off"});
-  } else {
-    args.insert(args.end(), {"-monitor", "none"});
-  }
+  args.insert(args.end(), {"-monitor", "none"});
   args.insert(args.end(), {"-kernel", image});
   signal(SIGPIPE, SIG_IGN);  // a QEMU that died shows as EPIPE, reported with its output
   pid_ = fork();
@@ -101,36 +86,18 @@ PilLink::PilLink(const PilOptions& o) {
   // receive()'s poll.
   out_ = open((dir_ + "/pil.out").c_str(), O_RDWR);
   if (out_ < 0) fail(std::string("pil.out: ") + std::strerror(errno));
-  if (o.trace_tick >= 0) {
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    const std::string sock = dir_ + "/monitor.sock";
-    std::strncpy(a.sun_path, sock.c_str(), sizeof a.sun_path - 1);
-    for (int k = 0; monitor_ < 0; ++k) {
-      const int s = socket(AF_UNIX, SOCK_STREAM, 0);
-      if (connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
-        monitor_ = s;
-      } else {
-        close(s);
-        if (k > 5000) fail("cannot connect to QEMU's monitor");
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
-    }
-    monitor_command("");  // the banner and the first prompt
-  }
 }
 
 PilLink::~PilLink() {
   if (in_ >= 0) close(in_);
   if (out_ >= 0) close(out_);
-  if (monitor_ >= 0) close(monitor_);
   if (pid_ > 0) {
     kill(pid_, SIGTERM);
     int status = 0;
     waitpid(pid_, &status, 0);
   }
   if (!dir_.empty()) {
-    for (const char* f : {"/pil.in", "/pil.out", "/qemu.txt", "/monitor.sock"}) unlink((dir_ + f).c_str());
+    for (const char* f : {"/pil.in", "/pil.out", "/qemu.txt"}) unlink((dir_ + f).c_str());
     rmdir(dir_.c_str());
   }
 }
@@ -208,30 +175,15 @@ void PilLink::finish() {
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fail("the image ended with a failure");
 }
 
-void PilLink::monitor_command(const std::string& command) {
-  if (!command.empty()) {
-    const std::string line = command + "\n";
-    if (::send(monitor_, line.data(), line.size(), 0) != ssize_t(line.size())) fail("monitor: write");
-  }
-  // Up to the prompt that follows the command's output: the command has taken effect.
-  std::string got;
-  char buf[512];
-  while (got.find("(qemu) ") == std::string::npos || (!command.empty() && got.find(command) == std::string::npos)) {
-    pollfd f{monitor_, POLLIN, 0};
-    if (poll(&f, 1, kTimeoutMs) <= 0) fail("monitor: no prompt");
-    const ssize_t k = recv(monitor_, buf, sizeof buf, 0);
-    if (k <= 0) fail("monitor: closed");
-    got.append(buf, std::size_t(k));
-    if (!command.empty()) {
-      const std::size_t at = got.find(command);
-      if (at != std::string::npos && got.find("(qemu) ", at) != std::string::npos) break;
-    }
-  }
-}
-
-void PilLink::trace(bool on) {
-  if (monitor_ < 0) fail("trace() without a trace tick");
-  monitor_command(on ? "log exec,nochain" : "log none");
+std::vector<std::uint32_t> PilLink::dump() {
+  const std::uint32_t op = rcac_pil::kDump;
+  send(&op, 1);
+  std::uint32_t n = 0;
+  receive(&n, 1);
+  if (n > (1u << 20)) fail("the image's state is implausibly large");
+  std::vector<std::uint32_t> w(n);
+  receive(w.data(), int(n));
+  return w;
 }
 
 }  // namespace quadcopter

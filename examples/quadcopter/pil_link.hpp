@@ -2,9 +2,11 @@
 // docs/benchmarks.md "Processor in the loop"). PilLink starts qemu-system-arm on the PIL image
 // (benchmarks/embedded/pil/pil.cpp) in a fresh folder holding two named pipes, pil.in and pil.out,
 // which the image opens through semihosting, and exchanges the words of
-// benchmarks/embedded/pil/pil_protocol.hpp with it. With a trace tick it also opens QEMU's monitor
-// and switches QEMU's execution log on for that one tick (for llvm-mca's cycle estimate of it:
-// scripts/pil.sh).
+// benchmarks/embedded/pil/pil_protocol.hpp with it. With a replay tick it also writes the input
+// stream that replays that one tick alone (the configuration, the image's autopilot state before
+// the tick, the tick's sample): scripts/pil.sh runs it under QEMU's execution log for llvm-mca's
+// cycle estimate of the tick. (QEMU's monitor cannot switch the log on mid-flight: a semihosting
+// read that waits for the host holds QEMU's main lock.)
 #pragma once
 
 #include <cstdint>
@@ -19,8 +21,8 @@ struct PilOptions {
   std::string cpu = "cortex-m7";         ///< QEMU -cpu (RCAC_QEMU_CPU)
   std::string qemu = "qemu-system-arm";  ///< the emulator
   std::string ticks;                     ///< per-tick CSV (pil_ticks_columns()); "": none
-  long trace_tick = -1;                  ///< tick whose executed instructions QEMU logs; -1: none
-  std::string trace;                     ///< the log's file (with trace_tick)
+  long replay_tick = -1;                 ///< tick whose replay stream is written; -1: none
+  std::string replay;                    ///< the replay stream's file (with replay_tick)
 };
 
 /// One running image. Every failure (QEMU missing or exiting, a pipe error, a message the
@@ -39,19 +41,17 @@ class PilLink {
   void exchange(const std::uint32_t* sample, std::uint32_t* reply);
   /// Ends the run (kEnd) and waits for QEMU to exit with status 0.
   void finish();
-  /// Switches QEMU's execution log on (before a tick) or off (after it); needs trace_tick.
-  void trace(bool on);
+  /// The image's autopilot object as words (kDump).
+  std::vector<std::uint32_t> dump();
 
  private:
   void send(const std::uint32_t* w, int n);
   void receive(std::uint32_t* w, int n);
-  void monitor_command(const std::string& command);
   [[noreturn]] void fail(const std::string& what);
   std::string dir_;
   int pid_ = -1;
   int in_ = -1;       // host -> image
-  int out_ = -1;      // image -> host
-  int monitor_ = -1;  // QEMU's human monitor (with trace_tick)
+  int out_ = -1;  // image -> host
 };
 
 }  // namespace quadcopter

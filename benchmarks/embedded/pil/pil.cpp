@@ -68,9 +68,9 @@ struct Tick {
   rcac::vehicle::RotorCommand<float> rotors = rcac::vehicle::RotorCommand<float>::Zero();
 };
 
-// Static, not on the stack: nothing here allocates.
-Fixed g_fixed;
-Adaptive g_adaptive;
+// Static, not on the stack: nothing here allocates. Word-aligned for kDump/kRestore.
+alignas(8) Fixed g_fixed;
+alignas(8) Adaptive g_adaptive;
 rcac::vehicle::AutopilotParams<float> g_ap;
 rcac::vehicle::AdaptiveParams<float> g_ad;
 std::uint32_t g_config[rcac_pil::kMaxConfigWords];
@@ -145,11 +145,30 @@ int main() {
   if (!write_words(out, ready, 3) || status != 0) return 1;
 
   const StepFn step = adaptive ? &pil_step_adaptive : &pil_step_fixed;
+  // The autopilot object as words (kDump, kRestore).
+  void* state = adaptive ? static_cast<void*>(&g_adaptive) : static_cast<void*>(&g_fixed);
+  const std::uint32_t state_words =
+      static_cast<std::uint32_t>((adaptive ? sizeof g_adaptive : sizeof g_fixed) + 3u) / 4u;
   std::uint32_t w[rcac_pil::kSampleWords];
   std::uint32_t reply[rcac_pil::kReplyWords];
   for (;;) {
     if (!read_words(in, w, 1)) return 1;
     if (w[0] == rcac_pil::kEnd) return 0;
+    if (w[0] == rcac_pil::kDump) {
+      if (!write_words(out, &state_words, 1) ||
+          !write_words(out, static_cast<const std::uint32_t*>(state), static_cast<int>(state_words)))
+        return 1;
+      continue;
+    }
+    if (w[0] == rcac_pil::kRestore) {
+      std::uint32_t n_words = 0;
+      if (!read_words(in, &n_words, 1) || n_words != state_words ||
+          !read_words(in, static_cast<std::uint32_t*>(state), static_cast<int>(state_words))) {
+        fail("PIL: bad restore\n");
+        return 1;
+      }
+      continue;
+    }
     if (w[0] != rcac_pil::kTick || !read_words(in, w + 1, rcac_pil::kSampleWords - 1)) return 1;
     rcac_pil::unpack_sample(w, t.est, t.sp);
     const std::uint32_t ticks = timed_call(step, t);

@@ -12,6 +12,11 @@
 //                         rejected parameter), the calibration (SysTick ticks of the empty call).
 //   host -> image, every tick: kSampleWords words: kTick, the estimate, the setpoint (pack_sample).
 //                         kEnd instead of kTick ends the run (the image exits with status 0).
+//   host -> image, kDump: the image answers n, then its autopilot object's n words (its own
+//                         memory layout: only the same image can restore them).
+//   host -> image, kRestore, n, n words: the image copies them into its autopilot object. A file
+//                         of config, kRestore and one tick replays that tick alone, from the state
+//                         the flight had (scripts/pil.sh profiles the worst tick so).
 //   image -> host, every tick: kReplyWords words: the four rotor commands' bits, the tick's SysTick
 //                         ticks (call overhead not subtracted).
 // Fields go by value, not by memory layout: the struct layouts differ between the two compilers
@@ -31,6 +36,8 @@ inline constexpr std::uint32_t kConfigMagic = 0x4C495052u;  // "RPIL"
 inline constexpr std::uint32_t kReadyMagic = 0x59444552u;   // "REDY"
 inline constexpr std::uint32_t kTick = 1u;
 inline constexpr std::uint32_t kEnd = 2u;
+inline constexpr std::uint32_t kDump = 3u;
+inline constexpr std::uint32_t kRestore = 4u;
 inline constexpr std::uint32_t kFixed = 0u;
 inline constexpr std::uint32_t kAdaptive = 1u;
 /// kTick, position 3, velocity 3, acceleration 3, attitude 4 (x, y, z, w), rates 3, landed,
