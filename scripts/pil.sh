@@ -4,7 +4,7 @@
 # Cortex-M (benchmarks/embedded/pil) under QEMU with -icount, one sensor sample in and one rotor
 # command out per tick.
 #   scripts/pil.sh OUT [--short] [--seed N] [--fault "FLAGS"] [--targets "cortex-m7 cortex-m4"]
-#                      [--program QUADCOPTER] [--no-profile]
+#                      [--program QUADCOPTER] [--no-profile] [--figure PNG]
 # Flies, per target: the order-2 mission with the fixed gains and with the adaptive autopilot, a
 # hover stretch (adaptive, 20 s) and the mission with a fault (adaptive; default a fault-table row,
 # --gyro-spike pitch,20,30), each
@@ -12,11 +12,14 @@
 #     count of every tick (OUT/ticks-TARGET-FLIGHT.csv) and the flight's summary;
 #   * on the same image built with -ffp-contract=off (OUT/ticks-TARGET-FLIGHT-nofma.csv): the
 #     arithmetic the host's float autopilot does, for the bit-for-bit comparison;
-# and the host alone (quadcopter fly --float, OUT/host-FLIGHT.json) for J_r and J_omega. On the
+# and the host alone (quadcopter fly --float, OUT/host-FLIGHT.json) for J_r and J_omega; and
+# newlib's float libm against the host's (benchmarks/embedded/pil/libm_probe.py, OUT/libm-TARGET.md). On the
 # Cortex-M7 each flight's worst tick is replayed alone from the image's own state
 # (--pil-replay-tick) under QEMU's execution log and handed to profile_trace.py --model (llvm-mca's
-# Cortex-M7 model at 480 MHz): OUT/profile-FLIGHT.md. pil_report.py then writes OUT/pil.md and
-# OUT/pil.json, and with --figure the figure.
+# Cortex-M7 model at 480 MHz): OUT/profile-FLIGHT.md, and so is the worst airborne tick but the
+# first (OUT/profile-FLIGHT-air.md; a take-off and the first tick re-initialise every loop). pil_report.py then writes OUT/pil.md and
+# OUT/pil.json, and with --figure PNG the figure (instructions per tick over the flight, Cortex-M7;
+# docs/figures/pil_ticks.png is `scripts/pil.sh OUT --figure docs/figures/pil_ticks.png`).
 # --short (the CTest entry pil:short): 3 s of the mission, fixed and adaptive, on the Cortex-M7;
 # pil_report.py --check then fails unless every tick was counted, the replayed worst tick repeats
 # the flight's count and command, the commands agree with the host's as pil_report.py states, and
@@ -24,11 +27,11 @@
 # Environment: BUILD_PREFIX (default build-: build-pil-m7, build-pil-m7-nofma, build-pil-host), JOBS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage() { echo "usage: scripts/pil.sh OUT [--short] [--seed N] [--fault \"FLAGS\"] [--targets \"cortex-m7 cortex-m4\"] [--program QUADCOPTER] [--no-profile]" >&2; exit 2; }
+usage() { echo "usage: scripts/pil.sh OUT [--short] [--seed N] [--fault \"FLAGS\"] [--targets \"cortex-m7 cortex-m4\"] [--program QUADCOPTER] [--no-profile] [--figure PNG]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 OUT=$1; shift
 case "$OUT" in -*) usage ;; esac
-short=0; seed=1; fault="--gyro-spike pitch,20,30"; targets="cortex-m7 cortex-m4"; program=""; profile=1
+figure=(); short=0; seed=1; fault="--gyro-spike pitch,20,30"; targets="cortex-m7 cortex-m4"; program=""; profile=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --short) short=1; targets="cortex-m7" ;;
@@ -40,6 +43,8 @@ while [ $# -gt 0 ]; do
     --program) [ $# -ge 2 ] || usage; program=$2; shift
                [ -x "$program" ] || { echo "pil.sh: --program: $program is not an executable" >&2; exit 2; } ;;
     --no-profile) profile=0 ;;
+    --figure) [ $# -ge 2 ] || usage; figure=(--figure "$(realpath -m "$2")"); shift
+              [ -d "$(dirname "${figure[1]}")" ] || { echo "pil.sh: --figure: no folder $(dirname "${figure[1]}")" >&2; exit 2; } ;;
     *) echo "pil.sh: unknown option '$1'" >&2; usage ;;
   esac
   shift
@@ -54,7 +59,7 @@ mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 # A run's files only (a flight not flown this time must not be reported from an older run).
 rm -f "$OUT"/ticks-*.csv "$OUT"/pil-*.json "$OUT"/pil-*.txt "$OUT"/host-*.json "$OUT"/wall-*.txt \
-  "$OUT"/profile-*.md "$OUT"/replay-*
+  "$OUT"/profile-*.md "$OUT"/replay-* "$OUT"/libm-*.md
 
 PREFIX=${BUILD_PREFIX:-build-}
 JOBS=${JOBS:-2}
@@ -110,6 +115,11 @@ for target in $targets; do
   nofma=$(cat "$OUT/.image-nofma")
   rm -f "$OUT/.image-flown" "$OUT/.image-nofma"
   pil=(--pil-machine "$machine" --pil-cpu "$cpu")
+  # Newlib's float libm against the host's, on the functions the autopilot calls.
+  probe_build="${PREFIX}pil-${target#cortex-}-nofma"
+  cmake --build "$probe_build" -j "$JOBS" --target "rcac_libm_probe_$target.elf" >/dev/null
+  /usr/bin/python3 benchmarks/embedded/pil/libm_probe.py "$probe_build/rcac_libm_probe_$target.elf" \
+    "$machine" "$cpu" >"$OUT/libm-$target.md"
   for name in $names; do
     for variant in flown nofma; do
       elf=$flown; tag=""
@@ -124,26 +134,36 @@ for target in $targets; do
       cat "$OUT/pil-$target-$name$tag.txt" >&2
     done
     if [ "$profile" = 1 ] && [ "$target" = cortex-m7 ]; then
-      # The worst tick of the flown image, replayed alone under the execution log.
+      # The worst tick of the flown image, and the worst airborne tick but the first (a take-off
+      # and the first tick re-initialise every loop), each replayed alone under the execution log.
       worst=$(awk -F, 'NR > 1 && $3 > m { m = $3; k = $1 } END { print k }' "$OUT/ticks-$target-$name.csv")
-      # shellcheck disable=SC2086
-      "$program" fly ${flights[$name]} "${common[@]}" --pil "$flown" "${pil[@]}" \
-        --pil-replay-tick "$worst" --pil-replay "$OUT/replay-$name.bin" 2>/dev/null
-      run=$(mktemp -d)
-      cp "$OUT/replay-$name.bin" "$run/pil.in"
-      (cd "$run" && timeout 600 qemu-system-arm -machine "$machine" -cpu "$cpu" -nographic -monitor none \
-        -serial none -semihosting-config enable=on,target=native -icount shift=10,align=off,sleep=off \
-        -singlestep -d exec,nochain -D exec.log -kernel "$flown")
-      od -An -tu4 -v "$run/pil.out" | tr -s ' \n' '\n\n' | sed '/^$/d' >"$OUT/replay-$name.out"
-      kernel=pil_step_adaptive
-      [ "$name" != fixed ] || kernel=pil_step_fixed
-      /usr/bin/python3 benchmarks/embedded/profile_trace.py "$run/exec.log" "$flown" --kernel "$kernel" \
-        --calls 1 --model --top 12 >"$OUT/profile-$name.md"
-      echo "$worst" >"$OUT/replay-$name.tick"
-      rm -rf "$run"
+      air=$(awk -F, 'NR > 2 && $5 == 0 && prev == 0 && $3 > m { m = $3; k = $1 } NR > 1 { prev = $5 } END { print k }' \
+        "$OUT/ticks-$target-$name.csv")
+      for which in worst air; do
+        tick=$worst; [ "$which" = worst ] || tick=$air
+        [ -n "$tick" ] || continue
+        stem="$OUT/replay-$name${which/worst/}"
+        [ "$which" = worst ] || stem="$OUT/replay-$name-air"
+        # shellcheck disable=SC2086
+        "$program" fly ${flights[$name]} "${common[@]}" --pil "$flown" "${pil[@]}" \
+          --pil-replay-tick "$tick" --pil-replay "$stem.bin" 2>/dev/null
+        run=$(mktemp -d)
+        cp "$stem.bin" "$run/pil.in"
+        (cd "$run" && timeout 600 qemu-system-arm -machine "$machine" -cpu "$cpu" -nographic -monitor none \
+          -serial none -semihosting-config enable=on,target=native -icount shift=10,align=off,sleep=off \
+          -singlestep -d exec,nochain -D exec.log -kernel "$flown")
+        od -An -tu4 -v "$run/pil.out" | tr -s ' \n' '\n\n' | sed '/^$/d' >"$stem.out"
+        kernel=pil_step_adaptive
+        [ "$name" != fixed ] || kernel=pil_step_fixed
+        /usr/bin/python3 benchmarks/embedded/profile_trace.py "$run/exec.log" "$flown" --kernel "$kernel" \
+          --calls 1 --model --top 12 >"${stem/replay-/profile-}.md"
+        echo "$tick" >"$stem.tick"
+        rm -rf "$run" "$stem.bin"
+      done
     fi
   done
 done
 check=()
 [ "$short" = 0 ] || check=(--check)
-/usr/bin/python3 scripts/pil_report.py "$OUT" --flights $names --targets $targets "${check[@]}"
+# shellcheck disable=SC2086
+/usr/bin/python3 scripts/pil_report.py "$OUT" --flights $names --targets $targets "${check[@]}" "${figure[@]}"

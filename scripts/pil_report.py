@@ -6,7 +6,7 @@
 
 Reads what pil.sh wrote into OUT: ticks-TARGET-FLIGHT[-nofma].csv (every tick: its instruction count,
 what it did, the image's and the host's command), pil-TARGET-FLIGHT[-nofma].json and host-FLIGHT.json
-(the flight summaries), wall-*.txt, and on the Cortex-M7 profile-FLIGHT.md (llvm-mca's cycle estimate of
+(the flight summaries), wall-*.txt, libm-TARGET.md (libm_probe.py's table), and on the Cortex-M7 profile-FLIGHT.md (llvm-mca's cycle estimate of
 the worst tick, replayed alone), replay-FLIGHT.tick and replay-FLIGHT.out (that replay's answer). Writes
 OUT/pil.md (Markdown tables) and OUT/pil.json. The micro-benchmark rows compared with are
 benchmarks/embedded/baseline.json's autopilot_step rows.
@@ -95,16 +95,18 @@ def doing(rows, i):
 
 
 def compare(rows):
-    """Ticks whose commands differ from the host's, the first such tick, the largest ULP distance."""
-    differ, first, worst = 0, None, 0
+    """Ticks whose commands differ from the host's, the first such tick, the largest ULP distance and the
+    largest absolute difference."""
+    differ, first, worst, worst_abs = 0, None, 0, 0.0
     for r in rows:
         d = max(ulps(float(r[f"u{i}"]), float(r[f"host_u{i}"])) for i in range(4))
+        worst_abs = max([worst_abs] + [abs(float(r[f"u{i}"]) - float(r[f"host_u{i}"])) for i in range(4)])
         if float(r["equal"]) != 1:
             differ += 1
             if first is None:
                 first = r
         worst = max(worst, d)
-    return differ, first, worst
+    return differ, first, worst, worst_abs
 
 
 def micro_rows(target):
@@ -133,10 +135,11 @@ def main():
         fail(f"{a.out}: not a folder")
     problems, report, md = [], {}, []
     md.append("| target | flight | ticks | min | median | p99 | max | worst tick (t) | what it did | "
-              "M7 model cycles (µs at 480 MHz) |")
-    md.append("|---|---|---|---|---|---|---|---|---|---|")
+              "M7 model cycles (µs at 480 MHz) | worst airborne tick but the first (t): what it did | "
+              "worst tick with the gate, a hold, the supervisor or the gyro check acting |")
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     eq = ["| target | flight | image | ticks with a command differing from the host's | first (t, rotor: host → image) "
-          "| largest difference, ULP | J_r host / PIL, m | J_ω host / PIL, rad/s | wall time, s |",
+          "| largest difference, ULP (absolute) | J_r host / PIL, m | J_ω host / PIL, rad/s | wall time, s |",
           "|---|---|---|---|---|---|---|---|---|"]
     for target in a.targets:
         for flight in a.flights:
@@ -150,12 +153,13 @@ def main():
                     problems.append(f"{key}: {len(rows)} ticks counted, {summ['steps']} flown")
                 if min(counts) <= 0:
                     problems.append(f"{key}: a tick counted {min(counts)} instructions")
-                differ, first, worst_ulp = compare(rows)
+                differ, first, worst_ulp, worst_abs = compare(rows)
                 s = sorted(counts)
                 k = max(range(len(counts)), key=lambda i: counts[i])
                 entry = {"ticks": len(rows), "min": s[0], "median": percentile(s, 50), "p99": percentile(s, 99),
                          "max": s[-1], "worst_tick": int(float(rows[k]["tick"])), "worst_t": float(rows[k]["t"]),
                          "worst_doing": doing(rows, k), "differing_ticks": differ, "max_ulp": worst_ulp,
+                         "max_abs_difference": worst_abs,
                          "first_difference_tick": int(float(first["tick"])) if first else None,
                          "J_r": summ["J_r"], "J_omega": summ["J_omega"], "host_J_r": host["J_r"],
                          "host_J_omega": host["J_omega"]}
@@ -170,22 +174,50 @@ def main():
                     cyc = profile_cycles(os.path.join(a.out, f"profile-{flight}.md")) if target == "cortex-m7" else None
                     entry["model_cycles"] = cyc[0] if cyc else None
                     entry["model_us"] = cyc[1] if cyc else None
-                    replay_tick = os.path.join(a.out, f"replay-{flight}.tick")
-                    if target == "cortex-m7" and os.path.isfile(replay_tick):
-                        w = [int(x) for x in open(os.path.join(a.out, f"replay-{flight}.out")).read().split()]
+                    for stem in (f"replay-{flight}", f"replay-{flight}-air"):
+                        replay_tick = os.path.join(a.out, stem + ".tick")
+                        if target != "cortex-m7" or not os.path.isfile(replay_tick):
+                            continue
+                        w = [int(x) for x in open(os.path.join(a.out, stem + ".out")).read().split()]
                         # REDY, status, calibration, u0..u3 bits, SysTick ticks
                         t = int(open(replay_tick).read())
                         row = rows[t]
                         again = round((w[7] - w[2]) / 25.6)
                         bits = [struct.unpack("<I", struct.pack("<f", float(row[f"u{i}"])))[0] for i in range(4)]
-                        entry["replay_instructions"] = again
+                        entry[stem.replace(f"replay-{flight}", "replay") + "_instructions"] = again
                         if again != int(float(row["instructions"])) or w[3:7] != bits:
                             problems.append(f"{key}: the replayed tick {t} counted {again} instructions "
                                             f"(flight: {row['instructions']}) or commanded otherwise")
                     mc = f"{entry['model_cycles']:,} ({entry['model_us']:.1f})" if cyc else "–"
+                    # The first tick of the flight and a take-off re-initialise everything: the worst
+                    # of the other ticks in the air.
+                    air = [i for i in range(1, len(rows)) if float(rows[i]["landed"]) == 0
+                           and float(rows[i - 1]["landed"]) == 0]
+                    if air:
+                        j = max(air, key=lambda i: counts[i])
+                        entry["worst_airborne"] = counts[j]
+                        entry["worst_airborne_t"] = float(rows[j]["t"])
+                        entry["worst_airborne_doing"] = doing(rows, j)
+                        cyc_air = profile_cycles(os.path.join(a.out, f"profile-{flight}-air.md")) \
+                            if target == "cortex-m7" else None
+                        entry["airborne_model_cycles"] = cyc_air[0] if cyc_air else None
+                        entry["airborne_model_us"] = cyc_air[1] if cyc_air else None
+                        ma = f"; model {cyc_air[0]:,} cycles ({cyc_air[1]:.1f} µs)" if cyc_air else ""
+                        wa = f"{counts[j]:,} ({float(rows[j]['t']):.3f} s{ma}): {doing(rows, j)}"
+                    else:
+                        wa = "–"
+                    acting = [i for i in range(len(rows)) if any(float(rows[i][c]) > 0 for c in
+                              ("gate_frozen", "held", "suspended", "sup_state", "rate_suspect"))]
+                    if acting:
+                        j = max(acting, key=lambda i: counts[i])
+                        entry["worst_protected"] = counts[j]
+                        entry["protected_ticks"] = len(acting)
+                        wp = f"{counts[j]:,} ({float(rows[j]['t']):.3f} s, {len(acting):,} such ticks): {doing(rows, j)}"
+                    else:
+                        wp = "– (none)"
                     md.append(f"| {target} | {flight} | {len(rows):,} | {s[0]:,} | {entry['median']:,} | "
                               f"{entry['p99']:,} | {s[-1]:,} | {entry['worst_tick']:,} ({entry['worst_t']:.3f} s) | "
-                              f"{entry['worst_doing']} | {mc} |")
+                              f"{entry['worst_doing']} | {mc} | {wa} | {wp} |")
                 fd = "–"
                 if first:
                     i = next(i for i in range(4) if float(first[f"u{i}"]) != float(first[f"host_u{i}"]))
@@ -193,7 +225,7 @@ def main():
                           f"{float(first[f'host_u{i}']):.9g} → {float(first[f'u{i}']):.9g})")
                 wt = f"{entry['wall_s']:.1f}" if entry["wall_s"] is not None else "–"
                 eq.append(f"| {target} | {flight} | {'-ffp-contract=off' if tag else 'flown'} | {differ:,} of "
-                          f"{len(rows):,} | {fd} | {worst_ulp} | {host['J_r']:.7g} / {entry['J_r']:.7g} | "
+                          f"{len(rows):,} | {fd} | {worst_ulp} ({worst_abs:.2g}) | {host['J_r']:.7g} / {entry['J_r']:.7g} | "
                           f"{host['J_omega']:.7g} / {entry['J_omega']:.7g} | {wt} |")
                 report[key] = entry
     micro = ["| target | micro-benchmark row (baseline.json) | mean | min | max |", "|---|---|---|---|---|"]
@@ -205,6 +237,10 @@ def main():
         f.write("Instructions per tick (flown image)\n\n" + "\n".join(md) + "\n\n")
         f.write("Commands and costs against the host\n\n" + "\n".join(eq) + "\n\n")
         f.write("Micro-benchmark rows\n\n" + "\n".join(micro) + "\n")
+        for target in a.targets:
+            probe = os.path.join(a.out, f"libm-{target}.md")
+            if os.path.isfile(probe):
+                f.write(f"\nNewlib's float libm on the {target} against the host's\n\n" + open(probe).read())
     with open(os.path.join(a.out, "pil.json"), "w") as f:
         json.dump(report, f, indent=1)
     print(open(os.path.join(a.out, "pil.md")).read())

@@ -120,3 +120,11 @@ endif()
 target_link_options(rcac_pil_${RCAC_TARGET_NAME}.elf PRIVATE
   -nostartfiles -T ${CMAKE_CURRENT_SOURCE_DIR}/linker.ld --specs=nano.specs -Wl,--gc-sections
   -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/rcac_pil_${RCAC_TARGET_NAME}.map)
+# Newlib's float libm against the host's (pil/libm_probe.py): no contraction, so that the inputs
+# are the ones libm_probe.py computes.
+add_executable(rcac_libm_probe_${RCAC_TARGET_NAME}.elf EXCLUDE_FROM_ALL
+  ${CMAKE_CURRENT_SOURCE_DIR}/startup.S ${CMAKE_CURRENT_SOURCE_DIR}/pil/libm_probe.cpp)
+set_target_properties(rcac_libm_probe_${RCAC_TARGET_NAME}.elf PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS ON)
+target_compile_options(rcac_libm_probe_${RCAC_TARGET_NAME}.elf PRIVATE -ffp-contract=off)
+target_link_options(rcac_libm_probe_${RCAC_TARGET_NAME}.elf PRIVATE
+  -nostartfiles -T ${CMAKE_CURRENT_SOURCE_DIR}/linker.ld --specs=nano.specs -Wl,--gc-sections)
