@@ -134,10 +134,10 @@ def main():
     if not os.path.isdir(a.out):
         fail(f"{a.out}: not a folder")
     problems, report, md = [], {}, []
-    md.append("| target | flight | ticks | min | median | p99 | max | worst tick (t) | what it did | "
+    md.append("| target | flight | ticks | min | median | mean | p99 | max | worst tick (t) | what it did | "
               "M7 model cycles (µs at 480 MHz) | worst airborne tick but the first (t): what it did | "
               "worst tick with the gate, a hold, the supervisor or the gyro check acting |")
-    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     eq = ["| target | flight | image | ticks with a command differing from the host's | first (t, rotor: host → image) "
           "| largest difference, ULP (absolute) | J_r host / PIL, m | J_ω host / PIL, rad/s | wall time, s |",
           "|---|---|---|---|---|---|---|---|---|"]
@@ -156,7 +156,8 @@ def main():
                 differ, first, worst_ulp, worst_abs = compare(rows)
                 s = sorted(counts)
                 k = max(range(len(counts)), key=lambda i: counts[i])
-                entry = {"ticks": len(rows), "min": s[0], "median": percentile(s, 50), "p99": percentile(s, 99),
+                entry = {"ticks": len(rows), "min": s[0], "median": percentile(s, 50), "mean": sum(s) / len(s),
+                         "p99": percentile(s, 99),
                          "max": s[-1], "worst_tick": int(float(rows[k]["tick"])), "worst_t": float(rows[k]["t"]),
                          "worst_doing": doing(rows, k), "differing_ticks": differ, "max_ulp": worst_ulp,
                          "max_abs_difference": worst_abs,
@@ -215,7 +216,7 @@ def main():
                         wp = f"{counts[j]:,} ({float(rows[j]['t']):.3f} s, {len(acting):,} such ticks): {doing(rows, j)}"
                     else:
                         wp = "– (none)"
-                    md.append(f"| {target} | {flight} | {len(rows):,} | {s[0]:,} | {entry['median']:,} | "
+                    md.append(f"| {target} | {flight} | {len(rows):,} | {s[0]:,} | {entry['median']:,} | {entry['mean']:,.0f} | "
                               f"{entry['p99']:,} | {s[-1]:,} | {entry['worst_tick']:,} ({entry['worst_t']:.3f} s) | "
                               f"{entry['worst_doing']} | {mc} | {wa} | {wp} |")
                 fd = "–"
