@@ -3,7 +3,8 @@
 # by tick against the host's; pil_report.py --check fails unless every tick was counted, the
 # replayed worst tick repeats its count and command, the commands agree with the host's as stated
 # and J_r, J_omega agree. Skipped (exit 77) without qemu-system-arm or arm-none-eabi-g++
-# (scripts/deps.sh embedded). About 35 s on 2 cores, most of it compiling the two images.
+# (scripts/deps.sh embedded). About 45 s on 2 cores from a clean build folder, most of it compiling the
+# two images; 13 s once they are built.
 if(RCAC_BUILD_EXAMPLES)
   add_test(NAME pil:short
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/pil.sh ${CMAKE_CURRENT_BINARY_DIR}/pil-short --short
