@@ -114,6 +114,13 @@ for target in $targets; do
   flown=$(realpath "$(cat "$OUT/.image-flown")")
   nofma=$(cat "$OUT/.image-nofma")
   rm -f "$OUT/.image-flown" "$OUT/.image-nofma"
+  # The image holds the autopilot layers only: no allocator (docs/embedded.md "Proving there is no heap").
+  for elf in "$flown" "$nofma"; do
+    if arm-none-eabi-nm "$elf" | grep -Eq ' (malloc|free|calloc|realloc|_sbrk|_sbrk_r|_Znwj|_Znaj|_ZdlPv|_ZdaPv)$'; then
+      echo "pil.sh: $elf references the heap" >&2
+      exit 1
+    fi
+  done
   pil=(--pil-machine "$machine" --pil-cpu "$cpu")
   # Newlib's float libm against the host's, on the functions the autopilot calls.
   probe_build="${PREFIX}pil-${target#cortex-}-nofma"
