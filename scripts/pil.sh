@@ -59,7 +59,7 @@ mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 # A run's files only (a flight not flown this time must not be reported from an older run).
 rm -f "$OUT"/ticks-*.csv "$OUT"/pil-*.json "$OUT"/pil-*.txt "$OUT"/host-*.json "$OUT"/wall-*.txt \
-  "$OUT"/profile-*.md "$OUT"/replay-* "$OUT"/libm-*.md
+  "$OUT"/profile-*.md "$OUT"/replay-* "$OUT"/libm-*.md "$OUT"/flights.txt
 
 PREFIX=${BUILD_PREFIX:-build-}
 JOBS=${JOBS:-2}
@@ -100,7 +100,9 @@ image() {  # target variant -> path of the ELF
   echo "$build/rcac_pil_$target.elf"
 }
 
+: >"$OUT/flights.txt"
 for name in $names; do
+  echo "$name: quadcopter fly ${flights[$name]} ${common[*]}" >>"$OUT/flights.txt"
   # shellcheck disable=SC2086
   "$program" fly ${flights[$name]} "${common[@]}" --summary "$OUT/host-$name.json"
 done

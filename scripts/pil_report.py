@@ -6,7 +6,7 @@
 
 Reads what pil.sh wrote into OUT: ticks-TARGET-FLIGHT[-nofma].csv (every tick: its instruction count,
 what it did, the image's and the host's command), pil-TARGET-FLIGHT[-nofma].json and host-FLIGHT.json
-(the flight summaries), wall-*.txt, libm-TARGET.md (libm_probe.py's table), and on the Cortex-M7 profile-FLIGHT.md (llvm-mca's cycle estimate of
+(the flight summaries), flights.txt (their flags), wall-*.txt, libm-TARGET.md (libm_probe.py's table), and on the Cortex-M7 profile-FLIGHT.md (llvm-mca's cycle estimate of
 the worst tick, replayed alone), replay-FLIGHT.tick and replay-FLIGHT.out (that replay's answer). Writes
 OUT/pil.md (Markdown tables) and OUT/pil.json. The micro-benchmark rows compared with are
 benchmarks/embedded/baseline.json's autopilot_step rows.
@@ -235,6 +235,10 @@ def main():
             micro.append(f"| {target} | autopilot_step {variant} | {r['instructions']:,} | {r['instructions_min']:,.0f} | "
                          f"{r['instructions_max']:,.0f} |")
     with open(os.path.join(a.out, "pil.md"), "w") as f:
+        flights = os.path.join(a.out, "flights.txt")
+        if os.path.isfile(flights):
+            f.write("Flights (each also with --pil IMAGE on the target)\n\n" +
+                    "".join("    " + line for line in open(flights)) + "\n")
         f.write("Instructions per tick (flown image)\n\n" + "\n".join(md) + "\n\n")
         f.write("Commands and costs against the host\n\n" + "\n".join(eq) + "\n\n")
         f.write("Micro-benchmark rows\n\n" + "\n".join(micro) + "\n")
