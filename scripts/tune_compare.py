@@ -117,10 +117,10 @@ def main():
     if not same:
         sys.exit("tune_compare.py: the tuned file scores %r on the search set, the study recorded %r"
                  % (search_value["tuned"], recorded))
-    # The same experiment without a file (the program's defaults, the paper's values and widths,
-    # and the rate loop's plausibility gate on, which a file's flights do not have): its runs
-    # against paper.json's tell whether the gate acted in any of them.
-    defaults, _ = experiment(q, [])
+    # The same experiment without a file (the program's defaults, the paper's values and the width
+    # rule's widths, fixed as a file's are, and the rate loop's plausibility gate on, which a file's
+    # flights do not have): its runs against paper.json's tell whether the gate acted in any of them.
+    defaults, _ = experiment(q, ["--dz-width", "fixed"])
     for label, path in files.items():
         runs, text = experiment(q, ["--rcac-config", path])
         with open(os.path.join(a.out, "experiment_%s.md" % label), "w") as dst:
@@ -129,8 +129,9 @@ def main():
                 # Each run's "fly" arguments name the file or the default widths: not results.
                 same_runs = ([{k: v for k, v in r.items() if k != "fly"} for r in runs] ==
                              [{k: v for k, v in r.items() if k != "fly"} for r in defaults])
-                dst.write("\nThe same experiment without --rcac-config (the program's defaults: the "
-                          "same values with the rate loop's plausibility gate on): %s.\n" % (
+                dst.write("\nThe same experiment without --rcac-config (the program's defaults, "
+                          "--dz-width fixed: the same values with the rate loop's plausibility gate "
+                          "on): %s.\n" % (
                               "every run's results (summary.json) identical to the last bit"
                               if same_runs else "the runs DIFFER"))
 

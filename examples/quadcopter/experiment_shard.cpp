@@ -94,6 +94,7 @@ std::string runs_json(const std::vector<RunRecord>& runs, std::size_t total, con
     j["duration"] = f.duration_s;
     j["unplanned_touchdowns"] = f.unplanned_touchdowns;
     j["finite"] = f.finite;
+    j["pitch_deadzone_width"] = f.pitch_deadzone_width;  // -1: a fixed width
     list.push_back(j);
   }
   doc["runs"] = list;
@@ -156,6 +157,7 @@ std::vector<RunRecord> load_shards(const std::vector<std::string>& dirs, const s
       f.duration_s = number_or_nan(j["duration"]);
       f.unplanned_touchdowns = j.value("unplanned_touchdowns", 0L);
       f.finite = j["finite"].get<bool>();
+      f.pitch_deadzone_width = j.value("pitch_deadzone_width", -1.0);
       // The run's log and spectrum, as an unsharded run leaves them in its folder.
       if (!out.empty())
         for (const char* ext : {".csv", ".spectrum.csv"}) {
