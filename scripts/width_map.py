@@ -322,9 +322,10 @@ def plot(o, m, path):
             xs = [c["sigma"] for c in cells]
             k = m["rule"][dz]["k"]
             if k > 0:
-                ax.plot(xs, [k * c["floor"] for c in cells], "k--", lw=1,
-                        label="the rule: %g × floor" % k)
-            ax.plot(xs, [3 * x for x in xs], ":", color="gray", lw=1, label="3 × gyro σ")
+                ax.plot(xs, [k * c["floor"] for c in cells], "k--", lw=1)
+                ax.text(xs[0], 1.08 * k * cells[0]["floor"], "the rule: %g × floor" % k, fontsize=7)
+            ax.plot(xs, [3 * x for x in xs], ":", color="gray", lw=1,
+                    label="3 × gyro σ" if gi == 0 and di == 0 else None)
             ax.set_title("N%s, gust %g m/s" % (dz[1], gust))
             ax.set_xscale("log")
             ax.set_yscale("log")
@@ -333,9 +334,9 @@ def plot(o, m, path):
                 ax.set_xlabel("gyro noise σ [rad/s]")
             if di == 0:
                 ax.set_ylabel("deadzone width s [rad/s]")
-            ax.legend(fontsize=7, loc="lower right")
-    fig.suptitle("Oscillating or crashed share of %d seeds (blue: none, red: all); "
-                 "stars: the on-line width (gold free, red not)" % len(o.seeds), fontsize=10)
+    fig.suptitle("Oscillating or crashed share of %d seeds (blue: none, red: all); stars: the "
+                 "on-line width (gold free, red not); dashed: the rule; dotted: 3 × gyro σ"
+                 % len(o.seeds), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 

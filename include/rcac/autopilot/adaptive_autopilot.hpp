@@ -101,7 +101,8 @@ typename RateRcac<Scalar>::GateParams rate_gate(Scalar dt) noexcept {
 /// the noise floor of the rate loop's own error (set-point - filtered gyro) in a fixed-gain hover.
 /// On the reference vehicle (X500, PX4 v1.15's rate loop at 800 Hz) sigma_e is 0.032-0.0375 rad/s
 /// for gyro noise up to 0.05 rad/s, so 4 sigma_e <= 0.15; above that noise the rule asks for more
-/// (0.18 at 0.08, 0.2 at 0.1 rad/s) or for the width set on line (NoiseFloor).
+/// (0.18 at 0.08, 0.2 at 0.1 rad/s) or for the width set on line (NoiseFloor), and so do gusts
+/// above 2 m/s, which the fixed-gain floor does not see.
 inline constexpr double kRateDeadzoneWidth = 0.15;
 
 /// The three deadzones' parameters at the rule's width: N1 s, N2 s1 and N3 s1 =
