@@ -891,6 +891,17 @@ TEST_CASE("quadcopter program: the pitch-rate deadzone's width is set on line by
   CHECK(dflt.at("J_r").dump() != summary("--deadzone n1 --dz-width fixed", "dzx").at("J_r").dump());
   // Without a deadzone there is nothing to set (and the default does not ask for one).
   CHECK_FALSE(summary("", "dzn").contains("pitch_deadzone_width"));
+  // The hyperparameter file: the rule's widths by default, the paper's one flag away.
+  const auto widths = [](const std::string& args, const std::string& tag) {
+    const std::string file = path(tag + ".json");
+    REQUIRE(run("--write-rcac-config '" + file + "' " + args, tag).status == 0);
+    const auto dz = read_json(file).at("rate").at("pitch").at("deadzone");
+    return std::vector<std::string>{dz.at("n1").at("s").dump(), dz.at("n2").at("s1").dump(),
+                                    dz.at("n2").at("a").dump(), dz.at("n3").at("s1").dump(),
+                                    dz.at("n3").at("s2").dump()};
+  };
+  CHECK(widths("", "wfr") == std::vector<std::string>{"0.15", "0.15", "1000.0", "0.15", "0.3"});
+  CHECK(widths("--dz-width paper", "wfp") == std::vector<std::string>{"0.02", "0.02", "1000.0", "0.02", "0.05"});
   check_bad_flags({
       {"--controller adaptive --deadzone n1 --dz-width paper --dz-s 0.1", "--dz-s"},
       {"--controller adaptive --dz-width wide", "--dz-width"},

@@ -404,7 +404,8 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
       " (implies --controller adaptive; --deadzone then sets the pitch rate deadzone's kind only, "
       "the --dz-* widths and the other protections come from the file)");
   add("--write-rcac-config", c.write_rcac_config,
-      "write the hyperparameters (the defaults, or --rcac-config's) as a JSON file and exit")
+      "write the hyperparameters (the defaults, or --rcac-config's; with --dz-width paper the "
+      "defaults with the paper's pitch-rate deadzone widths) as a JSON file and exit")
       ->type_name("FILE");
   add("--write-px4-params", c.write_px4_params,
       "write the hyperparameters as a PX4 parameter file (MPC_RCAC_*) and exit")
@@ -413,7 +414,10 @@ void add_flight_options(CLI::App& app, FlightFlags& c) {
 
 bool write_config_files(const FlightFlags& c) {
   if (c.write_rcac_config.empty() && c.write_px4_params.empty()) return false;
-  const auto h = c.o.rcac ? c.o.rcac : default_rcac_config();
+  auto h = c.o.rcac ? c.o.rcac : default_rcac_config();
+  // The paper's widths one flag away from the file's defaults, the width rule's (a file read with
+  // --rcac-config keeps its own: --dz-width paper is refused with it).
+  if (c.given("--dz-width") && c.dz_width == "paper" && !c.o.rcac) h = with_paper_widths(*h);
   if (!c.write_rcac_config.empty()) {
     try {
       write_text_file(c.write_rcac_config, rcac_config_text(*h));

@@ -420,6 +420,17 @@ std::shared_ptr<const RcacHyperparameters> default_rcac_config() {
   return h;
 }
 
+std::shared_ptr<const RcacHyperparameters> with_paper_widths(const RcacHyperparameters& h) {
+  auto out = std::make_shared<RcacHyperparameters>(h);
+  const rcac::Deadzone<double>::Params paper{};  // the library's defaults: the paper's figures
+  for (auto& a : out->params.rate) {
+    const rcac::DeadzoneKind kind = a.deadzone.kind;
+    a.deadzone = paper;
+    a.deadzone.kind = kind;
+  }
+  return out;
+}
+
 std::shared_ptr<const RcacHyperparameters> parse_rcac_config(const std::string& text_in) {
   Json doc;
   try {

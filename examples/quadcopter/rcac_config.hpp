@@ -53,8 +53,13 @@ struct RcacConfigError : std::runtime_error {
   std::string path;
 };
 
-/// The library's defaults (default_adaptive_params, every regressor dt "loop").
+/// The library's defaults (default_adaptive_params, every regressor dt "loop"): G_omega's deadzone
+/// widths are the width rule's (rcac::vehicle::rate_deadzone_widths()).
 std::shared_ptr<const RcacHyperparameters> default_rcac_config();
+/// `h` with G_omega's deadzone widths set to the paper's (the library's Deadzone defaults: N1 s
+/// 0.02, N2 s1 0.02 a 1000, N3 s1 0.02 s2 0.05 rad/s), each axis keeping its kind
+/// (`--write-rcac-config FILE --dz-width paper`).
+std::shared_ptr<const RcacHyperparameters> with_paper_widths(const RcacHyperparameters& h);
 /// Parses and validates a document; throws RcacConfigError.
 std::shared_ptr<const RcacHyperparameters> parse_rcac_config(const std::string& text);
 /// Reads and validates FILE; throws RcacConfigError (a file that cannot be read: path "").
