@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "suite.hpp"
+#include "systick.hpp"
 
 #ifndef RCAC_TARGET_NAME
 #define RCAC_TARGET_NAME "cortex-m"
@@ -17,11 +18,6 @@
 extern "C" int semihost_call(int op, const void* arg);  // startup.S
 
 namespace {
-
-// SysTick (ARMv7-M System Control Space).
-volatile std::uint32_t& syst_csr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000E010u); }
-volatile std::uint32_t& syst_rvr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000E014u); }
-volatile std::uint32_t& syst_cvr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000E018u); }
 
 // ---- output without stdio (so that nothing in the image needs a heap) ----
 struct Line {
@@ -63,10 +59,10 @@ constexpr std::uint32_t kPattern = 0xA5C3E1F0u;
 /// down-counter: the difference modulo 2^24).
 extern "C" RCAC_BENCH_NOINLINE std::uint32_t timed_call(rcac_bench::KernelFn fn, void* s, const void* in,
                                                         void* out) {
-  const std::uint32_t t0 = syst_cvr();
+  const std::uint32_t t0 = rcac_systick::cvr();
   fn(s, in, out);
-  const std::uint32_t t1 = syst_cvr();
-  return (t0 - t1) & 0x00FFFFFFu;
+  const std::uint32_t t1 = rcac_systick::cvr();
+  return rcac_systick::elapsed(t0, t1);
 }
 
 /// Fills the stack below this (leaf) function's frame with a pattern; returns the top of the painted
@@ -142,9 +138,7 @@ struct Runner {
 }  // namespace
 
 int main() {
-  syst_rvr() = 0x00FFFFFFu;
-  syst_cvr() = 0u;
-  syst_csr() = 0x5u;  // enable, processor clock, no interrupt
+  rcac_systick::start();
 
   Line l;
   l.s("BEGIN ").s(RCAC_TARGET_NAME).end();

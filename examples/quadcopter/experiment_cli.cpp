@@ -36,7 +36,7 @@ struct ExperimentFlags {
   std::string gain_compression = "off";
   std::string dz_width = "auto";
   CLI::Option* dz_width_option = nullptr;
-  double n1_s = 0.02, n2_s1 = 0.02, n2_a = 1000, n3_s1 = 0.02, n3_s2 = 0.05;
+  double n1_s = 0, n2_s1 = 0, n2_a = 0, n3_s1 = 0, n3_s2 = 0;  // from o.deadzone (the rule's), below
   std::vector<double> notch;
   std::vector<CLI::Option*> widths;
   std::map<std::string, CLI::Option*> signal_flags;  // the signal-path flags, by name

@@ -12,16 +12,13 @@
 // virtual nanoseconds per instruction) a blocking read costs the measured tick nothing.
 #include <cstdint>
 
+#include "../systick.hpp"
 #include "pil_protocol.hpp"
 #include "rcac/autopilot/adaptive_autopilot.hpp"
 
 extern "C" int semihost_call(int op, const void* arg);  // startup.S
 
 namespace {
-
-volatile std::uint32_t& syst_csr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000E010u); }
-volatile std::uint32_t& syst_rvr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000E014u); }
-volatile std::uint32_t& syst_cvr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000E018u); }
 
 constexpr int kSysOpen = 0x01;
 constexpr int kSysWrite = 0x05;
@@ -91,16 +88,14 @@ extern "C" __attribute__((noinline)) void pil_step_empty(Tick&) { asm volatile("
 /// down-counter's difference modulo 2^24 (a tick of the autopilot is far below its 655,360
 /// instructions at 25.6 counts per instruction).
 extern "C" __attribute__((noinline)) std::uint32_t timed_call(StepFn fn, Tick& t) {
-  const std::uint32_t t0 = syst_cvr();
+  const std::uint32_t t0 = rcac_systick::cvr();
   fn(t);
-  const std::uint32_t t1 = syst_cvr();
-  return (t0 - t1) & 0x00FFFFFFu;
+  const std::uint32_t t1 = rcac_systick::cvr();
+  return rcac_systick::elapsed(t0, t1);
 }
 
 int main() {
-  syst_rvr() = 0x00FFFFFFu;
-  syst_cvr() = 0u;
-  syst_csr() = 0x5u;  // enable, processor clock, no interrupt
+  rcac_systick::start();
 
   static const char in_name[] = "pil.in";
   static const char out_name[] = "pil.out";
